@@ -1,1 +1,80 @@
-fn main() {}
+//! `colony`: simulate growing cell colonies on a substrate and measure their mechanics.
+
+mod bench;
+mod progress;
+mod runcmd;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "colony", version, about = "Growing two-particle-cell colonies: simulation, measurement, theory")]
+struct Cli {
+    /// More log output (-v info, -vv debug).
+    #[arg(short, long, action = clap::ArgAction::Count, global = true)]
+    verbose: u8,
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a simulation (built-in default: a small 2D colony from one cell).
+    Run(runcmd::RunArgs),
+    /// Print a commented example config: strip, colony, bulk or motile.
+    Example {
+        /// strip | colony | bulk | motile
+        name: String,
+    },
+    /// Throughput benchmark on bulk tissue (particle-steps per second).
+    Bench(bench::BenchArgs),
+}
+
+pub const EXAMPLES: [(&str, &str); 4] = [
+    ("colony", include_str!("../configs/colony.toml")),
+    ("strip", include_str!("../configs/strip.toml")),
+    ("bulk", include_str!("../configs/bulk.toml")),
+    ("motile", include_str!("../configs/motile.toml")),
+];
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let level = match cli.verbose {
+        0 => "warn",
+        1 => "info",
+        _ => "debug",
+    };
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level))
+        .format_timestamp_secs()
+        .init();
+    let res = match cli.cmd {
+        Cmd::Run(a) => runcmd::run(a),
+        Cmd::Example { name } => match EXAMPLES.iter().find(|(n, _)| *n == name) {
+            Some((_, text)) => {
+                print!("{text}");
+                Ok(())
+            }
+            None => Err(anyhow::anyhow!(
+                "unknown example `{name}`: choose one of {}",
+                EXAMPLES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+            )),
+        },
+        Cmd::Bench(a) => bench::run(a),
+    };
+    match res {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Parses a config file, or the built-in default when none is given.
+pub fn load_config(path: Option<&PathBuf>) -> anyhow::Result<colony_core::Config> {
+    Ok(match path {
+        Some(p) => colony_core::Config::from_file(p)?,
+        None => colony_core::Config::from_toml_str(EXAMPLES[0].1)?,
+    })
+}

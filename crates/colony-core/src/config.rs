@@ -1,0 +1,512 @@
+//! Run configuration (TOML). Every field has a default (MODEL.md section 11) and is
+//! validated into [`Params`] in simulation units before a run starts.
+
+use crate::error::{ColonyError, Result};
+use crate::forces::elj;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    #[serde(default)]
+    pub run: RunConfig,
+    #[serde(default)]
+    pub model: ModelConfig,
+    #[serde(default)]
+    pub geometry: GeometryConfig,
+    #[serde(default)]
+    pub init: InitConfig,
+    #[serde(default)]
+    pub output: OutputConfig,
+    #[serde(default)]
+    pub barostat: Option<BarostatConfig>,
+    /// Measurement options, interpreted by `colony-measure`; kept opaque here.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measure: Option<toml::Table>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// Number of steps; exclusive with `duration`.
+    pub steps: Option<u64>,
+    /// Run length in t·k_a; exclusive with `steps`.
+    pub duration: Option<f64>,
+    /// Time step Δt in τ.
+    pub dt: f64,
+    pub seed: u32,
+    /// Neighbour-list skin in σ.
+    pub skin: f64,
+    /// Stop when the number of cells exceeds this (keeps open colonies bounded).
+    pub max_cells: u64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            steps: None,
+            duration: None,
+            dt: 1e-3,
+            seed: 1,
+            skin: 0.4,
+            max_cells: 2_000_000,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    /// G, ε, v0, γ's and D_R given in simulation units (σ = ε = m = 1).
+    Simulation,
+    /// G* = Gσ/ε, v0* = v0/(σ k_a), γ* = γ k_a σ²/ε, D_R* = D_R/k_a.
+    #[default]
+    Reduced,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum PolarityRule {
+    /// Both daughters inherit θ of the mother (the paper's default).
+    #[default]
+    Inherit,
+    /// Both daughters draw a fresh uniform θ.
+    Redraw,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelConfig {
+    /// Units of G, epsilon, v0, gamma_*, D_R below.
+    pub units: Units,
+    /// Growth force G.
+    #[serde(rename = "G")]
+    pub g: f64,
+    /// ELJ depth ε.
+    pub epsilon: f64,
+    /// Motility speed v0.
+    pub v0: f64,
+    /// Apoptosis rate k_a in 1/τ (always simulation units: it defines the reduced time).
+    pub k_a: f64,
+    #[serde(rename = "kBT")]
+    pub kbt: f64,
+    pub gamma_c: f64,
+    pub gamma_t: f64,
+    pub gamma_b: f64,
+    pub mass: f64,
+    /// ELJ and DPD cutoff R_PP in σ.
+    #[serde(rename = "R_PP")]
+    pub r_pp: f64,
+    pub sigma_bar: f64,
+    /// Division distance r_c in σ; must lie on the ELJ plateau.
+    pub r_c: f64,
+    /// Daughter offset r_d in σ.
+    pub r_d: f64,
+    /// Rotational diffusion D_R; default 3 k_BT/(γ_b σ²).
+    #[serde(rename = "D_R")]
+    pub d_r: Option<f64>,
+    pub polarity: PolarityRule,
+    pub growth: bool,
+    pub division: bool,
+    pub apoptosis: bool,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        ModelConfig {
+            units: Units::Reduced,
+            g: 16.4,
+            epsilon: 2.0,
+            v0: 0.0,
+            k_a: 0.01,
+            kbt: 0.1,
+            gamma_c: 1.0,
+            gamma_t: 0.5,
+            gamma_b: 0.01,
+            mass: 1.0,
+            r_pp: 2.8,
+            sigma_bar: 0.3,
+            r_c: 1.27,
+            r_d: 1e-5,
+            d_r: None,
+            polarity: PolarityRule::Inherit,
+            growth: true,
+            division: true,
+            apoptosis: true,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum GeometryKind {
+    /// Periodic in x and y.
+    Bulk,
+    /// Periodic in y, open in x.
+    Strip,
+    /// Open in x and y.
+    #[default]
+    Colony,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct GeometryConfig {
+    pub kind: GeometryKind,
+    /// Box length in x (bulk only).
+    #[serde(rename = "Lx")]
+    pub lx: f64,
+    /// Box length in y (bulk and strip).
+    #[serde(rename = "Ly")]
+    pub ly: f64,
+}
+
+impl Default for GeometryConfig {
+    fn default() -> Self {
+        GeometryConfig {
+            kind: GeometryKind::Colony,
+            lx: 30.0,
+            ly: 15.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum InitKind {
+    /// One cell at the origin.
+    #[default]
+    Single,
+    /// A disk of cells of `radius` about the origin.
+    Disk,
+    /// A band of cells of `width` around x = 0 spanning y (strip).
+    Band,
+    /// The whole periodic box filled at `density` (bulk).
+    Fill,
+    /// A frame of an earlier trajectory (`file`, `frame`).
+    Frame,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitConfig {
+    pub kind: InitKind,
+    /// Disk radius in σ.
+    pub radius: f64,
+    /// Band width in σ.
+    pub width: f64,
+    /// Cell density in cells/σ² for disk, band and fill.
+    pub density: f64,
+    /// Random displacement of lattice sites, in σ.
+    pub jitter: f64,
+    pub file: Option<String>,
+    /// Frame index; negative counts from the end.
+    pub frame: i64,
+}
+
+impl Default for InitConfig {
+    fn default() -> Self {
+        InitConfig {
+            kind: InitKind::Single,
+            radius: 5.0,
+            width: 6.0,
+            density: 0.5,
+            jitter: 0.05,
+            file: None,
+            frame: -1,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Steps between trajectory frames (0: first and last only).
+    pub trajectory_every: u64,
+    /// Steps between timeseries rows.
+    pub timeseries_every: u64,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        OutputConfig {
+            trajectory_every: 10_000,
+            timeseries_every: 1_000,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BarostatConfig {
+    /// Imposed pressure P0 (simulation units of 2D stress, ε/σ², equal to reduced).
+    #[serde(rename = "P0")]
+    pub p0: f64,
+    #[serde(default = "one")]
+    pub beta_t: f64,
+    #[serde(default = "one")]
+    pub t_p: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// Validated parameters in simulation units; names follow MODEL.md.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct Params {
+    pub dt: f64,
+    pub mass: f64,
+    pub kbt: f64,
+    pub g: f64,
+    pub epsilon: f64,
+    pub v0: f64,
+    pub k_a: f64,
+    pub gamma_c: f64,
+    pub gamma_t: f64,
+    pub gamma_b: f64,
+    pub r_pp: f64,
+    pub sigma_bar: f64,
+    pub r_c: f64,
+    pub r_d: f64,
+    pub d_r: f64,
+    pub polarity: PolarityRule,
+    pub growth: bool,
+    pub division: bool,
+    pub apoptosis: bool,
+    pub skin: f64,
+    pub seed: u32,
+    pub barostat: Option<BarostatConfig>,
+}
+
+fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
+    if v.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ColonyError::range(field, v, allowed))
+    }
+}
+
+impl Config {
+    /// Parses TOML; unknown keys and wrong types are errors naming the key.
+    pub fn from_toml_str(s: &str) -> Result<Self> {
+        toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))
+    }
+
+    pub fn from_file(path: &std::path::Path) -> Result<Self> {
+        let s = std::fs::read_to_string(path).map_err(|e| ColonyError::io(path, e))?;
+        Self::from_toml_str(&s).map_err(|e| ColonyError::Config(format!("{}: {e}", path.display())))
+    }
+
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Total number of steps of the run.
+    pub fn total_steps(&self) -> Result<u64> {
+        let r = &self.run;
+        match (r.steps, r.duration) {
+            (Some(_), Some(_)) => Err(ColonyError::Config(
+                "give either run.steps or run.duration (t·k_a), not both".into(),
+            )),
+            (Some(n), None) => Ok(n),
+            (None, Some(d)) => {
+                check("run.duration", d, d >= 0.0, "a duration in t·k_a >= 0")?;
+                Ok((d / (self.model.k_a * r.dt)).round() as u64)
+            }
+            (None, None) => Ok((10.0 / (self.model.k_a * r.dt)).round() as u64),
+        }
+    }
+
+    /// Converts to simulation units and checks every range.
+    pub fn params(&self) -> Result<Params> {
+        let m = &self.model;
+        let r = &self.run;
+        check("run.dt", r.dt, r.dt > 0.0, "Δt > 0 (in τ)")?;
+        check("model.k_a", m.k_a, m.k_a >= 0.0, "k_a >= 0 (in 1/τ)")?;
+        check("model.mass", m.mass, m.mass > 0.0, "m > 0")?;
+        check("model.kBT", m.kbt, m.kbt >= 0.0, "k_BT >= 0")?;
+        check("model.epsilon", m.epsilon, m.epsilon >= 0.0, "ε >= 0")?;
+        check("model.G", m.g, m.g >= 0.0, "G >= 0")?;
+        check("model.v0", m.v0, m.v0 >= 0.0, "v0 >= 0")?;
+        for (f, v) in [
+            ("model.gamma_c", m.gamma_c),
+            ("model.gamma_t", m.gamma_t),
+            ("model.gamma_b", m.gamma_b),
+        ] {
+            check(f, v, v >= 0.0, "friction >= 0")?;
+        }
+        check(
+            "model.sigma_bar",
+            m.sigma_bar,
+            m.sigma_bar >= 0.0,
+            "plateau width σ̄ >= 0",
+        )?;
+        let r_m = elj::R_M;
+        check(
+            "model.R_PP",
+            m.r_pp,
+            m.r_pp > r_m + m.sigma_bar,
+            &format!("R_PP > r_m + σ̄ = {:.4}", r_m + m.sigma_bar),
+        )?;
+        check(
+            "model.r_c",
+            m.r_c,
+            m.r_c >= r_m && m.r_c < r_m + m.sigma_bar,
+            &format!(
+                "r_c on the ELJ plateau [{:.4}, {:.4}) σ, else the old particles get a kick at division",
+                r_m,
+                r_m + m.sigma_bar
+            ),
+        )?;
+        check(
+            "model.r_d",
+            m.r_d,
+            m.r_d > 0.0 && m.r_d < 0.1,
+            "0 < r_d < 0.1 σ",
+        )?;
+        check(
+            "run.skin",
+            r.skin,
+            r.skin > 0.0 && r.skin <= 2.0,
+            "0 < skin <= 2 σ",
+        )?;
+        // Reduced units: velocities in σ k_a, frictions in ε/(k_a σ²), rates in k_a.
+        let (vs, gs, ds) = match m.units {
+            Units::Simulation => (1.0, 1.0, 1.0),
+            Units::Reduced => (m.k_a, 1.0 / m.k_a.max(f64::MIN_POSITIVE), m.k_a),
+        };
+        if m.units == Units::Reduced && m.k_a <= 0.0 {
+            return Err(ColonyError::range(
+                "model.k_a",
+                m.k_a,
+                "k_a > 0 when model.units = \"reduced\" (k_a sets the reduced time unit)",
+            ));
+        }
+        let gamma_b = m.gamma_b * gs;
+        let d_r = match m.d_r {
+            Some(d) => {
+                check("model.D_R", d, d >= 0.0, "D_R >= 0")?;
+                d * ds
+            }
+            None if gamma_b > 0.0 => 3.0 * m.kbt / gamma_b,
+            None => 0.0,
+        };
+        let p = Params {
+            dt: r.dt,
+            mass: m.mass,
+            kbt: m.kbt,
+            g: m.g,
+            epsilon: m.epsilon,
+            v0: m.v0 * vs,
+            k_a: m.k_a,
+            gamma_c: m.gamma_c * gs,
+            gamma_t: m.gamma_t * gs,
+            gamma_b,
+            r_pp: m.r_pp,
+            sigma_bar: m.sigma_bar,
+            r_c: m.r_c,
+            r_d: m.r_d,
+            d_r,
+            polarity: m.polarity,
+            growth: m.growth,
+            division: m.division,
+            apoptosis: m.apoptosis,
+            skin: r.skin,
+            seed: r.seed,
+            barostat: self.barostat.clone(),
+        };
+        p.check_time_step()?;
+        if let Some(b) = &p.barostat {
+            check("barostat.P0", b.p0, true, "a finite pressure")?;
+            check("barostat.beta_t", b.beta_t, b.beta_t > 0.0, "β_T > 0")?;
+            check("barostat.t_p", b.t_p, b.t_p > 0.0, "t_P > 0 (in τ)")?;
+            if self.geometry.kind != GeometryKind::Bulk {
+                return Err(ColonyError::Config(
+                    "[barostat] needs geometry.kind = \"bulk\"".into(),
+                ));
+            }
+        }
+        let g = &self.geometry;
+        match g.kind {
+            GeometryKind::Bulk => {
+                check("geometry.Lx", g.lx, g.lx > 0.0, "Lx > 0")?;
+                check("geometry.Ly", g.ly, g.ly > 0.0, "Ly > 0")?;
+            }
+            GeometryKind::Strip => check("geometry.Ly", g.ly, g.ly > 0.0, "Ly > 0")?,
+            GeometryKind::Colony => {}
+        }
+        let i = &self.init;
+        check(
+            "init.density",
+            i.density,
+            i.density > 0.0 && i.density <= 1.2,
+            "0 < density <= 1.2 cells/σ²",
+        )?;
+        check("init.jitter", i.jitter, (0.0..0.3).contains(&i.jitter), "0 <= jitter < 0.3 σ")?;
+        match (i.kind, g.kind) {
+            (InitKind::Fill, GeometryKind::Colony | GeometryKind::Strip) => {
+                return Err(ColonyError::Config(
+                    "init.kind = \"fill\" fills a periodic box: needs geometry.kind = \"bulk\"".into(),
+                ));
+            }
+            (InitKind::Band, GeometryKind::Colony) => {
+                return Err(ColonyError::Config(
+                    "init.kind = \"band\" spans the periodic y axis: needs geometry.kind = \"strip\" or \"bulk\"".into(),
+                ));
+            }
+            (InitKind::Frame, _) if i.file.is_none() => {
+                return Err(ColonyError::Config(
+                    "init.kind = \"frame\" needs init.file (a GSD trajectory)".into(),
+                ));
+            }
+            (InitKind::Disk, _) => check("init.radius", i.radius, i.radius > 0.0, "radius > 0")?,
+            (InitKind::Band, _) => check("init.width", i.width, i.width > 0.0, "width > 0")?,
+            _ => {}
+        }
+        self.total_steps()?;
+        Ok(p)
+    }
+}
+
+impl Params {
+    /// Explicit integration is stable only when Δt resolves the fastest relaxation.
+    fn check_time_step(&self) -> Result<()> {
+        let dt = self.dt;
+        // Pair friction acts on the reduced mass m/2.
+        for (field, gamma) in [
+            ("model.gamma_c", self.gamma_c),
+            ("model.gamma_t", self.gamma_t),
+            ("model.gamma_b", self.gamma_b / 2.0),
+        ] {
+            let x = 2.0 * gamma * dt / self.mass;
+            if x > 0.5 {
+                return Err(ColonyError::range(
+                    "run.dt",
+                    dt,
+                    format!(
+                        "Δt·2γ/m <= 0.5 for {field} = {gamma} (simulation units): Δt <= {:.3e}",
+                        0.25 * self.mass / gamma
+                    ),
+                ));
+            }
+        }
+        // Stiffest conservative force: ELJ curvature at 0.9σ, reduced mass m/2.
+        let omega = (2.0 * elj::curvature(0.9, self.epsilon, self.sigma_bar) / self.mass).sqrt();
+        if omega * dt > 0.2 {
+            return Err(ColonyError::range(
+                "run.dt",
+                dt,
+                format!(
+                    "Δt·ω <= 0.2 with ω = {omega:.1}/τ the ELJ vibration frequency at 0.9σ: Δt <= {:.3e}",
+                    0.2 / omega
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    pub fn r_m(&self) -> f64 {
+        elj::R_M
+    }
+}

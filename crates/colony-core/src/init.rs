@@ -1,0 +1,127 @@
+//! Initial conditions: one cell, a disk or band of cells, a filled periodic box, or a
+//! frame of an earlier trajectory. Lattice fills place the two particles of a cell on
+//! neighbouring sites of a triangular lattice, so no two particles start in the
+//! repulsive core.
+
+use crate::config::{Config, GeometryKind, InitKind, Params};
+use crate::error::{ColonyError, Result};
+use crate::geometry::SimBox;
+use crate::rng::{self, Purpose};
+use crate::state::{NO_PARENT, NewCell, State};
+use std::f64::consts::TAU;
+
+pub fn sim_box(cfg: &Config) -> SimBox {
+    let g = &cfg.geometry;
+    match g.kind {
+        GeometryKind::Bulk => SimBox::bulk(g.lx, g.ly),
+        GeometryKind::Strip => SimBox::strip(g.ly),
+        GeometryKind::Colony => SimBox::open(),
+    }
+}
+
+/// Builds the initial state of a run.
+pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
+    let bx = sim_box(cfg);
+    let i = &cfg.init;
+    let mut st = State::new(bx);
+    let sites: Vec<[[f64; 2]; 2]> = match i.kind {
+        InitKind::Single => vec![[[-0.5, 0.0], [0.5, 0.0]]],
+        InitKind::Disk => lattice(i.density, None, None, i.radius + 2.0, |c| c[0] * c[0] + c[1] * c[1] <= i.radius * i.radius),
+        InitKind::Band => {
+            let ly = bx.l[1].ok_or_else(|| ColonyError::Config("band needs a periodic y axis".into()))?;
+            lattice(i.density, None, Some(ly), 0.5 * i.width + 2.0, |c| c[0].abs() <= 0.5 * i.width)
+        }
+        InitKind::Fill => {
+            let (Some(lx), Some(ly)) = (bx.l[0], bx.l[1]) else {
+                return Err(ColonyError::Config("fill needs a periodic box".into()));
+            };
+            lattice(i.density, Some(lx), Some(ly), 0.0, |_| true)
+        }
+        InitKind::Frame => {
+            let file = i.file.as_deref().unwrap_or_default();
+            let mut st = crate::gsd_io::read_state(std::path::Path::new(file), i.frame)?;
+            st.sim_box = match (bx.l, st.sim_box.l) {
+                // A frame keeps its own box where the new geometry is periodic too.
+                ([Some(_), Some(_)], [Some(_), Some(_)]) => st.sim_box,
+                _ => bx,
+            };
+            st.step = 0;
+            st.n_divisions = 0;
+            st.n_apoptoses = 0;
+            st.cells.birth_step.iter_mut().for_each(|b| *b = 0);
+            return Ok(st);
+        }
+    };
+    if sites.is_empty() {
+        return Err(ColonyError::Config(
+            "the initial condition holds no cell: enlarge init.radius / init.width or init.density".into(),
+        ));
+    }
+    let vs = (p.kbt / p.mass).sqrt();
+    for (k, s) in sites.iter().enumerate() {
+        let mut r = rng::stream(p.seed, 0, Purpose::Init, k as u64);
+        let mut jit = |x: [f64; 2]| {
+            [
+                x[0] + i.jitter * (2.0 * rng::uniform(&mut r) - 1.0),
+                x[1] + i.jitter * (2.0 * rng::uniform(&mut r) - 1.0),
+            ]
+        };
+        let (pa, pb) = (jit(s[0]), jit(s[1]));
+        let mut mv = || [vs * rng::normal(&mut r), vs * rng::normal(&mut r)];
+        let (va, vb) = (mv(), mv());
+        let theta = TAU * rng::uniform(&mut r);
+        st.add_cell(NewCell {
+            pos_a: bx.wrap(pa),
+            pos_b: bx.wrap(pb),
+            vel_a: va,
+            vel_b: vb,
+            theta,
+            parent: NO_PARENT,
+            generation: 0,
+        })?;
+    }
+    Ok(st)
+}
+
+/// Triangular lattice of particle sites at 2·density particles/σ², sites paired along x
+/// into cells. A periodic axis gets a whole, even number of rows or columns.
+fn lattice(
+    density: f64,
+    lx: Option<f64>,
+    ly: Option<f64>,
+    half: f64,
+    keep: impl Fn([f64; 2]) -> bool,
+) -> Vec<[[f64; 2]; 2]> {
+    let rho_p = 2.0 * density;
+    let a = (2.0 / (3f64.sqrt() * rho_p)).sqrt();
+    let b = a * 3f64.sqrt() / 2.0;
+    let fit = |l: f64, s: f64| {
+        let n = ((l / s / 2.0).round() as i64).max(1) * 2;
+        (n, l / n as f64)
+    };
+    let (nx, ax) = match lx {
+        Some(l) => fit(l, a),
+        None => (2 * (half / a).ceil() as i64, a),
+    };
+    let (ny, by) = match ly {
+        Some(l) => fit(l, b),
+        None => (2 * (half / b).ceil() as i64, b),
+    };
+    let x0 = lx.map_or(-(nx as f64) * ax / 2.0, |l| -l / 2.0);
+    let y0 = ly.map_or(-(ny as f64) * by / 2.0, |l| -l / 2.0);
+    let mut out = Vec::new();
+    for j in 0..ny {
+        let shift = if j % 2 == 1 { 0.5 * ax } else { 0.0 };
+        let y = y0 + (j as f64 + 0.5) * by;
+        for k in 0..nx / 2 {
+            let xa = x0 + (2 * k) as f64 * ax + shift + 0.25 * ax;
+            let pa = [xa, y];
+            let pb = [xa + ax, y];
+            let c = [0.5 * (pa[0] + pb[0]), y];
+            if keep(c) {
+                out.push([pa, pb]);
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,294 @@
+//! A run with its outputs: `trajectory.gsd`, `timeseries.csv` and `summary.json` in one
+//! directory. Schedules are keyed on integer steps; files are synced per frame/row and
+//! the summary is replaced atomically, so nothing is ever left half-written.
+
+use crate::config::Config;
+use crate::error::{ColonyError, Result};
+use crate::gsd_io::TrajectoryWriter;
+use crate::observe;
+use crate::simulation::Simulation;
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub const TRAJECTORY: &str = "trajectory.gsd";
+pub const TIMESERIES: &str = "timeseries.csv";
+pub const SUMMARY: &str = "summary.json";
+pub const CONFIG: &str = "config.toml";
+
+const TS_HEADER: &str = "step,t,t_ka,cells,particles,divisions,apoptoses,kBT,pressure,extent";
+
+/// What a progress display needs.
+#[derive(Clone, Debug)]
+pub struct Progress {
+    pub step: u64,
+    pub start_step: u64,
+    pub total_steps: u64,
+    pub t_ka: f64,
+    pub cells: usize,
+    pub particle_steps_per_s: f64,
+    pub eta_s: f64,
+}
+
+/// Hooks into a run: progress display and in-run measurements.
+pub trait Observer {
+    fn progress(&mut self, _p: &Progress) {}
+    /// Called after every step, with forces matching the state.
+    fn after_step(&mut self, _sim: &Simulation) -> Result<()> {
+        Ok(())
+    }
+    /// Steps at which [`Observer::after_step`] needs the virial.
+    fn wants_virial(&self, _step: u64) -> bool {
+        false
+    }
+}
+
+pub struct NoObserver;
+impl Observer for NoObserver {}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    pub status: String,
+    pub message: Option<String>,
+    pub version: String,
+    pub seed: u32,
+    pub threads: usize,
+    pub start_step: u64,
+    pub final_step: u64,
+    pub total_steps: u64,
+    pub t_final: f64,
+    pub t_ka_final: f64,
+    pub cells: usize,
+    pub particles: usize,
+    pub divisions: u64,
+    pub apoptoses: u64,
+    pub wall_time_s: f64,
+    pub particle_steps: f64,
+    pub particle_steps_per_s: f64,
+    pub neighbor_builds: u64,
+    pub last_frame_step: Option<u64>,
+    pub config: Config,
+    pub params_simulation_units: crate::config::Params,
+    pub units: serde_json::Value,
+}
+
+/// Writes `data` to `path` through a temporary file and a rename.
+pub fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    let mut f = std::fs::File::create(&tmp).map_err(|e| ColonyError::io(&tmp, e))?;
+    f.write_all(data).and_then(|_| f.sync_all()).map_err(|e| ColonyError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| ColonyError::io(path, e))
+}
+
+fn units_doc() -> serde_json::Value {
+    serde_json::json!({
+        "simulation": "σ = 1 (particle diameter), ε = 1 (reference adhesion), m = 1, τ = σ·sqrt(m/ε)",
+        "reduced": "lengths in σ, time t·k_a, energies in ε; v* = v/(σ k_a), γ* = γ k_a σ²/ε, P* = P σ²/ε",
+        "params_simulation_units": {
+            "dt": "τ", "mass": "m", "kbt": "ε", "g": "ε/σ", "epsilon": "ε", "v0": "σ/τ",
+            "k_a": "1/τ", "gamma_c": "m/τ", "gamma_t": "m/τ", "gamma_b": "m/τ",
+            "r_pp": "σ", "sigma_bar": "σ", "r_c": "σ", "r_d": "σ", "d_r": "1/τ", "skin": "σ",
+            "barostat.p0": "ε/σ²", "barostat.t_p": "τ"
+        },
+        "timeseries": {"t": "τ", "t_ka": "t·k_a", "kBT": "ε", "pressure": "ε/σ² (2D virial)", "extent": "σ"}
+    })
+}
+
+/// Runs `sim` until `total_steps`, writing into `out`. With `resume`, appends to the
+/// outputs already there (the state must come from their last frame).
+pub fn run(
+    cfg: &Config,
+    sim: &mut Simulation,
+    out: &Path,
+    total_steps: u64,
+    resume: bool,
+    threads: usize,
+    obs: &mut dyn Observer,
+) -> Result<RunSummary> {
+    std::fs::create_dir_all(out).map_err(|e| ColonyError::io(out, e))?;
+    let cfg_text = cfg.to_toml_string();
+    let traj_path = out.join(TRAJECTORY);
+    let ts_path = out.join(TIMESERIES);
+    let start_step = sim.state.step;
+    let mut traj = if resume {
+        TrajectoryWriter::append(&traj_path)?
+    } else {
+        write_atomic(&out.join(CONFIG), cfg_text.as_bytes())?;
+        TrajectoryWriter::create(&traj_path)?
+    };
+    let mut ts = open_timeseries(&ts_path, resume, start_step)?;
+    let every_frame = cfg.output.trajectory_every;
+    let every_ts = cfg.output.timeseries_every.max(1);
+    let max_cells = cfg.run.max_cells as usize;
+    let p = sim.params.clone();
+    let mut last_frame = if resume { Some(start_step) } else { None };
+    let t0 = Instant::now();
+    let mut particle_steps = 0.0;
+    let mut last_progress = Instant::now();
+    let mut status = "completed".to_string();
+    let mut message = None;
+
+    sim.want_virial = true;
+    sim.prepare()?;
+    if !resume {
+        traj.write(&sim.state, Some(&cfg_text))?;
+        sim.invalidate_forces();
+        last_frame = Some(sim.state.step);
+        sim.virial = Some(observe::virial(&sim.state, &sim.nlist, &sim.buf, p.mass));
+        write_row(&mut ts, &ts_path, sim)?;
+    }
+    let mut div0 = sim.state.n_divisions;
+    let mut apo0 = sim.state.n_apoptoses;
+    let result: Result<()> = (|| {
+        while sim.state.step < total_steps {
+            let next = sim.state.step + 1;
+            sim.want_virial = next % every_ts == 0 || next == total_steps || obs.wants_virial(next);
+            let n_before = sim.state.particles.len();
+            sim.step()?;
+            particle_steps += n_before as f64;
+            obs.after_step(sim)?;
+            let s = sim.state.step;
+            let last = s == total_steps;
+            if s % every_ts == 0 || last {
+                write_row(&mut ts, &ts_path, sim)?;
+            }
+            let extinct = sim.state.cells.is_empty();
+            let too_many = sim.state.cells.len() > max_cells;
+            if (every_frame > 0 && s % every_frame == 0) || last || too_many {
+                if !extinct {
+                    traj.write(&sim.state, None)?;
+                    sim.invalidate_forces();
+                    last_frame = Some(s);
+                }
+            }
+            if extinct {
+                status = "extinct".into();
+                message = Some(format!("all cells died by step {s}"));
+                break;
+            }
+            if too_many {
+                status = "max_cells".into();
+                message = Some(format!("stopped at step {s}: {} cells > run.max_cells = {max_cells}", sim.state.cells.len()));
+                break;
+            }
+            if last_progress.elapsed().as_secs_f64() > 0.5 || last {
+                last_progress = Instant::now();
+                let el = t0.elapsed().as_secs_f64();
+                let rate = particle_steps / el.max(1e-9);
+                let left = (total_steps - s) as f64 * sim.state.particles.len() as f64;
+                obs.progress(&Progress {
+                    step: s,
+                    start_step,
+                    total_steps,
+                    t_ka: s as f64 * p.dt * p.k_a,
+                    cells: sim.state.cells.len(),
+                    particle_steps_per_s: rate,
+                    eta_s: left / rate.max(1e-9),
+                });
+            }
+            div0 = sim.state.n_divisions;
+            apo0 = sim.state.n_apoptoses;
+        }
+        Ok(())
+    })();
+    let _ = (div0, apo0);
+    if let Err(e) = &result {
+        status = if matches!(e, ColonyError::BlowUp { .. }) { "blew_up" } else { "failed" }.into();
+        message = Some(match last_frame {
+            Some(f) => format!("{e}; the last good frame (step {f}) is in {}", traj_path.display()),
+            None => e.to_string(),
+        });
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let st = &sim.state;
+    let summary = RunSummary {
+        status,
+        message: message.clone(),
+        version: crate::VERSION.to_string(),
+        seed: p.seed,
+        threads,
+        start_step,
+        final_step: st.step,
+        total_steps,
+        t_final: st.step as f64 * p.dt,
+        t_ka_final: st.step as f64 * p.dt * p.k_a,
+        cells: st.cells.len(),
+        particles: st.particles.len(),
+        divisions: st.n_divisions,
+        apoptoses: st.n_apoptoses,
+        wall_time_s: wall,
+        particle_steps,
+        particle_steps_per_s: particle_steps / wall.max(1e-9),
+        neighbor_builds: sim.nlist.builds,
+        last_frame_step: last_frame,
+        config: cfg.clone(),
+        params_simulation_units: p,
+        units: units_doc(),
+    };
+    let json = serde_json::to_vec_pretty(&summary).unwrap_or_default();
+    write_atomic(&out.join(SUMMARY), &json)?;
+    match result {
+        Ok(()) => Ok(summary),
+        Err(e) => Err(match e {
+            ColonyError::BlowUp { step, reason } => ColonyError::BlowUp {
+                step,
+                reason: message.unwrap_or(reason),
+            },
+            other => other,
+        }),
+    }
+}
+
+struct Ts {
+    w: std::io::BufWriter<std::fs::File>,
+}
+
+fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<Ts> {
+    let mut kept = String::from(TS_HEADER);
+    kept.push('\n');
+    if resume {
+        // Keep rows up to the restart step; later rows belong to the part being redone.
+        let old = std::fs::read_to_string(path).map_err(|e| ColonyError::io(path, e))?;
+        for line in old.lines().skip(1) {
+            let Some(step) = line.split(',').next().and_then(|s| s.parse::<u64>().ok()) else {
+                continue;
+            };
+            if step <= start_step && line.split(',').count() == TS_HEADER.split(',').count() {
+                kept.push_str(line);
+                kept.push('\n');
+            }
+        }
+    }
+    write_atomic(path, kept.as_bytes())?;
+    let f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| ColonyError::io(path, e))?;
+    Ok(Ts {
+        w: std::io::BufWriter::new(f),
+    })
+}
+
+fn write_row(ts: &mut Ts, path: &PathBuf, sim: &Simulation) -> Result<()> {
+    let st = &sim.state;
+    let p = &sim.params;
+    let (extent, area) = observe::extent(st);
+    let pressure = sim.virial.map(|v| v.pressure(area)).unwrap_or(f64::NAN);
+    let line = format!(
+        "{},{},{},{},{},{},{},{},{},{}\n",
+        st.step,
+        st.step as f64 * p.dt,
+        st.step as f64 * p.dt * p.k_a,
+        st.cells.len(),
+        st.particles.len(),
+        st.n_divisions,
+        st.n_apoptoses,
+        observe::kinetic_temperature(st, p.mass),
+        pressure,
+        extent
+    );
+    ts.w.write_all(line.as_bytes())
+        .and_then(|_| ts.w.flush())
+        .map_err(|e| ColonyError::io(path, e))
+}

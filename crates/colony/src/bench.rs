@@ -1,0 +1,87 @@
+//! `colony bench`: particle-steps per second on bulk tissue with all forces on.
+
+use anyhow::Result;
+use colony_core::{Config, Simulation, init};
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Particle counts to time.
+    #[arg(long, value_delimiter = ',', default_values_t = [20_000usize, 200_000])]
+    pub particles: Vec<usize>,
+    /// Thread counts to time.
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2])]
+    pub threads: Vec<usize>,
+    /// Timed steps per measurement.
+    #[arg(long, default_value_t = 300)]
+    pub steps: u64,
+    /// Untimed warm-up steps.
+    #[arg(long, default_value_t = 100)]
+    pub warmup: u64,
+    /// Cell density of the bulk tissue (cells/σ²).
+    #[arg(long, default_value_t = 0.5)]
+    pub density: f64,
+}
+
+/// The benchmark tissue: a periodic box at `density`, default (paper) parameters,
+/// growth, division, apoptosis, both thermostats and motility v0* = 10 all on.
+pub fn bench_config(n_particles: usize, density: f64) -> Config {
+    let mut cfg = Config::default();
+    let area = n_particles as f64 / (2.0 * density);
+    cfg.geometry.kind = colony_core::config::GeometryKind::Bulk;
+    cfg.geometry.lx = area.sqrt();
+    cfg.geometry.ly = area.sqrt();
+    cfg.init.kind = colony_core::config::InitKind::Fill;
+    cfg.init.density = density;
+    cfg.model.v0 = 10.0;
+    cfg.model.epsilon = 1.0;
+    cfg
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    println!(
+        "# colony {} bench: bulk tissue at {} cells/σ², growth+ELJ+DPD+substrate+motility+events, Δt = 1e-3",
+        colony_core::VERSION,
+        a.density
+    );
+    println!("# machine: {} logical CPUs available", std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!("particles,threads,steps,seconds,particle_steps_per_s,neighbor_builds");
+    for &n in &a.particles {
+        let cfg = bench_config(n, a.density);
+        let params = cfg.params()?;
+        let state0 = init::initial_state(&cfg, &params)?;
+        for &t in &a.threads {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+            let (secs, np, builds) = pool.install(|| -> Result<(f64, usize, u64)> {
+                let mut sim = Simulation::new(params.clone(), state0.clone())?;
+                for _ in 0..a.warmup {
+                    sim.step()?;
+                }
+                let b0 = sim.nlist.builds;
+                sim.timers = Default::default();
+                let np = sim.state.particles.len();
+                let t0 = Instant::now();
+                for _ in 0..a.steps {
+                    sim.step()?;
+                }
+                let tm = sim.timers;
+                eprintln!(
+                    "#   {np} particles, {t} threads: forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
+                    100.0 * tm.forces_all / tm.total(),
+                    100.0 * tm.forces_dissipative / tm.total(),
+                    100.0 * tm.neighbor / tm.total(),
+                    100.0 * tm.integrate / tm.total(),
+                    100.0 * tm.events / tm.total(),
+                    100.0 * tm.other / tm.total()
+                );
+                Ok((t0.elapsed().as_secs_f64(), np, sim.nlist.builds - b0))
+            })?;
+            println!(
+                "{np},{t},{},{secs:.3},{:.3e},{builds}",
+                a.steps,
+                np as f64 * a.steps as f64 / secs
+            );
+        }
+    }
+    Ok(())
+}
