@@ -123,3 +123,41 @@ pub fn extent(state: &State) -> (f64, f64) {
         }
     }
 }
+
+/// Per-particle pair virial W_i = ½ Σ_j r_ij ⊗ F_ij as [xx, xy, yx, yy], over all pair
+/// forces (ELJ, growth, pair dissipative and random) that the last step applied. The
+/// forces must match the state: call [`crate::Simulation::prepare`] on a loaded state.
+pub fn per_particle_virial(sim: &crate::Simulation) -> Vec<[f64; 4]> {
+    let st = &sim.state;
+    let nl = &sim.nlist;
+    let buf = &sim.buf;
+    let pos = &st.particles.pos;
+    let bx = &st.sim_box;
+    let cells = &st.cells;
+    let cell_of = &st.particles.cell;
+    (0..st.particles.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut w = [0.0; 4];
+            let mut add = |k: usize| {
+                // r and F both taken in the pair's stored orientation: r_ij ⊗ F_ij = r_ji ⊗ F_ji.
+                let [p, q] = nl.pairs[k];
+                let (p, q) = (p as usize, q as usize);
+                let r = bx.min_image([pos[p][0] - pos[q][0], pos[p][1] - pos[q][1]]);
+                let f = [buf.pair_cr[k][0] + buf.pair_d[k][0], buf.pair_cr[k][1] + buf.pair_d[k][1]];
+                w = add4(w, outer([0.5 * r[0], 0.5 * r[1]], f));
+            };
+            for k in nl.own_range(i) {
+                add(k);
+            }
+            for &k in nl.trans(i) {
+                add(k as usize);
+            }
+            let c = cell_of[i] as usize;
+            let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
+            let r = bx.min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
+            let f = [buf.cell_cr[c][0] + buf.cell_d[c][0], buf.cell_cr[c][1] + buf.cell_d[c][1]];
+            add4(w, outer([0.5 * r[0], 0.5 * r[1]], f))
+        })
+        .collect()
+}
