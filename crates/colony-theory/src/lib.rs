@@ -1,1 +1,47 @@
+//! Continuum theory of growing colonies on a substrate (MODEL.md §10; Yao & Elgeti, "Free
+//! Growth under Tension"), as a library: closed forms, their limits, a radial solver, fits and
+//! unit conversion. Pure math; the only I/O is optional CSV writing and comparison PNGs.
+//!
+//! Symbols follow the spec: P_H homeostatic pressure, ρ cell density, κ growth response,
+//! γ friction per particle, λ = (ρκγ)^(−1/2), s = sqrt(κ/(4ργ)), Δk·Δx surface growth,
+//! F and λm the motility force density e-fold, T = F·λm. Units: any consistent set — the
+//! project passes simulation units (σ = ε = m = 1, time τ); see [`units`] for reduced and SI.
+//!
+//! Map of the crate:
+//! - [`BulkParams`]: validated bulk numbers and the scales λ, s.
+//! - [`strip`]: non-motile quasi-1d — exact cosh profile ([`DeltaStrip`]), steady size,
+//!   critical pressure, phase, piecewise growth layer ([`PiecewiseStrip`]), Δk inversions.
+//! - [`motile`]: the front of a large strip with motility ([`StripFront`]).
+//! - [`fit`]: F, λm, T from a measured polarization / force-density profile.
+//! - [`radial`]: 2D disk ([`RadialColony`]), numerical BVP and Bessel closed form.
+//! - [`table`], [`compare`]: profile tables (CSV) and theory-vs-measurement PNGs.
+//!
+//! The derivations are in `THEORY.md` next to this crate's Cargo.toml.
 
+pub mod bessel;
+pub mod compare;
+mod error;
+pub mod fit;
+pub mod motile;
+pub mod ode;
+mod params;
+mod phase;
+pub mod radial;
+pub mod strip;
+pub mod table;
+pub mod units;
+
+pub use compare::{ComparisonCurve, ComparisonFigure, MeasuredProfile};
+pub use error::{Result, TheoryError};
+pub use fit::{ExpFit, fit_front_exponential, fit_polarization_profile};
+pub use motile::{Motility, StripFront, dk_dx_from_speed_motile};
+pub use params::{BulkParams, DEFAULT_DX, dk_from_dk_dx};
+pub use phase::{Phase, PhaseDecision, classify};
+pub use radial::{FixedHoopDisk, RadialColony, RadialPoint, RadialSolution};
+pub use strip::{
+    DeltaStrip, PiecewiseStrip, classify_strip, critical_pressure, critical_pressure_piecewise,
+    dk_dx_from_speed, dk_dx_from_speed_finite, dk_from_speed_piecewise, front_speed,
+    steady_half_width_piecewise, steady_size,
+};
+pub use table::{FrontProfile, ProfileTable, front_grid, profile_table, write_csv};
+pub use units::{PhysicalUnits, ReducedScale};
