@@ -48,7 +48,7 @@ impl Default for RunConfig {
             duration: None,
             dt: 1e-3,
             seed: 1,
-            skin: 0.4,
+            skin: 0.3,
             max_cells: 2_000_000,
         }
     }
@@ -443,11 +443,17 @@ impl Config {
             i.density > 0.0 && i.density <= 1.2,
             "0 < density <= 1.2 cells/σ²",
         )?;
-        check("init.jitter", i.jitter, (0.0..0.3).contains(&i.jitter), "0 <= jitter < 0.3 σ")?;
+        check(
+            "init.jitter",
+            i.jitter,
+            (0.0..0.3).contains(&i.jitter),
+            "0 <= jitter < 0.3 σ",
+        )?;
         match (i.kind, g.kind) {
             (InitKind::Fill, GeometryKind::Colony | GeometryKind::Strip) => {
                 return Err(ColonyError::Config(
-                    "init.kind = \"fill\" fills a periodic box: needs geometry.kind = \"bulk\"".into(),
+                    "init.kind = \"fill\" fills a periodic box: needs geometry.kind = \"bulk\""
+                        .into(),
                 ));
             }
             (InitKind::Band, GeometryKind::Colony) => {

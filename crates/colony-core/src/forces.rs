@@ -3,6 +3,7 @@
 //! depend on the number of threads.
 
 use crate::config::Params;
+use crate::geometry::SimBox;
 use crate::neighbor::NeighborList;
 use crate::rng::{self, Purpose};
 use crate::state::State;
@@ -29,13 +30,11 @@ pub mod elj {
     /// Force magnitude −dV/dr (positive = repulsive) at distance r.
     #[inline]
     pub fn force(r: f64, eps: f64, sigma_bar: f64) -> f64 {
-        if r < R_M {
-            lj_force(r, eps)
-        } else if r < R_M + sigma_bar {
-            0.0
-        } else {
-            lj_force(r - sigma_bar, eps)
-        }
+        // Selects instead of branches: r is random from pair to pair, branches mispredict.
+        let tail = r >= R_M + sigma_bar;
+        let s = if tail { r - sigma_bar } else { r };
+        let f = lj_force(s, eps);
+        if r < R_M || tail { f } else { 0.0 }
     }
 
     /// Potential V(r) (not shifted at the cutoff).
@@ -56,27 +55,27 @@ pub mod elj {
     }
 }
 
-/// Per-pair and per-particle force buffers.
+/// Per-cell force buffers (the within-cell pair and the polarity).
 #[derive(Default, Clone)]
 pub struct ForceBuffers {
-    /// Conservative + random force of each listed pair, on its first particle.
-    pub pair_cr: Vec<[f64; 2]>,
-    /// Dissipative force of each listed pair, on its first particle.
-    pub pair_d: Vec<[f64; 2]>,
-    /// Within-cell force on particle a (growth + random) and dissipative.
+    /// Within-cell force on particle a: growth + random, and dissipative.
     pub cell_cr: Vec<[f64; 2]>,
     pub cell_d: Vec<[f64; 2]>,
     /// Polarity unit vector per cell.
     pub cell_p: Vec<[f64; 2]>,
+    /// Per listed pair (e_x, e_y, γ_t w²) from the last full pass; positions do not
+    /// change between steps 3 and 5, so step 5 needs only the new velocities.
+    pub pair_e: Vec<[f64; 3]>,
 }
 
 /// Constants of the pair kernels, precomputed once.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub struct Kernel {
     pub eps: f64,
     pub sigma_bar: f64,
     pub r_pp: f64,
     pub rpp2: f64,
+    pub inv_rpp: f64,
     pub gamma_t: f64,
     pub gamma_c: f64,
     pub gamma_b: f64,
@@ -97,6 +96,7 @@ impl Kernel {
             sigma_bar: p.sigma_bar,
             r_pp: p.r_pp,
             rpp2: p.r_pp * p.r_pp,
+            inv_rpp: 1.0 / p.r_pp,
             gamma_t: p.gamma_t,
             gamma_c: p.gamma_c,
             gamma_b: p.gamma_b,
@@ -117,78 +117,138 @@ pub enum Pass {
     Dissipative,
 }
 
-const CHUNK: usize = 2048;
+/// Read-only view of what the pair kernels need.
+#[derive(Clone, Copy)]
+pub struct PairView<'a> {
+    pub pos: &'a [[f64; 2]],
+    pub vel: &'a [[f64; 2]],
+    pub ids: &'a [u64],
+    pub bx: &'a SimBox,
+}
 
-/// Computes per-particle forces `f_cr` and `f_d` of the state, random numbers keyed by `key_step`.
-pub fn compute(state: &mut State, nl: &NeighborList, buf: &mut ForceBuffers, k: &Kernel, key_step: u64, pass: Pass) {
-    let n_pairs = nl.pairs.len();
-    buf.pair_cr.resize(n_pairs, [0.0; 2]);
-    buf.pair_d.resize(n_pairs, [0.0; 2]);
+/// A pair between two cells: separation r_ij and the forces on i.
+pub struct PairForce {
+    pub r: [f64; 2],
+    pub cr: [f64; 2],
+    pub d: [f64; 2],
+    /// (e_x, e_y, γ_t w²), enough to redo F^D with other velocities.
+    pub e_c: [f64; 3],
+}
+
+impl Kernel {
+    /// ELJ + pair DPD on i from j; `None` beyond R_PP. With `all = false` only F^D.
+    #[inline(always)]
+    pub fn pair(
+        &self,
+        v: &PairView,
+        i: usize,
+        j: usize,
+        key_step: u64,
+        all: bool,
+    ) -> Option<PairForce> {
+        let (pos, vel) = (v.pos, v.vel);
+        let dr =
+            v.bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
+        let r2 = dr[0] * dr[0] + dr[1] * dr[1];
+        if r2 >= self.rpp2 {
+            return None;
+        }
+        let r = r2.sqrt();
+        let inv_r = 1.0 / r;
+        let e = [dr[0] * inv_r, dr[1] * inv_r];
+        let w = 1.0 - r * self.inv_rpp;
+        let ev = e[0] * (vel[i][0] - vel[j][0]) + e[1] * (vel[i][1] - vel[j][1]);
+        let c = self.gamma_t * w * w;
+        let fdm = -c * ev;
+        let cr = if all {
+            let xi = rng::pair_normal(self.seed, key_step, v.ids[i], v.ids[j]);
+            let f = elj::force(r, self.eps, self.sigma_bar) + self.amp_t * w * xi;
+            [f * e[0], f * e[1]]
+        } else {
+            [0.0; 2]
+        };
+        Some(PairForce {
+            r: dr,
+            cr,
+            d: [fdm * e[0], fdm * e[1]],
+            e_c: [e[0], e[1], c],
+        })
+    }
+}
+
+/// Shared mutable access to per-particle arrays for the striped pair loop, which
+/// guarantees that concurrent pairs never touch the same particle.
+#[derive(Clone, Copy)]
+pub struct Shared<T>(*mut T);
+unsafe impl<T: Send> Send for Shared<T> {}
+unsafe impl<T: Send> Sync for Shared<T> {}
+impl<T> Shared<T> {
+    pub fn new(s: &mut [T]) -> Self {
+        Shared(s.as_mut_ptr())
+    }
+    /// # Safety
+    /// `i` must be in bounds and no other thread may access element `i` meanwhile.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn at(&self, i: usize) -> &mut T {
+        unsafe { &mut *self.0.add(i) }
+    }
+}
+
+/// Within-cell pair (growth, dissipative with weight 1, random), no cutoff: force on a.
+#[inline]
+fn cell_pair(
+    k: &Kernel,
+    v: &PairView,
+    a: usize,
+    b: usize,
+    key_step: u64,
+    all: bool,
+) -> ([f64; 2], [f64; 2]) {
+    let (pos, vel) = (v.pos, v.vel);
+    let dr =
+        v.bx.min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
+    let r = (dr[0] * dr[0] + dr[1] * dr[1]).sqrt();
+    let e = if r > 0.0 {
+        [dr[0] / r, dr[1] / r]
+    } else {
+        [1.0, 0.0]
+    };
+    let ev = e[0] * (vel[a][0] - vel[b][0]) + e[1] * (vel[a][1] - vel[b][1]);
+    let fdm = -k.gamma_c * ev;
+    let cr = if all {
+        let xi = rng::pair_normal_purpose(k.seed, key_step, Purpose::CellNoise, v.ids[a], v.ids[b]);
+        let f = k.g + k.amp_c * xi;
+        [f * e[0], f * e[1]]
+    } else {
+        [0.0; 2]
+    };
+    (cr, [fdm * e[0], fdm * e[1]])
+}
+
+/// Computes per-particle forces `f_cr` (Pass::All) and `f_d`, random numbers keyed by
+/// `key_step`. Per particle the terms are summed in a fixed order: own terms, then pairs
+/// stripe by stripe.
+pub fn compute(
+    state: &mut State,
+    nl: &NeighborList,
+    buf: &mut ForceBuffers,
+    k: &Kernel,
+    key_step: u64,
+    pass: Pass,
+) {
+    let all = pass == Pass::All;
     let nc = state.cells.len();
     buf.cell_cr.resize(nc, [0.0; 2]);
     buf.cell_d.resize(nc, [0.0; 2]);
     buf.cell_p.resize(nc, [0.0; 2]);
     let parts = &mut state.particles;
-    let (pos, vel, ids, cell_of) = (&parts.pos, &parts.vel, &parts.id, &parts.cell);
-    let (f_cr_out, f_d_out) = (&mut parts.f_cr, &mut parts.f_d);
-    let bx = &state.sim_box;
-
-    // Pairs between cells.
-    let pairs = &nl.pairs;
-    match pass {
-        Pass::All => {
-            buf.pair_cr
-                .par_chunks_mut(CHUNK)
-                .zip(buf.pair_d.par_chunks_mut(CHUNK))
-                .enumerate()
-                .for_each(|(c, (fcr, fd))| {
-                    let base = c * CHUNK;
-                    for (o, (cr, d)) in fcr.iter_mut().zip(fd.iter_mut()).enumerate() {
-                        let [i, j] = pairs[base + o];
-                        let (i, j) = (i as usize, j as usize);
-                        let dr = bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
-                        let r2 = dr[0] * dr[0] + dr[1] * dr[1];
-                        if r2 >= k.rpp2 {
-                            *cr = [0.0; 2];
-                            *d = [0.0; 2];
-                            continue;
-                        }
-                        let r = r2.sqrt();
-                        let e = [dr[0] / r, dr[1] / r];
-                        let w = 1.0 - r / k.r_pp;
-                        let ev = e[0] * (vel[i][0] - vel[j][0]) + e[1] * (vel[i][1] - vel[j][1]);
-                        let xi = rng::pair_normal(k.seed, key_step, ids[i], ids[j]);
-                        let f = elj::force(r, k.eps, k.sigma_bar) + k.amp_t * w * xi;
-                        *cr = [f * e[0], f * e[1]];
-                        let fdm = -k.gamma_t * w * w * ev;
-                        *d = [fdm * e[0], fdm * e[1]];
-                    }
-                });
-        }
-        Pass::Dissipative => {
-            buf.pair_d.par_chunks_mut(CHUNK).enumerate().for_each(|(c, fd)| {
-                let base = c * CHUNK;
-                for (o, d) in fd.iter_mut().enumerate() {
-                    let [i, j] = pairs[base + o];
-                    let (i, j) = (i as usize, j as usize);
-                    let dr = bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
-                    let r2 = dr[0] * dr[0] + dr[1] * dr[1];
-                    if r2 >= k.rpp2 {
-                        *d = [0.0; 2];
-                        continue;
-                    }
-                    let r = r2.sqrt();
-                    let e = [dr[0] / r, dr[1] / r];
-                    let w = 1.0 - r / k.r_pp;
-                    let ev = e[0] * (vel[i][0] - vel[j][0]) + e[1] * (vel[i][1] - vel[j][1]);
-                    let fdm = -k.gamma_t * w * w * ev;
-                    *d = [fdm * e[0], fdm * e[1]];
-                }
-            });
-        }
-    }
-
-    // Within cells: growth, dissipative (weight 1) and random, no cutoff.
+    let view = PairView {
+        pos: &parts.pos,
+        vel: &parts.vel,
+        ids: &parts.id,
+        bx: &state.sim_box,
+    };
     let cells = &state.cells;
     buf.cell_cr
         .par_iter_mut()
@@ -196,62 +256,114 @@ pub fn compute(state: &mut State, nl: &NeighborList, buf: &mut ForceBuffers, k: 
         .zip(buf.cell_p.par_iter_mut())
         .enumerate()
         .for_each(|(c, ((cr, d), p))| {
-            let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
-            let dr = bx.min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
-            let r = (dr[0] * dr[0] + dr[1] * dr[1]).sqrt();
-            let e = if r > 0.0 { [dr[0] / r, dr[1] / r] } else { [1.0, 0.0] };
-            let ev = e[0] * (vel[a][0] - vel[b][0]) + e[1] * (vel[a][1] - vel[b][1]);
-            let fdm = -k.gamma_c * ev;
-            *d = [fdm * e[0], fdm * e[1]];
-            if pass == Pass::All {
-                let xi = rng::pair_normal_purpose(k.seed, key_step, Purpose::CellNoise, ids[a], ids[b]);
-                let f = k.g + k.amp_c * xi;
-                *cr = [f * e[0], f * e[1]];
+            let (fcr, fd) = cell_pair(
+                k,
+                &view,
+                cells.a[c] as usize,
+                cells.b[c] as usize,
+                key_step,
+                all,
+            );
+            *d = fd;
+            if all {
+                *cr = fcr;
                 let th = cells.theta[c];
                 *p = [th.cos(), th.sin()];
             }
         });
-
-    // Gather per particle in a fixed order: own pairs, then transposed pairs, then cell.
-    let (pair_cr, pair_d, cell_cr, cell_d, cell_p) =
-        (&buf.pair_cr, &buf.pair_d, &buf.cell_cr, &buf.cell_d, &buf.cell_p);
-    let is_a = |i: usize| cells.a[cell_of[i] as usize] as usize == i;
-    let gather = |i: usize, src: &[[f64; 2]]| -> [f64; 2] {
-        let mut f = [0.0; 2];
-        for q in &src[nl.own_range(i)] {
-            f[0] += q[0];
-            f[1] += q[1];
-        }
-        for &kk in nl.trans(i) {
-            let q = src[kk as usize];
-            f[0] -= q[0];
-            f[1] -= q[1];
-        }
-        f
-    };
-    if pass == Pass::All {
-        f_cr_out.par_iter_mut().enumerate().for_each(|(i, out)| {
-            let mut f = gather(i, pair_cr);
+    // Own terms of each particle: its cell pair, substrate friction and noise, motility.
+    let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
+    let cell_of = &parts.cell;
+    let (f_cr, f_d) = (&mut parts.f_cr, &mut parts.f_d);
+    f_cr.par_iter_mut()
+        .zip(f_d.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (cr, d))| {
             let c = cell_of[i] as usize;
-            let s = if is_a(i) { 1.0 } else { -1.0 };
-            f[0] += s * cell_cr[c][0];
-            f[1] += s * cell_cr[c][1];
-            if k.amp_b > 0.0 {
-                let xi = rng::particle_normal2(k.seed, key_step, ids[i]);
-                f[0] += k.amp_b * xi[0];
-                f[1] += k.amp_b * xi[1];
+            let s = if cells.a[c] as usize == i { 1.0 } else { -1.0 };
+            *d = [
+                s * cell_d[c][0] - k.gamma_b * view.vel[i][0],
+                s * cell_d[c][1] - k.gamma_b * view.vel[i][1],
+            ];
+            if all {
+                let mut f = [s * cell_cr[c][0], s * cell_cr[c][1]];
+                if k.amp_b > 0.0 {
+                    let xi = rng::particle_normal2(k.seed, key_step, view.ids[i]);
+                    f[0] += k.amp_b * xi[0];
+                    f[1] += k.amp_b * xi[1];
+                }
+                f[0] += k.f_mot * cell_p[c][0];
+                f[1] += k.f_mot * cell_p[c][1];
+                *cr = f;
             }
-            f[0] += k.f_mot * cell_p[c][0];
-            f[1] += k.f_mot * cell_p[c][1];
-            *out = f;
+        });
+    // Pairs between cells, Newton's third law through the striped loop; the force on i
+    // is summed in registers, pair by pair in list order.
+    let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
+    if all {
+        buf.pair_e.resize(nl.pairs.len(), [0.0; 3]);
+        let pe = Shared::new(&mut buf.pair_e);
+        nl.for_each_group(|i, js, base| {
+            let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
+            for (o, p) in js.iter().enumerate() {
+                let j = p[1] as usize;
+                // SAFETY: each listed pair belongs to exactly one group.
+                let slot = unsafe { pe.at(base + o) };
+                match k.pair(&view, i, j, key_step, true) {
+                    Some(pf) => {
+                        *slot = pf.e_c;
+                        di[0] += pf.d[0];
+                        di[1] += pf.d[1];
+                        ci[0] += pf.cr[0];
+                        ci[1] += pf.cr[1];
+                        // SAFETY: for_each_group never runs two groups sharing a particle.
+                        unsafe {
+                            let dj = pd.at(j);
+                            dj[0] -= pf.d[0];
+                            dj[1] -= pf.d[1];
+                            let cj = pcr.at(j);
+                            cj[0] -= pf.cr[0];
+                            cj[1] -= pf.cr[1];
+                        }
+                    }
+                    None => *slot = [0.0; 3],
+                }
+            }
+            // SAFETY: as above; i belongs to this group only.
+            unsafe {
+                let d = pd.at(i);
+                d[0] += di[0];
+                d[1] += di[1];
+                let c = pcr.at(i);
+                c[0] += ci[0];
+                c[1] += ci[1];
+            }
+        });
+    } else {
+        let pe = &buf.pair_e;
+        let vel = view.vel;
+        nl.for_each_group(|i, js, base| {
+            let mut di = [0.0; 2];
+            for (o, p) in js.iter().enumerate() {
+                let j = p[1] as usize;
+                let [ex, ey, c] = pe[base + o];
+                let ev = ex * (vel[i][0] - vel[j][0]) + ey * (vel[i][1] - vel[j][1]);
+                let fd = [-c * ev * ex, -c * ev * ey];
+                di[0] += fd[0];
+                di[1] += fd[1];
+                // SAFETY: for_each_group never runs two groups sharing a particle.
+                unsafe {
+                    let dj = pd.at(j);
+                    dj[0] -= fd[0];
+                    dj[1] -= fd[1];
+                }
+            }
+            // SAFETY: as above.
+            unsafe {
+                let d = pd.at(i);
+                d[0] += di[0];
+                d[1] += di[1];
+            }
         });
     }
-    f_d_out.par_iter_mut().enumerate().for_each(|(i, out)| {
-        let mut f = gather(i, pair_d);
-        let c = cell_of[i] as usize;
-        let s = if is_a(i) { 1.0 } else { -1.0 };
-        f[0] += s * cell_d[c][0] - k.gamma_b * vel[i][0];
-        f[1] += s * cell_d[c][1] - k.gamma_b * vel[i][1];
-        *out = f;
-    });
 }

@@ -10,10 +10,14 @@ pub struct SimBox {
 
 impl SimBox {
     pub fn bulk(lx: f64, ly: f64) -> Self {
-        SimBox { l: [Some(lx), Some(ly)] }
+        SimBox {
+            l: [Some(lx), Some(ly)],
+        }
     }
     pub fn strip(ly: f64) -> Self {
-        SimBox { l: [None, Some(ly)] }
+        SimBox {
+            l: [None, Some(ly)],
+        }
     }
     pub fn open() -> Self {
         SimBox { l: [None, None] }

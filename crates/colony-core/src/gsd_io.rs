@@ -53,12 +53,20 @@ impl TrajectoryWriter {
     pub fn write(&mut self, st: &State, config: Option<&str>) -> Result<()> {
         let n = st.particles.len();
         if n == 0 {
-            return Err(ColonyError::traj(&self.path, "no particles left to write (the tissue died out)"));
+            return Err(ColonyError::traj(
+                &self.path,
+                "no particles left to write (the tissue died out)",
+            ));
         }
         let p = &self.path.clone();
         let f = &mut self.file;
         let e = |x: hoomd_gsd::file_layer::WriteError| werr(p, x);
-        let wrapped: Vec<[f64; 2]> = st.particles.pos.iter().map(|r| st.sim_box.wrap(*r)).collect();
+        let wrapped: Vec<[f64; 2]> = st
+            .particles
+            .pos
+            .iter()
+            .map(|r| st.sim_box.wrap(*r))
+            .collect();
         let mut bl = [0.0f64; 2];
         for (k, b) in bl.iter_mut().enumerate() {
             *b = match st.sim_box.l[k] {
@@ -66,44 +74,91 @@ impl TrajectoryWriter {
                 None => 2.0 * (wrapped.iter().map(|r| r[k].abs()).fold(0.0, f64::max) + 3.0),
             };
         }
-        f.write_scalars("configuration/step", [st.step]).map_err(e)?;
-        f.write_scalars("configuration/dimensions", [2u8]).map_err(e)?;
-        f.write_scalars("configuration/box", [bl[0] as f32, bl[1] as f32, 1.0, 0.0, 0.0, 0.0])
+        f.write_scalars("configuration/step", [st.step])
             .map_err(e)?;
+        f.write_scalars("configuration/dimensions", [2u8])
+            .map_err(e)?;
+        f.write_scalars(
+            "configuration/box",
+            [bl[0] as f32, bl[1] as f32, 1.0, 0.0, 0.0, 0.0],
+        )
+        .map_err(e)?;
         f.write_scalars("particles/N", [n as u32]).map_err(e)?;
-        f.write_arrays("particles/types", [[b'A' as i8, 0i8]]).map_err(e)?;
-        f.write_scalars("particles/typeid", std::iter::repeat_n(0u32, n)).map_err(e)?;
-        f.write_arrays("particles/position", wrapped.iter().map(|r| [r[0] as f32, r[1] as f32, 0.0]))
+        f.write_arrays("particles/types", [[b'A' as i8, 0i8]])
+            .map_err(e)?;
+        f.write_scalars("particles/typeid", std::iter::repeat_n(0u32, n))
             .map_err(e)?;
         f.write_arrays(
+            "particles/position",
+            wrapped.iter().map(|r| [r[0] as f32, r[1] as f32, 0.0]),
+        )
+        .map_err(e)?;
+        f.write_arrays(
             "particles/velocity",
-            st.particles.vel.iter().map(|v| [v[0] as f32, v[1] as f32, 0.0]),
+            st.particles
+                .vel
+                .iter()
+                .map(|v| [v[0] as f32, v[1] as f32, 0.0]),
         )
         .map_err(e)?;
         let cells = &st.cells;
         let pc = &st.particles.cell;
-        f.write_scalars("log/particles/id", st.particles.id.iter().copied()).map_err(e)?;
-        f.write_scalars("log/particles/cell_id", pc.iter().map(|&c| cells.id[c as usize]))
+        f.write_scalars("log/particles/id", st.particles.id.iter().copied())
             .map_err(e)?;
-        f.write_scalars("log/particles/polarity", pc.iter().map(|&c| cells.theta[c as usize]))
-            .map_err(e)?;
-        f.write_arrays("log/particles/position_f64", st.particles.pos.iter().copied()).map_err(e)?;
-        f.write_arrays("log/particles/velocity_f64", st.particles.vel.iter().copied()).map_err(e)?;
-        f.write_scalars("log/cells/id", cells.id.iter().copied()).map_err(e)?;
-        f.write_scalars("log/cells/theta", cells.theta.iter().copied()).map_err(e)?;
-        f.write_scalars("log/cells/birth_step", cells.birth_step.iter().copied()).map_err(e)?;
-        f.write_scalars("log/cells/parent", cells.parent.iter().copied()).map_err(e)?;
-        f.write_scalars("log/cells/generation", cells.generation.iter().copied()).map_err(e)?;
         f.write_scalars(
-            "log/colony/counters",
-            [st.next_particle_id, st.next_cell_id, st.n_divisions, st.n_apoptoses],
+            "log/particles/cell_id",
+            pc.iter().map(|&c| cells.id[c as usize]),
         )
         .map_err(e)?;
-        f.write_scalars("log/colony/box", [st.sim_box.l[0].unwrap_or(0.0), st.sim_box.l[1].unwrap_or(0.0)])
+        f.write_scalars(
+            "log/particles/polarity",
+            pc.iter().map(|&c| cells.theta[c as usize]),
+        )
+        .map_err(e)?;
+        f.write_arrays(
+            "log/particles/position_f64",
+            st.particles.pos.iter().copied(),
+        )
+        .map_err(e)?;
+        f.write_arrays(
+            "log/particles/velocity_f64",
+            st.particles.vel.iter().copied(),
+        )
+        .map_err(e)?;
+        f.write_scalars("log/cells/id", cells.id.iter().copied())
+            .map_err(e)?;
+        f.write_scalars("log/cells/theta", cells.theta.iter().copied())
+            .map_err(e)?;
+        f.write_scalars("log/cells/birth_step", cells.birth_step.iter().copied())
+            .map_err(e)?;
+        f.write_scalars("log/cells/parent", cells.parent.iter().copied())
+            .map_err(e)?;
+        f.write_scalars("log/cells/generation", cells.generation.iter().copied())
             .map_err(e)?;
         f.write_scalars(
+            "log/colony/counters",
+            [
+                st.next_particle_id,
+                st.next_cell_id,
+                st.n_divisions,
+                st.n_apoptoses,
+            ],
+        )
+        .map_err(e)?;
+        f.write_scalars(
+            "log/colony/box",
+            [
+                st.sim_box.l[0].unwrap_or(0.0),
+                st.sim_box.l[1].unwrap_or(0.0),
+            ],
+        )
+        .map_err(e)?;
+        f.write_scalars(
             "log/colony/periodic",
-            [u8::from(st.sim_box.l[0].is_some()), u8::from(st.sim_box.l[1].is_some())],
+            [
+                u8::from(st.sim_box.l[0].is_some()),
+                u8::from(st.sim_box.l[1].is_some()),
+            ],
         )
         .map_err(e)?;
         if let Some(c) = config {
@@ -149,7 +204,9 @@ impl Trajectory {
         if f < 0 || f >= n {
             return Err(ColonyError::traj(
                 &self.path,
-                format!("frame {frame} out of range: the file has {n} frames (0..{n}, or -1 for the last)"),
+                format!(
+                    "frame {frame} out of range: the file has {n} frames (0..{n}, or -1 for the last)"
+                ),
             ));
         }
         Ok(f as u64)
@@ -164,14 +221,28 @@ impl Trajectory {
         self.file
             .iter_scalars::<T>(frame, name)
             .map(|it| it.collect())
-            .map_err(|e| ColonyError::traj(&self.path, format!("frame {frame}: missing or bad chunk {name} ({e})")))
+            .map_err(|e| {
+                ColonyError::traj(
+                    &self.path,
+                    format!("frame {frame}: missing or bad chunk {name} ({e})"),
+                )
+            })
     }
 
-    fn arrays<T: hoomd_gsd::file_layer::Type, const M: usize>(&self, frame: u64, name: &str) -> Result<Vec<[T; M]>> {
+    fn arrays<T: hoomd_gsd::file_layer::Type, const M: usize>(
+        &self,
+        frame: u64,
+        name: &str,
+    ) -> Result<Vec<[T; M]>> {
         self.file
             .iter_arrays::<T, M>(frame, name)
             .map(|it| it.collect())
-            .map_err(|e| ColonyError::traj(&self.path, format!("frame {frame}: missing or bad chunk {name} ({e})")))
+            .map_err(|e| {
+                ColonyError::traj(
+                    &self.path,
+                    format!("frame {frame}: missing or bad chunk {name} ({e})"),
+                )
+            })
     }
 
     pub fn step(&self, frame: u64) -> Result<u64> {
@@ -200,14 +271,20 @@ impl Trajectory {
         if pcell.len() != n || pos.len() != n || vel.len() != n || 2 * nc != n {
             return bad("particle and cell arrays have inconsistent lengths");
         }
-        if [theta.len(), birth.len(), parent.len(), generation.len()].iter().any(|&l| l != nc)
+        if [theta.len(), birth.len(), parent.len(), generation.len()]
+            .iter()
+            .any(|&l| l != nc)
             || counters.len() != 4
             || bl.len() != 2
             || per.len() != 2
         {
             return bad("cell or counter arrays have inconsistent lengths");
         }
-        let index: HashMap<u64, u32> = cid.iter().enumerate().map(|(k, &c)| (c, k as u32)).collect();
+        let index: HashMap<u64, u32> = cid
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| (c, k as u32))
+            .collect();
         let mut a = vec![u32::MAX; nc];
         let mut b = vec![u32::MAX; nc];
         let mut cell = Vec::with_capacity(n);

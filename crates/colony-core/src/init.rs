@@ -26,10 +26,15 @@ pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
     let mut st = State::new(bx);
     let sites: Vec<[[f64; 2]; 2]> = match i.kind {
         InitKind::Single => vec![[[-0.5, 0.0], [0.5, 0.0]]],
-        InitKind::Disk => lattice(i.density, None, None, i.radius + 2.0, |c| c[0] * c[0] + c[1] * c[1] <= i.radius * i.radius),
+        InitKind::Disk => lattice(i.density, None, None, i.radius + 2.0, |c| {
+            c[0] * c[0] + c[1] * c[1] <= i.radius * i.radius
+        }),
         InitKind::Band => {
-            let ly = bx.l[1].ok_or_else(|| ColonyError::Config("band needs a periodic y axis".into()))?;
-            lattice(i.density, None, Some(ly), 0.5 * i.width + 2.0, |c| c[0].abs() <= 0.5 * i.width)
+            let ly = bx.l[1]
+                .ok_or_else(|| ColonyError::Config("band needs a periodic y axis".into()))?;
+            lattice(i.density, None, Some(ly), 0.5 * i.width + 2.0, |c| {
+                c[0].abs() <= 0.5 * i.width
+            })
         }
         InitKind::Fill => {
             let (Some(lx), Some(ly)) = (bx.l[0], bx.l[1]) else {
@@ -54,7 +59,8 @@ pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
     };
     if sites.is_empty() {
         return Err(ColonyError::Config(
-            "the initial condition holds no cell: enlarge init.radius / init.width or init.density".into(),
+            "the initial condition holds no cell: enlarge init.radius / init.width or init.density"
+                .into(),
         ));
     }
     let vs = (p.kbt / p.mass).sqrt();

@@ -1,19 +1,23 @@
 //! Neighbour search: a sorted cell list (works for any extent, so it follows an open
 //! colony as it grows) feeding a half Verlet list with a skin. Each build also sorts the
 //! particle storage by cell, which keeps neighbours close in memory.
+//!
+//! Pairs are grouped into stripes (rows of cells along the longer axis). A pair of
+//! stripe s only touches particles of rows s and s+1, so all even stripes can add their
+//! pair forces in parallel, then all odd ones: Newton's third law without locks, and a
+//! per-particle summation order that does not depend on the number of threads.
 
 use crate::error::{ColonyError, Result};
 use crate::state::State;
 use rayon::prelude::*;
-use std::ops::Range;
 
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
-    /// Pairs (i, j) with i < j in storage order, grouped by i.
+    /// Pairs (i, j) with i < j in storage order, grouped by stripe.
     pub pairs: Vec<[u32; 2]>,
-    own_start: Vec<u32>,
-    trans_start: Vec<u32>,
-    trans_idx: Vec<u32>,
+    stripe_start: Vec<u32>,
+    /// Stripes of equal parity touch disjoint particles (false only for tiny boxes).
+    independent: bool,
     /// Positions at the last build, for the skin criterion.
     pub ref_pos: Vec<[f64; 2]>,
     /// List radius R_PP + skin.
@@ -24,16 +28,27 @@ pub struct NeighborList {
 type Key = (i64, i64);
 
 impl NeighborList {
-    /// Pairs whose first particle is i.
-    #[inline]
-    pub fn own_range(&self, i: usize) -> Range<usize> {
-        self.own_start[i] as usize..self.own_start[i + 1] as usize
-    }
-
-    /// Indices of pairs whose second particle is i.
-    #[inline]
-    pub fn trans(&self, i: usize) -> &[u32] {
-        &self.trans_idx[self.trans_start[i] as usize..self.trans_start[i + 1] as usize]
+    /// Calls `f(i, js)` for every particle i with its partners js (j > i), stripes of
+    /// one parity in parallel, then the other. Within a call only particle i and the js
+    /// may be written; calls running at the same time never share a particle.
+    /// `base` is the index of `js[0]` in [`Self::pairs`].
+    pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize) + Sync>(&self, f: F) {
+        let ns = self.stripe_start.len().saturating_sub(1);
+        let run = |s: usize| {
+            let mut base = self.stripe_start[s] as usize;
+            let ps = &self.pairs[base..self.stripe_start[s + 1] as usize];
+            for g in ps.chunk_by(|a, b| a[0] == b[0]) {
+                f(g[0][0] as usize, g, base);
+                base += g.len();
+            }
+        };
+        if self.independent {
+            for parity in 0..2 {
+                (parity..ns).into_par_iter().step_by(2).for_each(run);
+            }
+        } else {
+            (0..ns).for_each(run);
+        }
     }
 
     /// Largest displacement since the last build, squared.
@@ -82,6 +97,30 @@ impl NeighborList {
                 }
             }
         }
+        // Stripes run along the axis with more cells; a periodic one needs an even count.
+        let count = |k: usize| -> i64 {
+            match geo[k].2 {
+                Some(nc) => nc,
+                None => {
+                    let hi = state
+                        .particles
+                        .pos
+                        .iter()
+                        .map(|p| p[k])
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    ((hi - geo[k].0) / geo[k].1).floor() as i64 + 1
+                }
+            }
+        };
+        let major = if count(0) > count(1) { 0 } else { 1 };
+        let minor = 1 - major;
+        if let Some(nc) = geo[major].2 {
+            if nc % 2 == 1 && nc > 3 {
+                let l = bx.l[major].unwrap_or(0.0);
+                geo[major] = (-0.5 * l, l / (nc - 1) as f64, Some(nc - 1));
+            }
+        }
+        self.independent = geo[major].2.is_none_or(|nc| nc % 2 == 0);
         let key_of = |p: &[f64; 2]| -> Key {
             let c = |k: usize| {
                 let (o, s, nc) = geo[k];
@@ -91,7 +130,7 @@ impl NeighborList {
                     None => v,
                 }
             };
-            (c(1), c(0))
+            (c(major), c(minor))
         };
         let keys: Vec<Key> = state.particles.pos.par_iter().map(key_of).collect();
         let mut perm: Vec<u32> = (0..n as u32).collect();
@@ -123,25 +162,45 @@ impl NeighborList {
         let cells = &state.cells;
         let cell_of = &state.particles.cell;
         let r2 = r_list * r_list;
-        let chunks: Vec<(Vec<u32>, Vec<u32>)> = runs
+        let (row0, n_rows) = match geo[major].2 {
+            Some(nc) => (0, nc as usize),
+            None => {
+                let r0 = runs.first().map_or(0, |r| r.0.0);
+                (
+                    r0,
+                    runs.last().map_or(0, |r| r.0.0 - r0 + 1).max(1) as usize,
+                )
+            }
+        };
+        let chunks: Vec<(Vec<[u32; 2]>, Vec<u32>)> = runs
             .par_iter()
             .map(|&((cy, cx), s, e)| {
-                let mut cand: Vec<(u32, u32)> = Vec::with_capacity(9);
+                let mut cand: Vec<(u32, u32, bool)> = Vec::with_capacity(9);
                 for dy in -1..=1 {
                     for dx in -1..=1 {
-                        if let Some(r) = find((wrapk(cy + dy, 1), wrapk(cx + dx, 0))) {
-                            cand.push(r);
+                        let ny = wrapk(cy + dy, major);
+                        if let Some(r) = find((ny, wrapk(cx + dx, minor))) {
+                            // A periodic wrap from the first row to the last.
+                            cand.push((r.0, r.1, ny < cy - 1 || ny > cy + 1));
                         }
                     }
                 }
                 let mut js = Vec::new();
-                let mut counts = Vec::with_capacity((e - s) as usize);
+                let mut stripes = Vec::new();
                 for i in s..e {
                     let iu = i as usize;
                     let c = cell_of[iu] as usize;
-                    let partner = if cells.a[c] == i { cells.b[c] } else { cells.a[c] };
-                    let before = js.len();
-                    for &(cs, ce) in &cand {
+                    let partner = if cells.a[c] == i {
+                        cells.b[c]
+                    } else {
+                        cells.a[c]
+                    };
+                    for &(cs, ce, wrap) in &cand {
+                        let stripe = if wrap {
+                            n_rows as u32 - 1
+                        } else {
+                            (cy - row0) as u32
+                        };
                         for j in cs.max(i + 1)..ce {
                             if j == partner {
                                 continue;
@@ -151,48 +210,39 @@ impl NeighborList {
                                 pos[iu][1] - pos[j as usize][1],
                             ]);
                             if d[0] * d[0] + d[1] * d[1] < r2 {
-                                js.push(j);
+                                js.push([i, j]);
+                                stripes.push(stripe);
                             }
                         }
                     }
-                    counts.push((js.len() - before) as u32);
                 }
-                (js, counts)
+                (js, stripes)
             })
             .collect();
 
-        self.pairs.clear();
-        self.own_start.clear();
-        self.own_start.push(0);
-        let mut i = 0u32;
-        for (js, counts) in &chunks {
-            let mut off = 0usize;
-            for &c in counts {
-                for &j in &js[off..off + c as usize] {
-                    self.pairs.push([i, j]);
-                }
-                off += c as usize;
-                self.own_start.push(self.pairs.len() as u32);
-                i += 1;
+        // Bucket by stripe, keeping the build order within each stripe.
+        let mut count_s = vec![0u32; n_rows + 1];
+        for (_, st) in &chunks {
+            for &x in st {
+                count_s[x as usize + 1] += 1;
             }
         }
-        debug_assert_eq!(i as usize, n);
-        // Transposed index by counting sort, pairs in increasing order.
-        self.trans_start.clear();
-        self.trans_start.resize(n + 1, 0);
-        for p in &self.pairs {
-            self.trans_start[p[1] as usize + 1] += 1;
+        for k in 0..n_rows {
+            count_s[k + 1] += count_s[k];
         }
-        for k in 0..n {
-            self.trans_start[k + 1] += self.trans_start[k];
+        let total = count_s[n_rows] as usize;
+        self.pairs.clear();
+        self.pairs.resize(total, [0, 0]);
+        let mut fill = count_s.clone();
+        for (js, st) in &chunks {
+            for (p, &x) in js.iter().zip(st) {
+                self.pairs[fill[x as usize] as usize] = *p;
+                fill[x as usize] += 1;
+            }
         }
-        self.trans_idx.clear();
-        self.trans_idx.resize(self.pairs.len(), 0);
-        let mut fill: Vec<u32> = self.trans_start[..n].to_vec();
-        for (k, p) in self.pairs.iter().enumerate() {
-            let j = p[1] as usize;
-            self.trans_idx[fill[j] as usize] = k as u32;
-            fill[j] += 1;
+        self.stripe_start = count_s;
+        if n_rows < 4 {
+            self.independent = false;
         }
         self.ref_pos.clear();
         self.ref_pos.extend_from_slice(&state.particles.pos);

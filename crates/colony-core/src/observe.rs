@@ -1,7 +1,5 @@
 //! Scalar observables of the timeseries: kinetic temperature, virial pressure, extent.
 
-use crate::forces::ForceBuffers;
-use crate::neighbor::NeighborList;
 use crate::state::State;
 use rayon::prelude::*;
 
@@ -33,42 +31,25 @@ const CHUNK: usize = 4096;
 fn chunked_sum<F: Fn(usize) -> [f64; 4] + Sync>(n: usize, f: F) -> [f64; 4] {
     let parts: Vec<[f64; 4]> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .map(|c| {
-            (c * CHUNK..((c + 1) * CHUNK).min(n)).fold([0.0; 4], |acc, k| add4(acc, f(k)))
-        })
+        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).fold([0.0; 4], |acc, k| add4(acc, f(k))))
         .collect();
     parts.into_iter().fold([0.0; 4], add4)
 }
 
 /// Total virial of the current forces; kinetic part relative to the mean velocity.
-pub fn virial(state: &State, nl: &NeighborList, buf: &ForceBuffers, mass: f64) -> Virial {
-    let pos = &state.particles.pos;
-    let bx = &state.sim_box;
-    let pair_part = chunked_sum(nl.pairs.len(), |k| {
-        let [i, j] = nl.pairs[k];
-        let (i, j) = (i as usize, j as usize);
-        let r = bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
-        let f = [buf.pair_cr[k][0] + buf.pair_d[k][0], buf.pair_cr[k][1] + buf.pair_d[k][1]];
-        outer(r, f)
-    });
-    let cells = &state.cells;
-    let cell_part = chunked_sum(cells.len(), |c| {
-        let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
-        let r = bx.min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
-        let f = [buf.cell_cr[c][0] + buf.cell_d[c][0], buf.cell_cr[c][1] + buf.cell_d[c][1]];
-        outer(r, f)
-    });
-    let vm = mean_velocity(state);
-    let vel = &state.particles.vel;
+pub fn virial(sim: &crate::Simulation) -> Virial {
+    let w = per_particle_virial(sim);
+    let pair = chunked_sum(w.len(), |i| w[i]);
+    let st = &sim.state;
+    let vm = mean_velocity(st);
+    let vel = &st.particles.vel;
+    let mass = sim.params.mass;
     let kinetic = chunked_sum(vel.len(), |i| {
         let u = [vel[i][0] - vm[0], vel[i][1] - vm[1]];
         let k = outer(u, u);
         [mass * k[0], mass * k[1], mass * k[2], mass * k[3]]
     });
-    Virial {
-        pair: add4(pair_part, cell_part),
-        kinetic,
-    }
+    Virial { pair, kinetic }
 }
 
 pub fn mean_velocity(state: &State) -> [f64; 2] {
@@ -106,12 +87,16 @@ pub fn extent(state: &State) -> (f64, f64) {
         [None, Some(ly)] => {
             let (lo, hi) = pos
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p[0]), b.max(p[0]))
+                });
             let w = hi - lo + 1.0;
             (w, w * ly)
         }
         _ => {
-            let c = pos.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
+            let c = pos
+                .iter()
+                .fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
             let c = [c[0] / n as f64, c[1] / n as f64];
             let rg2 = pos
                 .iter()
@@ -125,39 +110,54 @@ pub fn extent(state: &State) -> (f64, f64) {
 }
 
 /// Per-particle pair virial W_i = ½ Σ_j r_ij ⊗ F_ij as [xx, xy, yx, yy], over all pair
-/// forces (ELJ, growth, pair dissipative and random) that the last step applied. The
-/// forces must match the state: call [`crate::Simulation::prepare`] on a loaded state.
+/// forces (ELJ, growth, pair dissipative and random) of the current state: F^C and F^R
+/// at the positions, keyed by the state's step, F^D with its velocities — exactly the
+/// forces the last step applied. A loaded state needs [`crate::Simulation::prepare`].
 pub fn per_particle_virial(sim: &crate::Simulation) -> Vec<[f64; 4]> {
     let st = &sim.state;
-    let nl = &sim.nlist;
-    let buf = &sim.buf;
-    let pos = &st.particles.pos;
-    let bx = &st.sim_box;
+    let k = sim.kernel();
+    let view = crate::forces::PairView {
+        pos: &st.particles.pos,
+        vel: &st.particles.vel,
+        ids: &st.particles.id,
+        bx: &st.sim_box,
+    };
     let cells = &st.cells;
+    let buf = &sim.buf;
     let cell_of = &st.particles.cell;
-    (0..st.particles.len())
+    let pos = view.pos;
+    let mut w: Vec<[f64; 4]> = (0..st.particles.len())
         .into_par_iter()
         .map(|i| {
-            let mut w = [0.0; 4];
-            let mut add = |k: usize| {
-                // r and F both taken in the pair's stored orientation: r_ij ⊗ F_ij = r_ji ⊗ F_ji.
-                let [p, q] = nl.pairs[k];
-                let (p, q) = (p as usize, q as usize);
-                let r = bx.min_image([pos[p][0] - pos[q][0], pos[p][1] - pos[q][1]]);
-                let f = [buf.pair_cr[k][0] + buf.pair_d[k][0], buf.pair_cr[k][1] + buf.pair_d[k][1]];
-                w = add4(w, outer([0.5 * r[0], 0.5 * r[1]], f));
-            };
-            for k in nl.own_range(i) {
-                add(k);
-            }
-            for &k in nl.trans(i) {
-                add(k as usize);
-            }
             let c = cell_of[i] as usize;
             let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
-            let r = bx.min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
-            let f = [buf.cell_cr[c][0] + buf.cell_d[c][0], buf.cell_cr[c][1] + buf.cell_d[c][1]];
-            add4(w, outer([0.5 * r[0], 0.5 * r[1]], f))
+            let r = st
+                .sim_box
+                .min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
+            let f = [
+                buf.cell_cr[c][0] + buf.cell_d[c][0],
+                buf.cell_cr[c][1] + buf.cell_d[c][1],
+            ];
+            outer([0.5 * r[0], 0.5 * r[1]], f)
         })
-        .collect()
+        .collect();
+    let sw = crate::forces::Shared::new(&mut w);
+    let step = st.step;
+    sim.nlist.for_each_group(|i, js, _| {
+        for p in js {
+            let j = p[1] as usize;
+            if let Some(pf) = k.pair(&view, i, j, step, true) {
+                let f = [pf.cr[0] + pf.d[0], pf.cr[1] + pf.d[1]];
+                let h = outer([0.5 * pf.r[0], 0.5 * pf.r[1]], f);
+                // SAFETY: for_each_group never runs two groups sharing a particle at once.
+                unsafe {
+                    let wi = sw.at(i);
+                    *wi = add4(*wi, h);
+                    let wj = sw.at(j);
+                    *wj = add4(*wj, h);
+                }
+            }
+        }
+    });
+    w
 }

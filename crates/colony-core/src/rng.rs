@@ -33,7 +33,11 @@ pub fn pair_normal(seed: u32, step: u64, id_i: u64, id_j: u64) -> f64 {
 
 #[inline]
 pub fn pair_normal_purpose(seed: u32, step: u64, purpose: Purpose, id_i: u64, id_j: u64) -> f64 {
-    let (lo, hi) = if id_i < id_j { (id_i, id_j) } else { (id_j, id_i) };
+    let (lo, hi) = if id_i < id_j {
+        (id_i, id_j)
+    } else {
+        (id_j, id_i)
+    };
     let mut r = Counter::new(step, purpose as u32, seed)
         .indices(lo32(hi), lo32(lo))
         .make_rng();
@@ -52,7 +56,9 @@ pub fn particle_normal2(seed: u32, step: u64, id: u64) -> [f64; 2] {
 /// A generator for one object (cell or particle) and purpose at a step.
 #[inline]
 pub fn stream(seed: u32, step: u64, purpose: Purpose, id: u64) -> impl rand::Rng {
-    Counter::new(step, purpose as u32, seed).index(id).make_rng()
+    Counter::new(step, purpose as u32, seed)
+        .index(id)
+        .make_rng()
 }
 
 /// Uniform in [0, 1).

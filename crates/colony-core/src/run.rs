@@ -77,7 +77,9 @@ pub struct RunSummary {
 pub fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
     let tmp = path.with_extension("tmp");
     let mut f = std::fs::File::create(&tmp).map_err(|e| ColonyError::io(&tmp, e))?;
-    f.write_all(data).and_then(|_| f.sync_all()).map_err(|e| ColonyError::io(&tmp, e))?;
+    f.write_all(data)
+        .and_then(|_| f.sync_all())
+        .map_err(|e| ColonyError::io(&tmp, e))?;
     std::fs::rename(&tmp, path).map_err(|e| ColonyError::io(path, e))
 }
 
@@ -135,7 +137,7 @@ pub fn run(
         traj.write(&sim.state, Some(&cfg_text))?;
         sim.invalidate_forces();
         last_frame = Some(sim.state.step);
-        sim.virial = Some(observe::virial(&sim.state, &sim.nlist, &sim.buf, p.mass));
+        sim.virial = Some(observe::virial(sim));
         write_row(&mut ts, &ts_path, sim)?;
     }
     let mut div0 = sim.state.n_divisions;
@@ -169,7 +171,10 @@ pub fn run(
             }
             if too_many {
                 status = "max_cells".into();
-                message = Some(format!("stopped at step {s}: {} cells > run.max_cells = {max_cells}", sim.state.cells.len()));
+                message = Some(format!(
+                    "stopped at step {s}: {} cells > run.max_cells = {max_cells}",
+                    sim.state.cells.len()
+                ));
                 break;
             }
             if last_progress.elapsed().as_secs_f64() > 0.5 || last {
@@ -194,9 +199,17 @@ pub fn run(
     })();
     let _ = (div0, apo0);
     if let Err(e) = &result {
-        status = if matches!(e, ColonyError::BlowUp { .. }) { "blew_up" } else { "failed" }.into();
+        status = if matches!(e, ColonyError::BlowUp { .. }) {
+            "blew_up"
+        } else {
+            "failed"
+        }
+        .into();
         message = Some(match last_frame {
-            Some(f) => format!("{e}; the last good frame (step {f}) is in {}", traj_path.display()),
+            Some(f) => format!(
+                "{e}; the last good frame (step {f}) is in {}",
+                traj_path.display()
+            ),
             None => e.to_string(),
         });
     }

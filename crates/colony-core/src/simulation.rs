@@ -39,7 +39,12 @@ pub struct Timers {
 
 impl Timers {
     pub fn total(&self) -> f64 {
-        self.events + self.neighbor + self.forces_all + self.forces_dissipative + self.integrate + self.other
+        self.events
+            + self.neighbor
+            + self.forces_all
+            + self.forces_dissipative
+            + self.integrate
+            + self.other
     }
 }
 
@@ -75,6 +80,10 @@ impl Simulation {
         })
     }
 
+    pub fn kernel(&self) -> &Kernel {
+        &self.kernel
+    }
+
     /// Marks forces for recomputation from scratch before the next step. Done after every
     /// frame write so that a restart from that frame retraces the run bit for bit.
     pub fn invalidate_forces(&mut self) {
@@ -89,9 +98,17 @@ impl Simulation {
 
     fn refresh(&mut self, key_step: u64) -> Result<()> {
         let mut t = std::time::Instant::now();
-        self.nlist.build(&mut self.state, self.params.r_pp, self.params.skin)?;
+        self.nlist
+            .build(&mut self.state, self.params.r_pp, self.params.skin)?;
         lap(&mut t, &mut self.timers.neighbor);
-        forces::compute(&mut self.state, &self.nlist, &mut self.buf, &self.kernel, key_step, Pass::All);
+        forces::compute(
+            &mut self.state,
+            &self.nlist,
+            &mut self.buf,
+            &self.kernel,
+            key_step,
+            Pass::All,
+        );
         lap(&mut t, &mut self.timers.forces_all);
         self.forces_stale = false;
         Ok(())
@@ -164,7 +181,14 @@ impl Simulation {
             lap(&mut t, &mut self.timers.neighbor);
         }
         // 3: all forces at the new positions, noise keyed by this step.
-        forces::compute(&mut self.state, &self.nlist, &mut self.buf, &self.kernel, s, Pass::All);
+        forces::compute(
+            &mut self.state,
+            &self.nlist,
+            &mut self.buf,
+            &self.kernel,
+            s,
+            Pass::All,
+        );
         lap(&mut t, &mut self.timers.forces_all);
         // 4: second half kick.
         let parts = &mut self.state.particles;
@@ -178,13 +202,20 @@ impl Simulation {
             });
         lap(&mut t, &mut self.timers.integrate);
         // 5: dissipative forces with the new velocities.
-        forces::compute(&mut self.state, &self.nlist, &mut self.buf, &self.kernel, s, Pass::Dissipative);
+        forces::compute(
+            &mut self.state,
+            &self.nlist,
+            &mut self.buf,
+            &self.kernel,
+            s,
+            Pass::Dissipative,
+        );
         lap(&mut t, &mut self.timers.forces_dissipative);
         // 6: rotational diffusion of the polarity.
         self.diffuse_polarity(s);
         self.state.step = s;
         if self.want_virial || self.params.barostat.is_some() {
-            self.virial = Some(observe::virial(&self.state, &self.nlist, &self.buf, self.params.mass));
+            self.virial = Some(observe::virial(self));
         }
         if let Some(b) = self.params.barostat.clone() {
             self.barostat(&b)?;
@@ -215,9 +246,15 @@ impl Simulation {
     /// Berendsen: lengths scale by μ = [1 − β_T (Δt/t_P)(P0 − P)]^(1/2).
     fn barostat(&mut self, b: &crate::config::BarostatConfig) -> Result<()> {
         let Some(area) = self.state.sim_box.area() else {
-            return Err(ColonyError::Config("the barostat needs a periodic box".into()));
+            return Err(ColonyError::Config(
+                "the barostat needs a periodic box".into(),
+            ));
         };
-        let vir = self.virial.as_ref().map(|v| v.pressure(area)).unwrap_or(0.0);
+        let vir = self
+            .virial
+            .as_ref()
+            .map(|v| v.pressure(area))
+            .unwrap_or(0.0);
         let mu2 = 1.0 - b.beta_t * (self.params.dt / b.t_p) * (b.p0 - vir);
         if !(mu2 > 0.0) || !mu2.is_finite() {
             return Err(ColonyError::BlowUp {
@@ -241,7 +278,11 @@ impl Simulation {
         let p = &self.params;
         let s = self.state.step;
         let seed = p.seed;
-        let p_apo = if p.apoptosis { 1.0 - (-p.k_a * p.dt).exp() } else { 0.0 };
+        let p_apo = if p.apoptosis {
+            1.0 - (-p.k_a * p.dt).exp()
+        } else {
+            0.0
+        };
         let rc2 = p.r_c * p.r_c;
         let division = p.division;
         let st = &self.state;

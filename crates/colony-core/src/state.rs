@@ -167,7 +167,13 @@ impl State {
 
     /// Divides cell `c`: daughters (a, a′) and (b, b′), a′ = a + offset_a, b′ = b + offset_b.
     /// The mother's slot is reused by the first daughter.
-    pub fn divide(&mut self, c: usize, offset_a: [f64; 2], offset_b: [f64; 2], theta: [f64; 2]) -> Result<()> {
+    pub fn divide(
+        &mut self,
+        c: usize,
+        offset_a: [f64; 2],
+        offset_b: [f64; 2],
+        theta: [f64; 2],
+    ) -> Result<()> {
         let (a, b) = (self.cells.a[c], self.cells.b[c]);
         let mother = self.cells.id[c];
         let generation = self.cells.generation[c] + 1;
@@ -179,7 +185,12 @@ impl State {
         let (pa, pb) = (p.pos[a as usize], p.pos[b as usize]);
         let (va, vb) = (p.vel[a as usize], p.vel[b as usize]);
         let c2 = self.cells.len() as u32;
-        let a2 = p.push(ia2, [pa[0] + offset_a[0], pa[1] + offset_a[1]], va, c as u32);
+        let a2 = p.push(
+            ia2,
+            [pa[0] + offset_a[0], pa[1] + offset_a[1]],
+            va,
+            c as u32,
+        );
         let b2 = p.push(ib2, [pb[0] + offset_b[0], pb[1] + offset_b[1]], vb, c2);
         p.cell[b as usize] = c2;
         let cs = &mut self.cells;
@@ -250,14 +261,24 @@ impl State {
         for c in 0..self.cells.len() {
             let (a, b) = (self.cells.a[c] as usize, self.cells.b[c] as usize);
             if a >= p.len() || b >= p.len() || p.cell[a] as usize != c || p.cell[b] as usize != c {
-                return bad(format!("cell {} does not own its particles", self.cells.id[c]));
+                return bad(format!(
+                    "cell {} does not own its particles",
+                    self.cells.id[c]
+                ));
             }
             if p.id[a] >= p.id[b] {
-                return bad(format!("cell {}: a must have the smaller id", self.cells.id[c]));
+                return bad(format!(
+                    "cell {}: a must have the smaller id",
+                    self.cells.id[c]
+                ));
             }
         }
         if p.len() != 2 * self.cells.len() {
-            return bad(format!("{} particles for {} cells", p.len(), self.cells.len()));
+            return bad(format!(
+                "{} particles for {} cells",
+                p.len(),
+                self.cells.len()
+            ));
         }
         Ok(())
     }

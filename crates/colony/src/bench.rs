@@ -44,7 +44,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
         colony_core::VERSION,
         a.density
     );
-    println!("# machine: {} logical CPUs available", std::thread::available_parallelism().map_or(1, |n| n.get()));
+    println!(
+        "# machine: {} logical CPUs available",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
     println!("particles,threads,steps,seconds,particle_steps_per_s,neighbor_builds");
     for &n in &a.particles {
         let cfg = bench_config(n, a.density);

@@ -9,7 +9,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "colony", version, about = "Growing two-particle-cell colonies: simulation, measurement, theory")]
+#[command(
+    name = "colony",
+    version,
+    about = "Growing two-particle-cell colonies: simulation, measurement, theory"
+)]
 struct Cli {
     /// More log output (-v info, -vv debug).
     #[arg(short, long, action = clap::ArgAction::Count, global = true)]
@@ -57,7 +61,11 @@ fn main() -> ExitCode {
             }
             None => Err(anyhow::anyhow!(
                 "unknown example `{name}`: choose one of {}",
-                EXAMPLES.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+                EXAMPLES
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )),
         },
         Cmd::Bench(a) => bench::run(a),

@@ -38,7 +38,9 @@ pub fn threads_or_default(t: usize) -> usize {
 
 pub fn run(a: RunArgs) -> Result<()> {
     let threads = threads_or_default(a.threads);
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     pool.install(|| run_in_pool(a, threads))
 }
 
@@ -48,17 +50,28 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
             let (dir, traj) = if r.is_dir() {
                 (r.clone(), r.join(TRAJECTORY))
             } else {
-                (r.parent().map_or(PathBuf::from("."), Path::to_path_buf), r.clone())
+                (
+                    r.parent().map_or(PathBuf::from("."), Path::to_path_buf),
+                    r.clone(),
+                )
             };
             let t = Trajectory::open(&traj)?;
             let cfg = match &a.config {
                 Some(p) => Config::from_file(p)?,
                 None if dir.join(CONFIG).exists() => Config::from_file(&dir.join(CONFIG))?,
-                None => Config::from_toml_str(&t.config().context("the trajectory holds no config; give one")?)?,
+                None => Config::from_toml_str(
+                    &t.config()
+                        .context("the trajectory holds no config; give one")?,
+                )?,
             };
             let state = t.read(-1)?;
             let resume = r.is_dir();
-            (cfg, Some(state), if resume { dir } else { a.out.clone() }, resume)
+            (
+                cfg,
+                Some(state),
+                if resume { dir } else { a.out.clone() },
+                resume,
+            )
         }
         None => {
             let cfg = crate::load_config(a.config.as_ref())?;
@@ -79,7 +92,11 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
         None => init::initial_state(&cfg, &params)?,
     };
     if resume && state.step >= total {
-        bail!("the run in {} is already at step {} of {total}; give --steps to extend it", out.display(), state.step);
+        bail!(
+            "the run in {} is already at step {} of {total}; give --steps to extend it",
+            out.display(),
+            state.step
+        );
     }
     let mut sim = Simulation::new(params, state)?;
     let mut prog = ProgressReporter::new(total);
@@ -102,4 +119,3 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     }
     Ok(())
 }
-
