@@ -156,7 +156,7 @@ impl LinePlot {
         }
     }
 
-    /// x-axis label; give the quantity and its unit, e.g. "t·k_a" or "x [σ]".
+    /// x-axis label; give the quantity and its unit, e.g. `"t·k_a"` or `"x [σ]"`.
     pub fn x_label(mut self, s: impl Into<String>) -> Self {
         self.x_label = s.into();
         self

@@ -29,6 +29,10 @@ use crate::table::ProfileTable;
 /// colonies are quasi-1d to within e^{−600} anyway.
 const MAX_R_OVER_LAMBDA: f64 = 600.0;
 
+/// Steps next to r = 0 that are sub-divided, and into how many sub-steps.
+const FINE_STEPS: usize = 16;
+const FINE_SUB: usize = 256;
+
 /// A disk-shaped colony of radius R with delta rim growth Δk·Δx and optional motility.
 ///
 /// With motility the force density is F·[e^{(r−R)/λm} − e^{−(r+R)/λm}]: the paper's
@@ -47,7 +51,7 @@ pub struct RadialColony {
 pub struct RadialSolution {
     /// Radius R.
     pub radius: f64,
-    /// Grid, r[0] = 0, last = R.
+    /// Grid: first point 0, last R.
     pub r: Vec<f64>,
     /// Isotropic pressure P = −(σ_rr + σ_θθ)/2.
     pub p: Vec<f64>,
@@ -216,7 +220,17 @@ impl RadialColony {
             let mut y = y0;
             out.push(y);
             for i in 0..steps {
-                y = rk4_step(&f, i as f64 * h, &y, h);
+                let r = i as f64 * h;
+                if i < FINE_STEPS {
+                    // Near the regular singular point r = 0 the w/r term limits RK4's accuracy;
+                    // sub-stepping the first few steps restores it at negligible cost.
+                    let hs = h / FINE_SUB as f64;
+                    for j in 0..FINE_SUB {
+                        y = rk4_step(&f, r + j as f64 * hs, &y, hs);
+                    }
+                } else {
+                    y = rk4_step(&f, r, &y, h);
+                }
                 if (i + 1) % per == 0 {
                     out.push(y);
                 }
