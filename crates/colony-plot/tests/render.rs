@@ -281,3 +281,27 @@ fn viridis_snapshot_and_phase_diagram_and_grid() {
     decode(&path, 300, 400);
     no_temp_files(dir.path());
 }
+
+#[test]
+fn marker_radius_is_in_data_units() {
+    // One point of radius r and one of radius 2r in the same view: 4× the pixels.
+    let dir = tempfile::tempdir().unwrap();
+    let count = |r: f64| {
+        let path = dir.path().join(format!("r{r}.png"));
+        ScatterPlot::new("")
+            .points(vec![5.0], vec![5.0], vec![1.0])
+            .radius(r)
+            .view((0.0, 10.0), (0.0, 10.0))
+            .value_range(0.0, 1.0)
+            .size(500, 400)
+            .save_png(&path)
+            .unwrap();
+        let img = decode(&path, 500, 400);
+        // The marker is the bright end of viridis; the colour bar holds a few such pixels too.
+        count_near(&img, Rgb(253, 231, 37), 6)
+    };
+    let (a, b) = (count(0.5), count(1.0));
+    let ratio = b as f64 / a as f64;
+    assert!(a > 100, "marker too small: {a} px");
+    assert!((ratio - 4.0).abs() < 0.5, "pixel ratio {ratio} ({a}, {b})");
+}

@@ -50,10 +50,17 @@ fn numerical_solution_matches_bessel_closed_form() {
 
 #[test]
 fn growth_in_the_disk_feeds_the_rim_flux() {
-    // Continuity integrated: ∫0^R r·κ(P_H − P) dr = R·v(R).
+    // Continuity integrated: ∫0^R r·κ(P_H − P) dr = R·v(R), with and without motility.
     let b = bulk(-0.25);
     let big_r = 7.0 * b.lambda();
-    let c = RadialColony::new(b, 0.0, big_r, None).unwrap();
+    let m = Motility::new(0.3, 0.5 * b.lambda()).unwrap();
+    for motility in [None, Some(m)] {
+        rim_flux_balance(b, big_r, motility);
+    }
+}
+
+fn rim_flux_balance(b: colony_theory::BulkParams, big_r: f64, motility: Option<Motility>) {
+    let c = RadialColony::new(b, 0.0, big_r, motility).unwrap();
     let n = 4001;
     let sol = c.solve(n).unwrap();
     let h = big_r / (n - 1) as f64;
