@@ -349,10 +349,11 @@ impl Config {
             m.r_pp > r_m + m.sigma_bar,
             &format!("R_PP > r_m + σ̄ = {:.4}", r_m + m.sigma_bar),
         )?;
+        // r_c matters only when cells divide.
         check(
             "model.r_c",
             m.r_c,
-            m.r_c >= r_m && m.r_c < r_m + m.sigma_bar,
+            !m.division || (m.r_c >= r_m && m.r_c < r_m + m.sigma_bar),
             &format!(
                 "r_c on the ELJ plateau [{:.4}, {:.4}) σ, else the old particles get a kick at division",
                 r_m,
