@@ -429,12 +429,16 @@ impl Config {
             }
         }
         let g = &self.geometry;
+        // The cell list needs three cells of R_PP + skin along a periodic axis.
+        let lmin = 3.0 * (m.r_pp + r.skin);
+        let allowed =
+            format!("a periodic length >= 3·(R_PP + skin) = {lmin:.3}σ (too small for the cutoff)");
         match g.kind {
             GeometryKind::Bulk => {
-                check("geometry.Lx", g.lx, g.lx > 0.0, "Lx > 0")?;
-                check("geometry.Ly", g.ly, g.ly > 0.0, "Ly > 0")?;
+                check("geometry.Lx", g.lx, g.lx >= lmin, &allowed)?;
+                check("geometry.Ly", g.ly, g.ly >= lmin, &allowed)?;
             }
-            GeometryKind::Strip => check("geometry.Ly", g.ly, g.ly > 0.0, "Ly > 0")?,
+            GeometryKind::Strip => check("geometry.Ly", g.ly, g.ly >= lmin, &allowed)?,
             GeometryKind::Colony => {}
         }
         let i = &self.init;

@@ -1,0 +1,131 @@
+//! Same seed, same result: bit-identical on 1 and 2 threads and across a restart.
+
+mod common;
+use colony_core::gsd_io::Trajectory;
+use colony_core::run::{self, NoObserver, TRAJECTORY};
+use colony_core::{Simulation, State};
+
+/// A small motile colony with division and (fast) apoptosis, so events happen often.
+const COLONY: &str = r#"
+[run]
+steps = 600
+seed = 42
+[model]
+units = "simulation"
+G = 16.4
+epsilon = 2.0
+v0 = 0.3
+k_a = 0.5
+gamma_b = 1.0
+[geometry]
+kind = "colony"
+[init]
+kind = "disk"
+radius = 6.0
+density = 0.5
+[output]
+trajectory_every = 300
+timeseries_every = 100
+"#;
+
+fn bits(st: &State) -> Vec<u64> {
+    let p = &st.particles;
+    let mut v: Vec<u64> = p.id.clone();
+    for k in 0..p.len() {
+        v.extend([p.pos[k][0], p.pos[k][1], p.vel[k][0], p.vel[k][1]].map(f64::to_bits));
+    }
+    v.extend(st.cells.id.iter().copied());
+    v.extend(st.cells.theta.iter().map(|t| t.to_bits()));
+    v.push(st.next_particle_id);
+    v.push(st.n_divisions);
+    v.push(st.n_apoptoses);
+    v
+}
+
+fn run_steps(threads: usize, toml: &str, steps: u64) -> State {
+    common::in_pool(threads, || {
+        let mut s: Simulation = common::sim(&common::config(toml));
+        for _ in 0..steps {
+            s.step().expect("step");
+        }
+        s.state
+    })
+}
+
+#[test]
+fn one_and_two_threads_are_bit_identical() {
+    let a = run_steps(1, COLONY, 600);
+    let b = run_steps(2, COLONY, 600);
+    assert!(
+        a.n_divisions > 0 && a.n_apoptoses > 0,
+        "the test needs events: {} div, {} apo",
+        a.n_divisions,
+        a.n_apoptoses
+    );
+    assert_eq!(bits(&a), bits(&b));
+}
+
+#[test]
+fn bulk_with_barostat_is_bit_identical_across_threads() {
+    let toml = r#"
+[run]
+steps = 300
+seed = 9
+[model]
+units = "simulation"
+k_a = 0.5
+[geometry]
+kind = "bulk"
+Lx = 24.0
+Ly = 20.0
+[init]
+kind = "fill"
+density = 0.5
+[barostat]
+P0 = 0.5
+"#;
+    let a = run_steps(1, toml, 300);
+    let b = run_steps(2, toml, 300);
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(
+        a.sim_box.l[0].map(f64::to_bits),
+        b.sim_box.l[0].map(f64::to_bits)
+    );
+}
+
+#[test]
+fn restart_from_a_frame_is_bit_identical() {
+    let cfg = common::config(COLONY);
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    // In one go.
+    let mut s = common::sim(&cfg);
+    run::run(&cfg, &mut s, &one, 600, false, 2, &mut NoObserver).unwrap();
+    // In two parts: stop at 300, restart from the last frame of the trajectory.
+    let mut s = common::sim(&cfg);
+    run::run(&cfg, &mut s, &two, 300, false, 2, &mut NoObserver).unwrap();
+    let st = Trajectory::open(&two.join(TRAJECTORY))
+        .unwrap()
+        .read(-1)
+        .unwrap();
+    assert_eq!(st.step, 300);
+    let mut s = Simulation::new(cfg.params().unwrap(), st).unwrap();
+    run::run(&cfg, &mut s, &two, 600, true, 1, &mut NoObserver).unwrap();
+    let a = Trajectory::open(&one.join(TRAJECTORY)).unwrap();
+    let b = Trajectory::open(&two.join(TRAJECTORY)).unwrap();
+    assert_eq!(a.n_frames(), 3);
+    assert_eq!(b.n_frames(), 3);
+    let (fa, fb) = (a.read(-1).unwrap(), b.read(-1).unwrap());
+    assert_eq!(fa.step, 600);
+    assert!(fa.n_divisions > 0);
+    assert_eq!(bits(&fa), bits(&fb));
+    // The timeseries of the restarted run has each step once.
+    let ts = std::fs::read_to_string(two.join(run::TIMESERIES)).unwrap();
+    let steps: Vec<u64> = ts
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    let expect: Vec<u64> = (0..=6).map(|k| k * 100).collect();
+    assert_eq!(steps, expect);
+}
