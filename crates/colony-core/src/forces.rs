@@ -65,7 +65,7 @@ pub struct ForceBuffers {
     pub cell_p: Vec<[f64; 2]>,
     /// Per listed pair (e_x, e_y, γ_t w²) from the last full pass; positions do not
     /// change between steps 3 and 5, so step 5 needs only the new velocities.
-    pub pair_e: Vec<[f64; 3]>,
+    pub pair_e: Vec<Vec<[f64; 3]>>,
 }
 
 /// Constants of the pair kernels, precomputed once.
@@ -301,14 +301,18 @@ pub fn compute(
     // is summed in registers, pair by pair in list order.
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
     if all {
-        buf.pair_e.resize(nl.pairs.len(), [0.0; 3]);
+        buf.pair_e.resize_with(nl.stripes.len(), Vec::new);
+        for (e, st) in buf.pair_e.iter_mut().zip(&nl.stripes) {
+            e.resize(st.len(), [0.0; 3]);
+        }
         let pe = Shared::new(&mut buf.pair_e);
-        nl.for_each_group(|i, js, base| {
+        nl.for_each_group(|i, js, stripe, off| {
             let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
+            // SAFETY: a stripe is processed by one task at a time.
+            let pe_s = unsafe { pe.at(stripe) };
             for (o, p) in js.iter().enumerate() {
                 let j = p[1] as usize;
-                // SAFETY: each listed pair belongs to exactly one group.
-                let slot = unsafe { pe.at(base + o) };
+                let slot = &mut pe_s[off + o];
                 match k.pair(&view, i, j, key_step, true) {
                     Some(pf) => {
                         *slot = pf.e_c;
@@ -342,11 +346,12 @@ pub fn compute(
     } else {
         let pe = &buf.pair_e;
         let vel = view.vel;
-        nl.for_each_group(|i, js, base| {
+        nl.for_each_group(|i, js, stripe, off| {
             let mut di = [0.0; 2];
+            let pe_s = &pe[stripe];
             for (o, p) in js.iter().enumerate() {
                 let j = p[1] as usize;
-                let [ex, ey, c] = pe[base + o];
+                let [ex, ey, c] = pe_s[off + o];
                 let ev = ex * (vel[i][0] - vel[j][0]) + ey * (vel[i][1] - vel[j][1]);
                 let fd = [-c * ev * ex, -c * ev * ey];
                 di[0] += fd[0];

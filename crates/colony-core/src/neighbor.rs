@@ -13,9 +13,12 @@ use rayon::prelude::*;
 
 #[derive(Clone, Debug, Default)]
 pub struct NeighborList {
-    /// Pairs (i, j) with i < j in storage order, grouped by stripe.
-    pub pairs: Vec<[u32; 2]>,
-    stripe_start: Vec<u32>,
+    /// Pairs (i, j) of each stripe; a pair of stripe s joins particles of rows s, s+1.
+    pub stripes: Vec<Vec<[u32; 2]>>,
+    /// Stripe row of each particle at the last build (clones inherit their original's).
+    row: Vec<u32>,
+    /// Whether the last row wraps onto row 0 (periodic stripe axis).
+    wraps: bool,
     /// Stripes of equal parity touch disjoint particles (false only for tiny boxes).
     independent: bool,
     /// Positions at the last build, for the skin criterion.
@@ -23,23 +26,24 @@ pub struct NeighborList {
     /// List radius R_PP + skin.
     pub r_list: f64,
     pub builds: u64,
+    /// Particles added or removed by patches since the last build; storage order decays.
+    pub patched: usize,
 }
 
 type Key = (i64, i64);
 
 impl NeighborList {
-    /// Calls `f(i, js)` for every particle i with its partners js (j > i), stripes of
-    /// one parity in parallel, then the other. Within a call only particle i and the js
-    /// may be written; calls running at the same time never share a particle.
-    /// `base` is the index of `js[0]` in [`Self::pairs`].
-    pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize) + Sync>(&self, f: F) {
-        let ns = self.stripe_start.len().saturating_sub(1);
+    /// Calls `f(i, js, stripe, offset)` for every particle i with its listed partners js
+    /// (`js` = `stripes[stripe][offset..offset + js.len()]`): stripes of one parity in
+    /// parallel, then the other. Within a call only particle i and the js may be
+    /// written; calls running at the same time never share a particle.
+    pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(&self, f: F) {
+        let ns = self.stripes.len();
         let run = |s: usize| {
-            let mut base = self.stripe_start[s] as usize;
-            let ps = &self.pairs[base..self.stripe_start[s + 1] as usize];
-            for g in ps.chunk_by(|a, b| a[0] == b[0]) {
-                f(g[0][0] as usize, g, base);
-                base += g.len();
+            let mut off = 0;
+            for g in self.stripes[s].chunk_by(|a, b| a[0] == b[0]) {
+                f(g[0][0] as usize, g, s, off);
+                off += g.len();
             }
         };
         if self.independent {
@@ -49,6 +53,85 @@ impl NeighborList {
         } else {
             (0..ns).for_each(run);
         }
+    }
+
+    /// All listed pairs, stripe by stripe.
+    pub fn pairs(&self) -> impl Iterator<Item = &[u32; 2]> {
+        self.stripes.iter().flatten()
+    }
+
+    pub fn n_pairs(&self) -> usize {
+        self.stripes.iter().map(Vec::len).sum()
+    }
+
+    /// The stripe of a pair joining rows ra and rb (adjacent, or last and first).
+    fn stripe_of(&self, ra: u32, rb: u32) -> usize {
+        let (lo, hi) = (ra.min(rb), ra.max(rb));
+        if hi > lo + 1 && self.wraps {
+            hi as usize
+        } else {
+            lo as usize
+        }
+    }
+
+    /// Follows cell divisions without a rebuild: each `clones[k] = (original, clone)`
+    /// (clones are the newest particles, in order) takes over its original's pairs, and
+    /// `cross` are the pairs between the two old partners and their clones.
+    pub fn add_clones(&mut self, clones: &[(u32, u32)], cross: &[[u32; 2]]) {
+        let n_old = self.row.len();
+        self.patched += clones.len();
+        let mut clone_of = vec![u32::MAX; n_old];
+        for &(o, c) in clones {
+            debug_assert_eq!(c as usize, self.row.len());
+            clone_of[o as usize] = c;
+            self.row.push(self.row[o as usize]);
+            self.ref_pos.push(self.ref_pos[o as usize]);
+        }
+        for st in self.stripes.iter_mut() {
+            let n = st.len();
+            for k in 0..n {
+                let [p, q] = st[k];
+                let (cp, cq) = (clone_of[p as usize], clone_of[q as usize]);
+                if cp != u32::MAX {
+                    st.push([cp, q]);
+                }
+                if cq != u32::MAX {
+                    st.push([p, cq]);
+                }
+                if cp != u32::MAX && cq != u32::MAX {
+                    st.push([cp, cq]);
+                }
+            }
+        }
+        for &[p, q] in cross {
+            let s = self.stripe_of(self.row[p as usize], self.row[q as usize]);
+            self.stripes[s].push([p, q]);
+        }
+    }
+
+    /// Follows particle removal without a rebuild: `new_index[old]` is the new index of
+    /// each particle, or `u32::MAX` if it was removed.
+    pub fn remap(&mut self, new_index: &[u32]) {
+        let dead = u32::MAX;
+        self.stripes.par_iter_mut().for_each(|st| {
+            st.retain_mut(|p| {
+                let (a, b) = (new_index[p[0] as usize], new_index[p[1] as usize]);
+                *p = [a, b];
+                a != dead && b != dead
+            });
+        });
+        let n_new = new_index.iter().filter(|&&x| x != dead).count();
+        self.patched += new_index.len() - n_new;
+        let mut row = vec![0; n_new];
+        let mut refp = vec![[0.0; 2]; n_new];
+        for (old, &k) in new_index.iter().enumerate() {
+            if k != dead {
+                row[k as usize] = self.row[old];
+                refp[k as usize] = self.ref_pos[old];
+            }
+        }
+        self.row = row;
+        self.ref_pos = refp;
     }
 
     /// Largest displacement since the last build, squared.
@@ -221,32 +304,25 @@ impl NeighborList {
             .collect();
 
         // Bucket by stripe, keeping the build order within each stripe.
-        let mut count_s = vec![0u32; n_rows + 1];
-        for (_, st) in &chunks {
-            for &x in st {
-                count_s[x as usize + 1] += 1;
-            }
+        for st in self.stripes.iter_mut() {
+            st.clear();
         }
-        for k in 0..n_rows {
-            count_s[k + 1] += count_s[k];
-        }
-        let total = count_s[n_rows] as usize;
-        self.pairs.clear();
-        self.pairs.resize(total, [0, 0]);
-        let mut fill = count_s.clone();
+        self.stripes.resize_with(n_rows, Vec::new);
+        self.stripes.truncate(n_rows);
         for (js, st) in &chunks {
             for (p, &x) in js.iter().zip(st) {
-                self.pairs[fill[x as usize] as usize] = *p;
-                fill[x as usize] += 1;
+                self.stripes[x as usize].push(*p);
             }
         }
-        self.stripe_start = count_s;
+        self.row = keys.iter().map(|k| (k.0 - row0) as u32).collect();
+        self.wraps = geo[major].2.is_some();
         if n_rows < 4 {
             self.independent = false;
         }
         self.ref_pos.clear();
         self.ref_pos.extend_from_slice(&state.particles.pos);
         self.builds += 1;
+        self.patched = 0;
         Ok(())
     }
 }

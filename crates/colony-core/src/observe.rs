@@ -143,7 +143,7 @@ pub fn per_particle_virial(sim: &crate::Simulation) -> Vec<[f64; 4]> {
         .collect();
     let sw = crate::forces::Shared::new(&mut w);
     let step = st.step;
-    sim.nlist.for_each_group(|i, js, _| {
+    sim.nlist.for_each_group(|i, js, _, _| {
         for p in js {
             let j = p[1] as usize;
             if let Some(pf) = k.pair(&view, i, j, step, true) {

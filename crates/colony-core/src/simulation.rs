@@ -18,6 +18,9 @@ pub struct Simulation {
     kernel: Kernel,
     /// Forces do not match the state (after loading, events or a frame write).
     forces_stale: bool,
+    /// The neighbour list must be rebuilt from scratch before the next force pass.
+    needs_build: bool,
+
     /// Virial tensor (pair + kinetic) of the last step, when requested or needed.
     pub virial: Option<observe::Virial>,
     /// Compute the virial during the next step.
@@ -74,6 +77,7 @@ impl Simulation {
             buf: ForceBuffers::default(),
             kernel,
             forces_stale: true,
+            needs_build: true,
             virial: None,
             want_virial: false,
             timers: Timers::default(),
@@ -88,6 +92,7 @@ impl Simulation {
     /// frame write so that a restart from that frame retraces the run bit for bit.
     pub fn invalidate_forces(&mut self) {
         self.forces_stale = true;
+        self.needs_build = true;
     }
 
     /// Events of the last completed step are applied at the start of the next one, so a
@@ -98,8 +103,13 @@ impl Simulation {
 
     fn refresh(&mut self, key_step: u64) -> Result<()> {
         let mut t = std::time::Instant::now();
-        self.nlist
-            .build(&mut self.state, self.params.r_pp, self.params.skin)?;
+        // A list patched by events stays valid; a fresh one is built after loading or a
+        // frame write, so that a restart from that frame retraces the run.
+        if self.needs_build || self.nlist.ref_pos.len() != self.state.particles.len() {
+            self.nlist
+                .build(&mut self.state, self.params.r_pp, self.params.skin)?;
+            self.needs_build = false;
+        }
         lap(&mut t, &mut self.timers.neighbor);
         forces::compute(
             &mut self.state,
@@ -173,7 +183,10 @@ impl Simulation {
             });
         }
         let half_skin = 0.5 * p.skin;
-        let rebuild = self.nlist.max_disp2(&self.state.particles.pos) > half_skin * half_skin;
+        // Rebuild when a particle may have crossed the skin, or when patches by events
+        // have scrambled the storage order enough to cost cache misses.
+        let rebuild = self.nlist.max_disp2(&self.state.particles.pos) > half_skin * half_skin
+            || self.nlist.patched * 20 > self.state.particles.len();
         lap(&mut t, &mut self.timers.integrate);
         if rebuild {
             self.nlist.build(&mut self.state, p.r_pp, p.skin)?;
@@ -329,7 +342,13 @@ impl Simulation {
         dividing.sort_unstable_by_key(|&c| self.state.cells.id[c]);
         let r_d = self.params.r_d;
         let redraw = self.params.polarity == PolarityRule::Redraw;
+        let mut clones = Vec::with_capacity(2 * dividing.len());
+        let mut cross = Vec::with_capacity(4 * dividing.len());
         for c in dividing {
+            let (a, b) = (self.state.cells.a[c], self.state.cells.b[c]);
+            let n = self.state.particles.len() as u32;
+            clones.extend([(a, n), (b, n + 1)]);
+            cross.extend([[a, b], [a, n + 1], [n, b], [n, n + 1]]);
             let mut r = rng::stream(seed, s, Purpose::Division, self.state.cells.id[c]);
             let phi_a = TAU * rng::uniform(&mut r);
             let phi_b = TAU * rng::uniform(&mut r);
@@ -346,7 +365,12 @@ impl Simulation {
                 theta,
             )?;
         }
-        self.state.remove_cells(dying);
+        // The neighbour list follows the events; only forces are recomputed.
+        self.nlist.add_clones(&clones, &cross);
+        if !dying.is_empty() {
+            let new_index = self.state.remove_cells(dying);
+            self.nlist.remap(&new_index);
+        }
         self.forces_stale = true;
         Ok(info)
     }

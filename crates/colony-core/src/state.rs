@@ -205,8 +205,9 @@ impl State {
         Ok(())
     }
 
-    /// Removes the cells at the given indices and their particles.
-    pub fn remove_cells(&mut self, mut idx: Vec<usize>) {
+    /// Removes the cells at the given indices and their particles; returns the new index
+    /// of every particle (`u32::MAX` for removed ones).
+    pub fn remove_cells(&mut self, mut idx: Vec<usize>) -> Vec<u32> {
         idx.sort_unstable();
         idx.dedup();
         let mut dead: Vec<usize> = idx
@@ -214,9 +215,11 @@ impl State {
             .flat_map(|&c| [self.cells.a[c] as usize, self.cells.b[c] as usize])
             .collect();
         dead.sort_unstable_by(|x, y| y.cmp(x));
+        let mut slot_of: Vec<u32> = (0..self.particles.len() as u32).collect();
         for i in dead {
             let last = self.particles.len() - 1;
             self.particles.swap_remove(i);
+            slot_of.swap_remove(i);
             if i != last {
                 let c = self.particles.cell[i] as usize;
                 if self.cells.a[c] as usize == last {
@@ -236,6 +239,11 @@ impl State {
             }
             self.n_apoptoses += 1;
         }
+        let mut new_index = vec![u32::MAX; self.particles.len() + 2 * idx.len()];
+        for (k, &old) in slot_of.iter().enumerate() {
+            new_index[old as usize] = k as u32;
+        }
+        new_index
     }
 
     /// Reorders particles (new k = old perm[k]) and fixes the cells' references.

@@ -41,8 +41,7 @@ fn check_complete(bx: SimBox, extent: [f64; 2]) {
     let mut nl = NeighborList::default();
     nl.build(&mut st, 2.8, 0.3).unwrap();
     let mut listed = HashSet::new();
-    nl.for_each_group(|_, _, _| {});
-    for p in &nl.pairs {
+    for p in nl.pairs() {
         let key = (p[0].min(p[1]), p[0].max(p[1]));
         assert!(listed.insert(key), "pair {key:?} listed twice");
     }
@@ -163,4 +162,62 @@ jitter = 0.1
         "energy per particle drifted {} (E0 = {e0}, E1 = {e1})",
         (e1 - e0) / n
     );
+}
+
+/// After divisions and deaths the patched list (no rebuild) still holds every pair
+/// within R_PP exactly once, and never two partners.
+#[test]
+fn list_patched_by_events_stays_complete() {
+    let toml = r#"
+[run]
+steps = 1
+seed = 4
+[model]
+units = "simulation"
+k_a = 2.0
+[geometry]
+kind = "strip"
+Ly = 15.0
+[init]
+kind = "band"
+width = 10.0
+"#;
+    let mut s = common::sim(&common::config(toml));
+    let (mut events, mut checked) = (0, 0);
+    for _ in 0..400 {
+        let info = s.step().unwrap();
+        events += info.divisions + info.apoptoses;
+        // Forces after step() always match the list; check it now.
+        let st = &s.state;
+        let mut listed = HashSet::new();
+        for p in s.nlist.pairs() {
+            let key = (p[0].min(p[1]), p[0].max(p[1]));
+            assert!(listed.insert(key), "pair listed twice");
+            assert_ne!(
+                st.particles.cell[p[0] as usize], st.particles.cell[p[1] as usize],
+                "partners listed"
+            );
+        }
+        if info.divisions + info.apoptoses > 0 {
+            let pos = &st.particles.pos;
+            for i in 0..pos.len() {
+                for j in i + 1..pos.len() {
+                    if st.particles.cell[i] == st.particles.cell[j] {
+                        continue;
+                    }
+                    let d = st
+                        .sim_box
+                        .min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
+                    if d[0] * d[0] + d[1] * d[1] < s.params.r_pp * s.params.r_pp {
+                        assert!(
+                            listed.contains(&(i as u32, j as u32)),
+                            "pair ({i},{j}) missing after events"
+                        );
+                    }
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(events > 5 && checked > 3, "the test needs events: {events}");
 }
