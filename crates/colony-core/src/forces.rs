@@ -14,11 +14,12 @@ pub mod elj {
     /// r_m = 2^(1/6) σ, the LJ minimum.
     pub const R_M: f64 = 1.122_462_048_309_373;
 
+    /// LJ force magnitude from 1/s (one division fewer when 1/r is known).
     #[inline]
-    fn lj_force(s: f64, eps: f64) -> f64 {
-        let s2 = 1.0 / (s * s);
+    fn lj_force_inv(inv_s: f64, eps: f64) -> f64 {
+        let s2 = inv_s * inv_s;
         let s6 = s2 * s2 * s2;
-        24.0 * eps * s6 * (2.0 * s6 - 1.0) / s
+        24.0 * eps * s6 * (2.0 * s6 - 1.0) * inv_s
     }
 
     #[inline]
@@ -30,10 +31,16 @@ pub mod elj {
     /// Force magnitude −dV/dr (positive = repulsive) at distance r.
     #[inline]
     pub fn force(r: f64, eps: f64, sigma_bar: f64) -> f64 {
-        // Selects instead of branches: r is random from pair to pair, branches mispredict.
+        force_inv(r, 1.0 / r, eps, sigma_bar)
+    }
+
+    /// [`force`] given 1/r as well. Selects instead of branches: r is random from pair
+    /// to pair, so branches would mispredict.
+    #[inline]
+    pub fn force_inv(r: f64, inv_r: f64, eps: f64, sigma_bar: f64) -> f64 {
         let tail = r >= R_M + sigma_bar;
-        let s = if tail { r - sigma_bar } else { r };
-        let f = lj_force(s, eps);
+        let inv_t = 1.0 / (r - sigma_bar);
+        let f = lj_force_inv(if tail { inv_t } else { inv_r }, eps);
         if r < R_M || tail { f } else { 0.0 }
     }
 
@@ -162,7 +169,7 @@ impl Kernel {
         let fdm = -c * ev;
         let cr = if all {
             let xi = rng::pair_normal(self.seed, key_step, v.ids[i], v.ids[j]);
-            let f = elj::force(r, self.eps, self.sigma_bar) + self.amp_t * w * xi;
+            let f = elj::force_inv(r, inv_r, self.eps, self.sigma_bar) + self.amp_t * w * xi;
             [f * e[0], f * e[1]]
         } else {
             [0.0; 2]

@@ -87,7 +87,7 @@ impl NeighborList {
             self.row.push(self.row[o as usize]);
             self.ref_pos.push(self.ref_pos[o as usize]);
         }
-        for st in self.stripes.iter_mut() {
+        self.stripes.par_iter_mut().for_each(|st| {
             let n = st.len();
             for k in 0..n {
                 let [p, q] = st[k];
@@ -102,7 +102,7 @@ impl NeighborList {
                     st.push([cp, cq]);
                 }
             }
-        }
+        });
         for &[p, q] in cross {
             let s = self.stripe_of(self.row[p as usize], self.row[q as usize]);
             self.stripes[s].push([p, q]);
