@@ -1,8 +1,13 @@
 //! `colony`: simulate growing cell colonies on a substrate and measure their mechanics.
 
+mod analyze;
 mod bench;
+mod bulk;
 mod progress;
 mod runcmd;
+mod runplots;
+mod sweep;
+mod theory;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -33,6 +38,14 @@ enum Cmd {
     },
     /// Throughput benchmark on bulk tissue (particle-steps per second).
     Bench(bench::BenchArgs),
+    /// Measure a saved run: profiles, traction balance, fronts, exponents, phase; writes DIR/analysis/.
+    Analyze(analyze::AnalyzeArgs),
+    /// Parameter sweeps: plan, run locally or through SLURM, status, collect, plot.
+    Sweep(sweep::SweepArgs),
+    /// Bulk tissue properties: P_H, ρ_H, growth response κ, λ (fixed-area and barostat runs).
+    Bulk(bulk::BulkArgs),
+    /// Continuum-theory predictions from bulk.json, overlaid on a run's analysis.
+    Theory(theory::TheoryArgs),
 }
 
 pub const EXAMPLES: [(&str, &str); 4] = [
@@ -69,6 +82,10 @@ fn main() -> ExitCode {
             )),
         },
         Cmd::Bench(a) => bench::run(a),
+        Cmd::Analyze(a) => analyze::run(a),
+        Cmd::Sweep(a) => sweep::run(a),
+        Cmd::Bulk(a) => bulk::run(a),
+        Cmd::Theory(a) => theory::run(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -100,9 +100,31 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     }
     let mut sim = Simulation::new(params, state)?;
     let mut prog = ProgressReporter::new(total);
-    let res = run::run(&cfg, &mut sim, &out, total, resume, threads, &mut prog);
+    // In-run measurements when the config has a [measure] section; checked before the run.
+    let mut measure = match cfg.measure {
+        Some(_) => Some(colony_measure::MeasureObserver::new(
+            &cfg,
+            &sim,
+            sim.state.step,
+            total,
+        )?),
+        None => None,
+    };
+    let res = match measure.as_mut() {
+        Some(m) => {
+            let mut both = colony_measure::FanOut {
+                first: &mut prog,
+                second: m,
+            };
+            run::run(&cfg, &mut sim, &out, total, resume, threads, &mut both)
+        }
+        None => run::run(&cfg, &mut sim, &out, total, resume, threads, &mut prog),
+    };
     prog.finish();
     let s = res?;
+    if let Err(e) = crate::runplots::write(&out, sim.params.k_a, sim.params.dt) {
+        log::warn!("plots not written: {e:#}");
+    }
     eprintln!(
         "{}: {} steps to t·k_a = {:.3}, {} cells, {:.2e} particle-steps/s on {} threads, {:.1} s; outputs in {}",
         s.status,
@@ -116,6 +138,16 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     );
     if let Some(m) = s.message {
         eprintln!("{m}");
+    }
+    if let Some(m) = measure {
+        let dir = out.join(colony_measure::observer::ANALYSIS_DIR);
+        let files = m.finish(&mut sim, &out).with_context(|| {
+            format!(
+                "the run finished, but its measurements for {} failed",
+                dir.display()
+            )
+        })?;
+        eprintln!("measurements: {} files in {}", files.len(), dir.display());
     }
     Ok(())
 }
