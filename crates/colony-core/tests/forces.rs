@@ -65,3 +65,41 @@ fn elj_constants_of_the_spec() {
     assert!((f08 - 759.0).abs() < 1.0, "{f08}");
     assert!((elj::force(0.8, 2.0, SB) - 2.0 * f08).abs() < 1e-9);
 }
+
+mod antisymmetry {
+    use colony_core::config::Config;
+    use colony_core::forces::{Kernel, PairView};
+    use colony_core::geometry::SimBox;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// F_ij = −F_ji exactly, for ELJ, dissipative and random parts (the random number
+        /// is keyed by the sorted ids), in open and periodic boxes.
+        #[test]
+        fn pair_forces_are_antisymmetric(
+            x in -1.4f64..1.4, y in -1.4f64..1.4,
+            vx in -1.0f64..1.0, vy in -1.0f64..1.0,
+            ids in (0u64..1000, 1000u64..2000), step in 0u64..1_000_000,
+            periodic in any::<bool>(),
+        ) {
+            let p = Config::default().params().unwrap();
+            let k = Kernel::new(&p);
+            let bx = if periodic { SimBox::bulk(10.0, 10.0) } else { SimBox::open() };
+            // Particle 1 near the periodic edge so the minimum image is exercised.
+            let pos = [[4.6, 4.7], [bx.wrap([4.6 + x, 4.7 + y])[0], bx.wrap([4.6 + x, 4.7 + y])[1]]];
+            let vel = [[0.0, 0.0], [vx, vy]];
+            let idv = [ids.0, ids.1];
+            let v = PairView { pos: &pos, vel: &vel, ids: &idv, bx: &bx };
+            let a = k.pair(&v, 0, 1, step, true);
+            let b = k.pair(&v, 1, 0, step, true);
+            prop_assert_eq!(a.is_some(), b.is_some());
+            if let (Some(a), Some(b)) = (a, b) {
+                for c in 0..2 {
+                    prop_assert_eq!(a.cr[c], -b.cr[c]);
+                    prop_assert_eq!(a.d[c], -b.d[c]);
+                    prop_assert_eq!(a.r[c], -b.r[c]);
+                }
+            }
+        }
+    }
+}
