@@ -1,0 +1,371 @@
+//! `colony sweep`: plan, run (locally or through SLURM), watch, collect and plot parameter sweeps.
+
+use anyhow::{Context, Result, bail};
+use colony_sweep::local::{Event, LocalOptions};
+use colony_sweep::point::{PointOptions, PointOutcome};
+use colony_sweep::slurm::SlurmOptions;
+use colony_sweep::status::Kind;
+use colony_sweep::{PlotOptions, Spec};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    cmd: SweepCmd,
+}
+
+#[derive(clap::Subcommand)]
+enum SweepCmd {
+    /// Make (or extend) a sweep directory from a spec: one directory per point with its config.
+    Plan {
+        /// Sweep spec (TOML): base config, [set], [axes], analysis.
+        spec: PathBuf,
+        /// The sweep directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run the pending points here, N at a time; finished points are skipped.
+    Run {
+        dir: PathBuf,
+        /// Points at once (default: cores / threads per point).
+        #[arg(long, short)]
+        jobs: Option<usize>,
+        /// Threads per point (default: the spec's `threads`).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Also rerun points whose last attempt failed.
+        #[arg(long)]
+        retry_failed: bool,
+    },
+    /// Run one point (what `sweep run` and each SLURM array task call).
+    RunPoint {
+        dir: PathBuf,
+        /// Point index (as in sweep.json) or point name.
+        point: String,
+        #[arg(long)]
+        threads: Option<usize>,
+        #[arg(long)]
+        retry_failed: bool,
+    },
+    /// Write an sbatch job array for the pending points and submit it.
+    Slurm(SlurmArgs),
+    /// Show pending, queued, running, done and failed points.
+    Status {
+        dir: PathBuf,
+        /// List every point, not only failed and running ones.
+        #[arg(long)]
+        all: bool,
+    },
+    /// One CSV row per point: parameters and scalar results (default DIR/results.csv).
+    Collect {
+        dir: PathBuf,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Phase diagram over two axes (default DIR/phase-diagram.png).
+    Plot {
+        dir: PathBuf,
+        /// Axis on x (a dotted parameter path, e.g. model.G).
+        #[arg(long)]
+        x: Option<String>,
+        #[arg(long)]
+        y: Option<String>,
+        /// Fix another varying axis: PATH=VALUE (repeatable).
+        #[arg(long = "where", value_name = "PATH=VALUE")]
+        fixed: Vec<String>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+#[derive(clap::Args)]
+struct SlurmArgs {
+    dir: PathBuf,
+    #[arg(long)]
+    partition: Option<String>,
+    /// Time limit per point (sbatch --time, e.g. 02:00:00).
+    #[arg(long)]
+    time: Option<String>,
+    /// CPUs per array task (default: the spec's threads per point).
+    #[arg(long)]
+    cpus_per_task: Option<usize>,
+    /// Memory per array task (sbatch --mem, e.g. 4G).
+    #[arg(long)]
+    mem: Option<String>,
+    #[arg(long)]
+    account: Option<String>,
+    #[arg(long)]
+    qos: Option<String>,
+    /// At most this many array tasks at once.
+    #[arg(long)]
+    max_running: Option<usize>,
+    #[arg(long)]
+    job_name: Option<String>,
+    /// Another #SBATCH option, verbatim (repeatable), e.g. --sbatch-arg=--constraint=avx2.
+    #[arg(long = "sbatch-arg", allow_hyphen_values = true)]
+    sbatch_arg: Vec<String>,
+    /// Threads per point (default: cpus per task).
+    #[arg(long)]
+    threads: Option<usize>,
+    #[arg(long)]
+    retry_failed: bool,
+    /// The colony binary the tasks run (default: this one; it must be visible on the nodes).
+    #[arg(long)]
+    colony: Option<PathBuf>,
+    /// Submit with sbatch (the default).
+    #[arg(long, conflicts_with = "dry_run")]
+    submit: bool,
+    /// Only write the script(s) and print the sbatch command.
+    #[arg(long)]
+    dry_run: bool,
+}
+
+fn exe() -> Result<PathBuf> {
+    std::env::current_exe().context("cannot find the path of this colony binary")
+}
+
+pub fn run(a: SweepArgs) -> Result<()> {
+    match a.cmd {
+        SweepCmd::Plan { spec, out } => {
+            let s = Spec::from_file(&spec)?;
+            let r = colony_sweep::plan(&s, &out)?;
+            let axes: Vec<String> = s
+                .axes
+                .iter()
+                .map(|a| format!("{} ({} values)", a.path, a.values.len()))
+                .collect();
+            println!(
+                "planned {} points over {} in {}",
+                r.points,
+                axes.join(" × "),
+                out.display()
+            );
+            if r.kept > 0 {
+                println!(
+                    "kept {} existing points ({} done), added {}",
+                    r.kept, r.kept_done, r.new_points
+                );
+            }
+            Ok(())
+        }
+        SweepCmd::Run {
+            dir,
+            jobs,
+            threads,
+            retry_failed,
+        } => {
+            let plan = colony_sweep::Plan::load(&dir)?;
+            let per_point = threads.unwrap_or(plan.threads).max(1);
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let jobs = jobs.unwrap_or((cores / per_point).max(1));
+            let opts = LocalOptions {
+                jobs,
+                threads,
+                retry_failed,
+                exe: exe()?,
+            };
+            let total = plan.points.len();
+            let mut finished = 0;
+            let rep = colony_sweep::local::run_local(&dir, &opts, &mut |e| match e {
+                Event::Started { name, .. } => eprintln!("start {name}"),
+                Event::Done {
+                    name,
+                    status,
+                    seconds,
+                    ..
+                } => {
+                    finished += 1;
+                    eprintln!("[{finished} this run] {name}: {status} in {seconds:.1} s");
+                }
+                Event::Failed { name, error, .. } => {
+                    finished += 1;
+                    eprintln!("[{finished} this run] {name}: FAILED: {error}");
+                }
+                Event::Busy { name, .. } => eprintln!("{name}: running elsewhere, skipped"),
+            })?;
+            println!(
+                "{total} points: {} done now, {} were done, {} failed, {} skipped as failed before, {} running elsewhere",
+                rep.done, rep.already_done, rep.failed, rep.skipped_failed, rep.busy
+            );
+            if rep.failed + rep.skipped_failed > 0 {
+                bail!(
+                    "{} points failed; `colony sweep status {}` shows why, --retry-failed runs them again",
+                    rep.failed + rep.skipped_failed,
+                    dir.display()
+                );
+            }
+            Ok(())
+        }
+        SweepCmd::RunPoint {
+            dir,
+            point,
+            threads,
+            retry_failed,
+        } => {
+            let plan = colony_sweep::Plan::load(&dir)?;
+            let index = plan.find(&point)?;
+            let name = &plan.points[index].name;
+            let opts = PointOptions {
+                exe: exe()?,
+                threads,
+                retry_failed,
+            };
+            match colony_sweep::point::run_point(&dir, index, &opts)? {
+                PointOutcome::Done {
+                    attempt,
+                    status,
+                    simulated,
+                } => {
+                    let what = if simulated { "run" } else { "analysed" };
+                    eprintln!("{name}: {status} ({what}, attempt {attempt})");
+                }
+                PointOutcome::AlreadyDone => eprintln!("{name}: already done"),
+                PointOutcome::Busy => eprintln!("{name}: another process is running it; skipped"),
+                PointOutcome::SkippedFailed(e) => {
+                    bail!("{name} failed before ({e}); give --retry-failed to run it again")
+                }
+                PointOutcome::Failed {
+                    attempt,
+                    stage,
+                    error,
+                } => {
+                    bail!("{name}: attempt {attempt} failed in {stage}: {error}")
+                }
+            }
+            Ok(())
+        }
+        SweepCmd::Slurm(s) => {
+            let opts = SlurmOptions {
+                partition: s.partition,
+                time: s.time,
+                cpus_per_task: s.cpus_per_task,
+                mem: s.mem,
+                account: s.account,
+                qos: s.qos,
+                max_running: s.max_running,
+                job_name: s.job_name,
+                extra: s.sbatch_arg,
+                threads: s.threads,
+                retry_failed: s.retry_failed,
+                dry_run: s.dry_run,
+                exe: match s.colony {
+                    Some(p) => p,
+                    None => exe()?,
+                },
+            };
+            let _ = s.submit;
+            let r = colony_sweep::slurm::submit(&s.dir, &opts)?;
+            for n in &r.notes {
+                eprintln!("note: {n}");
+            }
+            println!(
+                "{} points to run; {} done, {} running, {} already queued, {} failed (not resubmitted without --retry-failed)",
+                r.to_run, r.done, r.running, r.queued, r.failed_skipped
+            );
+            for sub in &r.submissions {
+                match &sub.job_id {
+                    Some(id) => println!(
+                        "submitted job array {id}: {} tasks, script {}",
+                        sub.points.len(),
+                        sub.script
+                    ),
+                    None => println!(
+                        "wrote {} ({} tasks), not submitted",
+                        sub.script,
+                        sub.points.len()
+                    ),
+                }
+            }
+            for c in &r.commands {
+                println!("submit with: {c}");
+            }
+            Ok(())
+        }
+        SweepCmd::Status { dir, all } => {
+            let r = colony_sweep::status(&dir)?;
+            let kinds = [
+                Kind::Pending,
+                Kind::Interrupted,
+                Kind::Queued,
+                Kind::Running,
+                Kind::Done,
+                Kind::Failed,
+            ];
+            let counts: Vec<String> = kinds
+                .iter()
+                .map(|k| format!("{} {}", r.count(*k), k.label()))
+                .collect();
+            println!(
+                "{}: {} points: {}",
+                r.name,
+                r.points.len(),
+                counts.join(", ")
+            );
+            if let Some(n) = &r.slurm_note {
+                println!("note: {n}");
+            }
+            for p in &r.points {
+                let show =
+                    all || matches!(p.kind, Kind::Failed | Kind::Running | Kind::Interrupted);
+                if show {
+                    println!(
+                        "  [{}] {:<11} {}  (attempts {}) {}",
+                        p.index,
+                        p.kind.label(),
+                        p.name,
+                        p.attempts,
+                        p.detail
+                    );
+                }
+            }
+            Ok(())
+        }
+        SweepCmd::Collect { dir, out } => {
+            let t = colony_sweep::collect(&dir)?;
+            let path = colony_sweep::collect::write_results(&dir, &t, out.as_deref())?;
+            let done = t
+                .column("state")
+                .map_or(0, |c| t.rows.iter().filter(|r| r[c] == "done").count());
+            println!(
+                "{} rows ({done} done), {} columns: {}",
+                t.rows.len(),
+                t.columns.len(),
+                path.display()
+            );
+            Ok(())
+        }
+        SweepCmd::Plot {
+            dir,
+            x,
+            y,
+            fixed,
+            out,
+        } => {
+            let fixed = fixed
+                .iter()
+                .map(|w| {
+                    w.split_once('=')
+                        .map(|(p, v)| (p.trim().to_string(), v.trim().to_string()))
+                        .with_context(|| {
+                            format!("--where `{w}`: write PATH=VALUE, e.g. model.epsilon=1")
+                        })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let r = colony_sweep::plot(&dir, &PlotOptions { x, y, fixed, out })?;
+            let counts: Vec<String> = r.counts.iter().map(|(p, n)| format!("{p}: {n}")).collect();
+            println!(
+                "phase diagram over ({}, {}): {} points at {} positions ({}) -> {}",
+                r.x,
+                r.y,
+                r.points,
+                r.positions,
+                counts.join(", "),
+                r.path.display()
+            );
+            for n in &r.notes {
+                println!("note: {n}");
+            }
+            Ok(())
+        }
+    }
+}
