@@ -197,11 +197,12 @@ impl NeighborList {
         };
         let major = if count(0) > count(1) { 0 } else { 1 };
         let minor = 1 - major;
-        if let Some(nc) = geo[major].2 {
-            if nc % 2 == 1 && nc > 3 {
-                let l = bx.l[major].unwrap_or(0.0);
-                geo[major] = (-0.5 * l, l / (nc - 1) as f64, Some(nc - 1));
-            }
+        if let Some(nc) = geo[major].2
+            && nc % 2 == 1
+            && nc > 3
+        {
+            let l = bx.l[major].unwrap_or(0.0);
+            geo[major] = (-0.5 * l, l / (nc - 1) as f64, Some(nc - 1));
         }
         self.independent = geo[major].2.is_none_or(|nc| nc % 2 == 0);
         let key_of = |p: &[f64; 2]| -> Key {

@@ -145,24 +145,24 @@ pub fn run(
     let result: Result<()> = (|| {
         while sim.state.step < total_steps {
             let next = sim.state.step + 1;
-            sim.want_virial = next % every_ts == 0 || next == total_steps || obs.wants_virial(next);
+            sim.want_virial =
+                next.is_multiple_of(every_ts) || next == total_steps || obs.wants_virial(next);
             let n_before = sim.state.particles.len();
             sim.step()?;
             particle_steps += n_before as f64;
             obs.after_step(sim)?;
             let s = sim.state.step;
             let last = s == total_steps;
-            if s % every_ts == 0 || last {
+            if s.is_multiple_of(every_ts) || last {
                 write_row(&mut ts, &ts_path, sim)?;
             }
             let extinct = sim.state.cells.is_empty();
             let too_many = sim.state.cells.len() > max_cells;
-            if (every_frame > 0 && s % every_frame == 0) || last || too_many {
-                if !extinct {
-                    traj.write(&sim.state, None)?;
-                    sim.invalidate_forces();
-                    last_frame = Some(s);
-                }
+            if ((every_frame > 0 && s.is_multiple_of(every_frame)) || last || too_many) && !extinct
+            {
+                traj.write(&sim.state, None)?;
+                sim.invalidate_forces();
+                last_frame = Some(s);
             }
             if extinct {
                 status = "extinct".into();

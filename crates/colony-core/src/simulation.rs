@@ -269,7 +269,7 @@ impl Simulation {
             .map(|v| v.pressure(area))
             .unwrap_or(0.0);
         let mu2 = 1.0 - b.beta_t * (self.params.dt / b.t_p) * (b.p0 - vir);
-        if !(mu2 > 0.0) || !mu2.is_finite() {
+        if mu2.is_nan() || mu2 <= 0.0 || !mu2.is_finite() {
             return Err(ColonyError::BlowUp {
                 step: self.state.step,
                 reason: format!("barostat scale factor squared {mu2} is not positive (P = {vir})"),
