@@ -140,8 +140,6 @@ pub fn run(
         sim.virial = Some(observe::virial(sim));
         write_row(&mut ts, &ts_path, sim)?;
     }
-    let mut div0 = sim.state.n_divisions;
-    let mut apo0 = sim.state.n_apoptoses;
     let result: Result<()> = (|| {
         while sim.state.step < total_steps {
             let next = sim.state.step + 1;
@@ -192,12 +190,9 @@ pub fn run(
                     eta_s: left / rate.max(1e-9),
                 });
             }
-            div0 = sim.state.n_divisions;
-            apo0 = sim.state.n_apoptoses;
         }
         Ok(())
     })();
-    let _ = (div0, apo0);
     if let Err(e) = &result {
         status = if matches!(e, ColonyError::BlowUp { .. }) {
             "blew_up"
