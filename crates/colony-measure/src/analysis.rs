@@ -1,0 +1,870 @@
+//! The analyzer: takes samples (from a running simulation or from saved frames), keeps
+//! the profile accumulators and the time series, and turns them into an [`Analysis`]:
+//! profile tables with errors, traction balances, fronts and speeds, exponents, clusters
+//! and the growth phase.
+
+use crate::error::{MeasureError, Result};
+use crate::options::{Geometry, MeasureOptions, OutputUnits, ProfileKind};
+use crate::profile::{BinFrame, Consts, Events, Profile, ProfileAcc, Row};
+use crate::sample::Sample;
+use crate::shape::{self, Fronts};
+use crate::stats::{self, Estimate};
+use crate::traction::{self, Balance};
+use colony_core::Params;
+use serde::Serialize;
+use std::collections::{HashMap, HashSet};
+
+/// Conversion of simulation units to the output units.
+#[derive(Clone, Debug, Serialize)]
+pub struct Units {
+    pub system: OutputUnits,
+    /// t_out = t[τ] · time_scale.
+    pub time_scale: f64,
+    pub time_label: String,
+    pub v_scale: f64,
+    pub v_label: String,
+    pub rate_scale: f64,
+    pub rate_label: String,
+    pub length_label: String,
+    pub stress_label: String,
+    pub traction_label: String,
+    pub density_label: String,
+}
+
+impl Units {
+    pub fn new(system: OutputUnits, k_a: f64) -> Self {
+        let reduced = system == OutputUnits::Reduced && k_a > 0.0;
+        if reduced {
+            Units {
+                system,
+                time_scale: k_a,
+                time_label: "t·k_a".into(),
+                v_scale: 1.0 / k_a,
+                v_label: "σ·k_a".into(),
+                rate_scale: 1.0 / k_a,
+                rate_label: "k_a".into(),
+                length_label: "σ".into(),
+                stress_label: "ε/σ²".into(),
+                traction_label: "ε/σ³".into(),
+                density_label: "cells/σ²".into(),
+            }
+        } else {
+            Units {
+                system: OutputUnits::Simulation,
+                time_scale: 1.0,
+                time_label: "t [τ]".into(),
+                v_scale: 1.0,
+                v_label: "σ/τ".into(),
+                rate_scale: 1.0,
+                rate_label: "1/τ".into(),
+                length_label: "σ".into(),
+                stress_label: "ε/σ²".into(),
+                traction_label: "ε/σ³".into(),
+                density_label: "cells/σ²".into(),
+            }
+        }
+    }
+}
+
+/// What an analysis is run on.
+#[derive(Clone, Debug)]
+pub struct Context {
+    pub params: Params,
+    pub opts: MeasureOptions,
+    pub geometry: Geometry,
+    pub profiles: Vec<ProfileKind>,
+    /// Box of the run (periodic lengths).
+    pub lx: Option<f64>,
+    pub ly: Option<f64>,
+    pub units: Units,
+}
+
+impl Context {
+    pub fn new(
+        params: Params,
+        opts: MeasureOptions,
+        sim_box: &colony_core::geometry::SimBox,
+    ) -> Result<Self> {
+        opts.validate()?;
+        let geometry = Geometry::of(sim_box)?;
+        let profiles = opts.profiles_for(geometry)?;
+        let units = Units::new(opts.units, params.k_a);
+        if opts.units == OutputUnits::Reduced && params.k_a <= 0.0 {
+            log::warn!("k_a = 0: reduced time t·k_a is undefined, writing simulation units (τ)");
+        }
+        Ok(Context {
+            params,
+            opts,
+            geometry,
+            profiles,
+            lx: sim_box.l[0],
+            ly: sim_box.l[1],
+            units,
+        })
+    }
+
+    /// Steps per output time unit.
+    pub fn steps_per_time(&self) -> f64 {
+        1.0 / (self.params.dt * self.units.time_scale)
+    }
+
+    pub fn time_of(&self, step: u64) -> f64 {
+        step as f64 * self.params.dt * self.units.time_scale
+    }
+
+    /// A window in output time units as an inclusive step range.
+    pub fn window_steps(&self, w: [f64; 2]) -> [u64; 2] {
+        let s = self.steps_per_time();
+        [
+            (w[0] * s).round().max(0.0) as u64,
+            (w[1] * s).round().max(0.0) as u64,
+        ]
+    }
+}
+
+/// One row of the measured time series.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeriesRow {
+    pub step: u64,
+    /// Time in output units.
+    pub t: f64,
+    pub cells: usize,
+    pub boundary_cells: usize,
+    pub x0_left: Option<f64>,
+    pub x0_right: Option<f64>,
+    pub half_width: Option<f64>,
+    pub r0: Option<f64>,
+    pub com: [f64; 2],
+    pub clusters: usize,
+    pub largest_cluster_fraction: f64,
+    pub divisions: u64,
+    pub apoptoses: u64,
+}
+
+/// Data of the last frame for the snapshot plots.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub step: u64,
+    pub t: f64,
+    pub pos: Vec<[f64; 2]>,
+    /// Local pressure (disk average of the per-particle stress).
+    pub local_pressure: Vec<f64>,
+    /// p·outward per particle.
+    pub polarization: Vec<f64>,
+    /// Cell age per particle in output time units.
+    pub age: Vec<f64>,
+    pub boundary: Vec<bool>,
+}
+
+struct PrevCells {
+    step: u64,
+    centre: HashMap<u64, [f64; 2]>,
+}
+
+pub struct Analyzer {
+    pub ctx: Context,
+    /// Inclusive step ranges.
+    pub window: [u64; 2],
+    pub fit_window: [u64; 2],
+    accs: Vec<ProfileAcc>,
+    prev: Option<PrevCells>,
+    series: Vec<SeriesRow>,
+    box_pressure: Vec<(u64, f64)>,
+    last: Option<Sample>,
+    pub source: String,
+}
+
+/// Everything an analysis produces.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    pub ctx: Context,
+    pub source: String,
+    pub window: [u64; 2],
+    pub fit_window: [u64; 2],
+    pub profiles: Vec<(Profile, Option<Balance>)>,
+    pub bulk_pressure: Option<BulkPressure>,
+    pub series: Vec<SeriesRow>,
+    pub fits: Fits,
+    pub phase: Phase,
+    pub snapshot: Option<Snapshot>,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BulkPressure {
+    pub value: f64,
+    pub error: f64,
+    /// Where the bulk was taken (which profile and coordinate range, σ).
+    pub region: String,
+}
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Fits {
+    /// Expansion speed (output velocity units): d(half width)/dt (strip) or dr0/dt (colony).
+    pub speed: Option<Estimate>,
+    pub speed_left: Option<Estimate>,
+    pub speed_right: Option<Estimate>,
+    /// N ∝ t^α over the fit window (t from the start of the run).
+    pub alpha: Option<Estimate>,
+    /// N_b ∝ N^β over the fit window.
+    pub beta: Option<Estimate>,
+    /// dN/dt over the fit window (cells per output time unit).
+    pub growth: Option<Estimate>,
+    pub n_mean: Option<f64>,
+    pub largest_cluster_fraction_mean: Option<f64>,
+    pub largest_cluster_fraction_min: Option<f64>,
+    pub points: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Phase {
+    /// "I", "II", "III", "IV", or null when it cannot be decided.
+    pub phase: Option<String>,
+    pub name: String,
+    pub reason: String,
+    /// True when the deciding number is within two errors of its threshold.
+    pub uncertain: bool,
+    pub numbers: serde_json::Value,
+}
+
+impl Analyzer {
+    /// `window`/`fit_window` in output time units (inclusive); `None` when no profile is wanted.
+    pub fn new(
+        ctx: Context,
+        window: [u64; 2],
+        fit_window: [u64; 2],
+        source: impl Into<String>,
+    ) -> Result<Self> {
+        if window[1] <= window[0] {
+            return Err(MeasureError::Window(format!(
+                "the profile window spans steps {}..{}: it must hold more than one step",
+                window[0], window[1]
+            )));
+        }
+        let consts = Consts {
+            mass: ctx.params.mass,
+            gamma_b: ctx.params.gamma_b,
+            v0: ctx.params.v0,
+        };
+        let mut accs = Vec::new();
+        for &k in &ctx.profiles {
+            let (width, ly, wrap) = match (k, ctx.lx, ctx.ly) {
+                (ProfileKind::Lab, Some(lx), Some(ly)) => {
+                    // Whole bins tile a periodic box.
+                    let n = (lx / ctx.opts.bin_width).round().max(1.0);
+                    (lx / n, ly, Some(n as i64))
+                }
+                (ProfileKind::Lab | ProfileKind::Front, _, Some(ly)) => {
+                    (ctx.opts.bin_width, ly, None)
+                }
+                _ => (ctx.opts.bin_width, 0.0, None),
+            };
+            accs.push(ProfileAcc::new(
+                k,
+                width,
+                ly,
+                ctx.opts.blocks,
+                ctx.opts.kinetic_reference,
+                ctx.opts.stress_assignment,
+                wrap,
+                consts,
+            ));
+        }
+        Ok(Analyzer {
+            ctx,
+            window,
+            fit_window,
+            accs,
+            prev: None,
+            series: Vec::new(),
+            box_pressure: Vec::new(),
+            last: None,
+            source: source.into(),
+        })
+    }
+
+    pub fn in_window(&self, step: u64) -> bool {
+        step >= self.window[0] && step <= self.window[1]
+    }
+
+    fn block_of(&self, step: u64) -> usize {
+        let span = (self.window[1] - self.window[0] + 1) as f64;
+        let b =
+            ((step - self.window[0]) as f64 * self.ctx.opts.blocks as f64 / span).floor() as usize;
+        b.min(self.ctx.opts.blocks - 1)
+    }
+
+    /// Whether the analyzer wants a profile sample (with virial) at `step`.
+    pub fn wants_profile(&self, step: u64) -> bool {
+        !self.accs.is_empty() && self.in_window(step)
+    }
+
+    /// Adds a profile sample: accumulated when inside the window (it must then carry the
+    /// virial); outside, only remembered as the reference for the next sample's events.
+    pub fn add_profile_sample(&mut self, s: &Sample) -> Result<()> {
+        if self.in_window(s.step) && !self.accs.is_empty() {
+            if s.virial.is_none() {
+                return Err(MeasureError::Input(format!(
+                    "the sample at step {} needs its virial",
+                    s.step
+                )));
+            }
+            let block = self.block_of(s.step);
+            let events = self
+                .prev
+                .as_ref()
+                .and_then(|p| events_since(p, s, self.ctx.params.dt));
+            let fronts = shape::strip_fronts(s, self.ctx.opts.front_row);
+            let com = s.com();
+            for acc in &mut self.accs {
+                let (frame, edge) = match acc.kind {
+                    ProfileKind::Lab => match self.ctx.lx {
+                        Some(lx) => (
+                            BinFrame::Lab {
+                                centre: None,
+                                origin: -0.5 * lx,
+                            },
+                            0.0,
+                        ),
+                        None => (
+                            BinFrame::Lab {
+                                centre: fronts.map(|f| f.centre()),
+                                origin: 0.0,
+                            },
+                            0.0,
+                        ),
+                    },
+                    ProfileKind::Front => {
+                        let f = fronts.ok_or_else(|| {
+                            MeasureError::Input("front profile without strip fronts".into())
+                        })?;
+                        (
+                            BinFrame::Front {
+                                left: f.left,
+                                right: f.right,
+                            },
+                            f.half_width(),
+                        )
+                    }
+                    ProfileKind::Radial => (BinFrame::Radial { com }, edge_radius(s, com)),
+                };
+                acc.add(block, s, &frame, events.as_ref(), edge)?;
+            }
+            if let (Some(lx), Some(ly), Some(v)) = (self.ctx.lx, self.ctx.ly, s.virial.as_ref()) {
+                self.box_pressure
+                    .push((s.step, box_pressure(s, v, lx * ly, self.ctx.params.mass)));
+            }
+        }
+        self.prev = Some(PrevCells {
+            step: s.step,
+            centre: s.cell_id.iter().copied().zip(s.cell_centres()).collect(),
+        });
+        Ok(())
+    }
+
+    /// Adds a time-series sample (fronts, N, N_b, r0, clusters).
+    pub fn add_series_sample(&mut self, s: &Sample) {
+        let o = &self.ctx.opts;
+        let fronts: Option<Fronts> = if self.ctx.geometry == Geometry::Strip {
+            shape::strip_fronts(s, o.front_row)
+        } else {
+            None
+        };
+        let boundary = shape::boundary_cells(s, o.boundary_radius, o.boundary_angle);
+        let r0 = if self.ctx.geometry == Geometry::Colony {
+            shape::colony_radius(s, &boundary)
+        } else {
+            None
+        };
+        let cl = shape::clusters(s, o.cluster_link);
+        self.series.push(SeriesRow {
+            step: s.step,
+            t: self.ctx.time_of(s.step),
+            cells: s.n_cells(),
+            boundary_cells: boundary.iter().filter(|&&b| b).count(),
+            x0_left: fronts.map(|f| f.left),
+            x0_right: fronts.map(|f| f.right),
+            half_width: fronts.map(|f| f.half_width()),
+            r0,
+            com: s.com(),
+            clusters: cl.n_clusters,
+            largest_cluster_fraction: cl.largest_fraction,
+            divisions: s.n_divisions,
+            apoptoses: s.n_apoptoses,
+        });
+    }
+
+    /// Keeps `s` (with virial) for the snapshot plots.
+    pub fn set_snapshot(&mut self, s: Sample) {
+        self.last = Some(s);
+    }
+
+    pub fn series_len(&self) -> usize {
+        self.series.len()
+    }
+
+    pub fn last_series_step(&self) -> Option<u64> {
+        self.series.last().map(|r| r.step)
+    }
+
+    pub fn finish(self) -> Result<Analysis> {
+        let mut warnings = Vec::new();
+        let mut profiles = Vec::new();
+        for acc in &self.accs {
+            let samples = acc.total_samples();
+            if samples < 2.0 {
+                return Err(MeasureError::TooFewSamples(format!(
+                    "the {} profile got {} sample(s) in the window t = {:.4}..{:.4} ({}); error bars need at least 2: \
+                     widen the window or sample more often (measure.every, or more trajectory frames)",
+                    acc.kind.name(),
+                    samples,
+                    self.ctx.time_of(self.window[0]),
+                    self.ctx.time_of(self.window[1]),
+                    self.ctx.units.time_label
+                )));
+            }
+            let mut p = acc.finish()?;
+            let bal = traction::balance(acc, &p.bins)?;
+            for (q, n) in &p.rows_left_out {
+                warnings.push(format!(
+                    "{} profile, {q}: {n} bin(s) left out (fewer than 2 blocks with a value)",
+                    acc.kind.name()
+                ));
+            }
+            scale_units(&mut p, &self.ctx.units);
+            profiles.push((p, bal));
+        }
+        let bulk_pressure = self.bulk_pressure()?;
+        let fits = self.fits();
+        let phase = classify(&self.ctx, &fits, bulk_pressure.as_ref(), &self.series);
+        let snapshot = self.last.as_ref().map(|s| snapshot(&self.ctx, s));
+        Ok(Analysis {
+            ctx: self.ctx.clone(),
+            source: self.source.clone(),
+            window: self.window,
+            fit_window: self.fit_window,
+            profiles,
+            bulk_pressure,
+            series: self.series,
+            fits,
+            phase,
+            snapshot,
+            warnings,
+        })
+    }
+
+    /// Pressure in the interior: the whole box (bulk), the bins at least `bulk_depth`
+    /// from the front (strip), or within `edge − bulk_depth` of the centre (colony).
+    fn bulk_pressure(&self) -> Result<Option<BulkPressure>> {
+        if self.ctx.geometry == Geometry::Bulk {
+            let v: Vec<f64> = self.box_pressure.iter().map(|x| x.1).collect();
+            let nb = self.ctx.opts.blocks.min(v.len());
+            if nb < 2 {
+                return Ok(None);
+            }
+            let bm: Vec<f64> = (0..nb)
+                .map(|k| {
+                    let (a, b) = (k * v.len() / nb, (k + 1) * v.len() / nb);
+                    v[a..b].iter().sum::<f64>() / (b - a) as f64
+                })
+                .collect();
+            let (_, e) = stats::mean_err(&bm).unwrap_or((0.0, None));
+            return Ok(Some(BulkPressure {
+                value: v.iter().sum::<f64>() / v.len() as f64,
+                error: e.unwrap_or(0.0),
+                region: "whole periodic box (total virial)".into(),
+            }));
+        }
+        let acc = self
+            .accs
+            .iter()
+            .find(|a| a.kind == ProfileKind::Front)
+            .or_else(|| self.accs.iter().find(|a| a.kind == ProfileKind::Radial));
+        let Some(acc) = acc else { return Ok(None) };
+        let bins = acc.reported_bins()?;
+        let total = acc.total_samples();
+        let edge = acc.edge_sum / total;
+        let depth = self.ctx.opts.bulk_depth;
+        let (sel, region): (Vec<i64>, String) = match acc.kind {
+            ProfileKind::Front => {
+                let dmax = acc.depth_min;
+                let d = depth.unwrap_or(0.5 * dmax);
+                (
+                    bins.iter()
+                        .copied()
+                        .filter(|&k| acc.centre(k) >= d)
+                        .collect(),
+                    format!(
+                        "front profile, distance from the front >= {d:.2} σ (strip half width >= {dmax:.2} σ)"
+                    ),
+                )
+            }
+            _ => {
+                let d = depth.unwrap_or(0.5 * edge);
+                let rmax = edge - d;
+                (
+                    bins.iter()
+                        .copied()
+                        .filter(|&k| acc.centre(k) <= rmax)
+                        .collect(),
+                    format!("radial profile, r <= {rmax:.2} σ (mean edge radius {edge:.2} σ)"),
+                )
+            }
+        };
+        if sel.is_empty() {
+            return Ok(None);
+        }
+        let pressure = |sums: &dyn Fn(i64) -> crate::profile::Sums, samples: f64| -> Option<f64> {
+            if samples <= 0.0 {
+                return None;
+            }
+            let (mut tr, mut area) = (0.0, 0.0);
+            for &k in &sel {
+                let s = sums(k);
+                tr += s.w11 + s.k11 + s.w22 + s.k22;
+                area += acc.area(k);
+            }
+            Some(0.5 * tr / (samples * area))
+        };
+        let tv = pressure(&|k| acc.window_sums(k), total);
+        let blocks = (0..acc.n_blocks).map(|b| pressure(&|k| acc.block_sums(k, b), acc.samples[b]));
+        Ok(
+            crate::profile::block_estimate(tv, blocks).map(|(v, e, _)| BulkPressure {
+                value: v,
+                error: e,
+                region,
+            }),
+        )
+    }
+
+    fn fits(&self) -> Fits {
+        let fw = self.fit_window;
+        let rows: Vec<&SeriesRow> = self
+            .series
+            .iter()
+            .filter(|r| r.step >= fw[0] && r.step <= fw[1])
+            .collect();
+        let nb = self.ctx.opts.blocks;
+        let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+        let n: Vec<f64> = rows.iter().map(|r| r.cells as f64).collect();
+        let sel = |f: &dyn Fn(&SeriesRow) -> Option<f64>| -> (Vec<f64>, Vec<f64>) {
+            rows.iter().filter_map(|r| f(r).map(|v| (r.t, v))).unzip()
+        };
+        let mut fits = Fits {
+            points: rows.len(),
+            ..Default::default()
+        };
+        match self.ctx.geometry {
+            Geometry::Strip => {
+                let (x, y) = sel(&|r| r.half_width);
+                fits.speed = stats::slope_with_block_error(&x, &y, nb);
+                let (x, y) = sel(&|r| r.x0_right);
+                fits.speed_right = stats::slope_with_block_error(&x, &y, nb);
+                let (x, y) = sel(&|r| r.x0_left.map(|v| -v));
+                fits.speed_left = stats::slope_with_block_error(&x, &y, nb);
+            }
+            Geometry::Colony => {
+                let (x, y) = sel(&|r| r.r0);
+                fits.speed = stats::slope_with_block_error(&x, &y, nb);
+            }
+            Geometry::Bulk => {}
+        }
+        // Slopes of σ against output time are already in output velocity units.
+        fits.alpha = stats::power_law_exponent(&t, &n, nb);
+        let nbv: Vec<f64> = rows.iter().map(|r| r.boundary_cells as f64).collect();
+        fits.beta = stats::power_law_exponent(&n, &nbv, nb);
+        fits.growth = stats::slope_with_block_error(&t, &n, nb);
+        if !n.is_empty() {
+            fits.n_mean = Some(n.iter().sum::<f64>() / n.len() as f64);
+            let f: Vec<f64> = rows.iter().map(|r| r.largest_cluster_fraction).collect();
+            fits.largest_cluster_fraction_mean = Some(f.iter().sum::<f64>() / f.len() as f64);
+            fits.largest_cluster_fraction_min = f.iter().copied().reduce(f64::min);
+        }
+        fits
+    }
+}
+
+/// √2·R_g about `com`: the radius of the disk with the same radius of gyration.
+fn edge_radius(s: &Sample, com: [f64; 2]) -> f64 {
+    let n = s.pos.len().max(1) as f64;
+    let rg2 = s
+        .pos
+        .iter()
+        .map(|p| (p[0] - com[0]).powi(2) + (p[1] - com[1]).powi(2))
+        .sum::<f64>()
+        / n;
+    (2.0 * rg2).sqrt()
+}
+
+/// Total virial pressure of a periodic box: (tr ΣW + tr ΣK)/(2A), kinetic part about the
+/// mean velocity (as the engine's total virial).
+pub fn box_pressure(s: &Sample, virial: &[[f64; 4]], area: f64, mass: f64) -> f64 {
+    let vm = s.mean_velocity();
+    let mut tr = 0.0;
+    for (w, v) in virial.iter().zip(&s.vel) {
+        let u = [v[0] - vm[0], v[1] - vm[1]];
+        tr += w[0] + w[3] + mass * (u[0] * u[0] + u[1] * u[1]);
+    }
+    tr / (2.0 * area)
+}
+
+/// Divisions and apoptoses between `prev` and `s`: a cell born since `prev` marks one
+/// division of its parent (one per distinct parent, so a daughter that divided again
+/// counts too); a cell of `prev` that is gone and left no newborn child died.
+fn events_since(prev: &PrevCells, s: &Sample, dt: f64) -> Option<Events> {
+    if s.step <= prev.step {
+        return None;
+    }
+    let bx = s.sim_box;
+    let centres = s.cell_centres();
+    let mut groups: HashMap<u64, ([f64; 2], [f64; 2], f64)> = HashMap::new();
+    for (c, &p) in centres.iter().enumerate() {
+        let id = s.cell_id[c];
+        if prev.centre.contains_key(&id) || s.birth_step[c] < prev.step {
+            continue;
+        }
+        let g = groups.entry(s.parent[c]).or_insert((p, [0.0, 0.0], 0.0));
+        // Average about the first daughter by minimum image (strips are periodic in y).
+        let d = bx.min_image([p[0] - g.0[0], p[1] - g.0[1]]);
+        g.1[0] += d[0];
+        g.1[1] += d[1];
+        g.2 += 1.0;
+    }
+    let present: HashSet<u64> = s.cell_id.iter().copied().collect();
+    let mut divisions: Vec<[f64; 2]> = groups
+        .values()
+        .map(|(r, d, n)| bx.wrap([r[0] + d[0] / n, r[1] + d[1] / n]))
+        .collect();
+    divisions.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let mut apoptoses: Vec<[f64; 2]> = prev
+        .centre
+        .iter()
+        .filter(|(id, _)| !present.contains(id) && !groups.contains_key(id))
+        .map(|(_, p)| *p)
+        .collect();
+    apoptoses.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    Some(Events {
+        dt: (s.step - prev.step) as f64 * dt,
+        divisions,
+        apoptoses,
+    })
+}
+
+fn scale_units(p: &mut Profile, u: &Units) {
+    for (name, rows) in p.quantities.iter_mut() {
+        let f = match name.as_str() {
+            "v_out" | "v_r" => u.v_scale,
+            "division_rate" | "apoptosis_rate" => u.rate_scale,
+            _ => 1.0,
+        };
+        if f != 1.0 {
+            for r in rows.iter_mut() {
+                r.value *= f;
+                r.error *= f;
+            }
+        }
+    }
+}
+
+/// The outward direction at a position: radial from the centre of mass (colony), away
+/// from the strip centre (strip), +x (bulk).
+fn outward(ctx: &Context, p: [f64; 2], com: [f64; 2], centre: f64) -> [f64; 2] {
+    match ctx.geometry {
+        Geometry::Colony => {
+            let d = [p[0] - com[0], p[1] - com[1]];
+            let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            if r > 1e-12 {
+                [d[0] / r, d[1] / r]
+            } else {
+                [1.0, 0.0]
+            }
+        }
+        Geometry::Strip => [if p[0] >= centre { 1.0 } else { -1.0 }, 0.0],
+        Geometry::Bulk => [1.0, 0.0],
+    }
+}
+
+/// Per-particle local pressure: −½ tr of the stress of the disk of radius R about each
+/// particle, kinetic part about the disk's mean velocity.
+pub fn local_pressure(s: &Sample, virial: &[[f64; 4]], radius: f64, mass: f64) -> Vec<f64> {
+    use rayon::prelude::*;
+    let grid = crate::grid::Grid::new(&s.pos, s.sim_box, radius);
+    let area = std::f64::consts::PI * radius * radius;
+    (0..s.pos.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut idx = vec![i];
+            grid.for_neighbors(i, |j, _| idx.push(j));
+            let n = idx.len() as f64;
+            let (mut tw, mut su, mut suu) = (0.0, [0.0; 2], 0.0);
+            for &j in &idx {
+                let w = virial[j];
+                let v = s.vel[j];
+                tw += w[0] + w[3];
+                su[0] += v[0];
+                su[1] += v[1];
+                suu += v[0] * v[0] + v[1] * v[1];
+            }
+            let tk = mass * (suu - (su[0] * su[0] + su[1] * su[1]) / n);
+            (tw + tk) / (2.0 * area)
+        })
+        .collect()
+}
+
+fn snapshot(ctx: &Context, s: &Sample) -> Snapshot {
+    let o = &ctx.opts;
+    let com = s.com();
+    let centre = shape::strip_fronts(s, o.front_row).map_or(0.0, |f| f.centre());
+    let local = match &s.virial {
+        Some(v) => local_pressure(s, v, o.snapshot_radius, ctx.params.mass),
+        None => vec![0.0; s.n_particles()],
+    };
+    let bc = shape::boundary_particles(s, o.boundary_radius, o.boundary_angle);
+    let mut pol = Vec::with_capacity(s.n_particles());
+    let mut age = Vec::with_capacity(s.n_particles());
+    for i in 0..s.n_particles() {
+        let c = s.cell_of[i] as usize;
+        let th = s.theta[c];
+        let e = outward(ctx, s.pos[i], com, centre);
+        pol.push(th.cos() * e[0] + th.sin() * e[1]);
+        age.push(ctx.time_of(s.step.saturating_sub(s.birth_step[c])));
+    }
+    Snapshot {
+        step: s.step,
+        t: ctx.time_of(s.step),
+        pos: s.pos.clone(),
+        local_pressure: local,
+        polarization: pol,
+        age,
+        boundary: bc,
+    }
+}
+
+fn est_json(e: &Option<Estimate>) -> serde_json::Value {
+    serde_json::to_value(e).unwrap_or(serde_json::Value::Null)
+}
+
+/// The growth phase (MODEL.md section 8) with the numbers it was decided from.
+pub fn classify(
+    ctx: &Context,
+    fits: &Fits,
+    bulk: Option<&BulkPressure>,
+    series: &[SeriesRow],
+) -> Phase {
+    let o = &ctx.opts;
+    let mut numbers = serde_json::json!({
+        "largest_cluster_fraction_mean": fits.largest_cluster_fraction_mean,
+        "largest_cluster_fraction_min": fits.largest_cluster_fraction_min,
+        "scattered_fraction_threshold": o.scattered_fraction,
+        "growth_dN_dt": est_json(&fits.growth),
+        "N_mean": fits.n_mean,
+        "finite_growth_threshold": o.finite_growth,
+        "alpha": est_json(&fits.alpha),
+        "bulk_pressure": bulk,
+        "fit_points": fits.points,
+    });
+    let undecided = |reason: String, numbers: serde_json::Value| Phase {
+        phase: None,
+        name: "undecided".into(),
+        reason,
+        uncertain: true,
+        numbers,
+    };
+    if ctx.geometry == Geometry::Bulk {
+        return undecided(
+            "a periodic box has no free edge: phases apply to strips and colonies".into(),
+            numbers,
+        );
+    }
+    if series.last().is_some_and(|r| r.cells == 0) {
+        return Phase {
+            phase: Some("I".into()),
+            name: "finite".into(),
+            reason: "the colony died out".into(),
+            uncertain: false,
+            numbers,
+        };
+    }
+    let (Some(fmean), Some(growth), Some(nmean)) = (
+        fits.largest_cluster_fraction_mean,
+        fits.growth.as_ref(),
+        fits.n_mean,
+    ) else {
+        return undecided(
+            format!(
+                "the fit window holds {} time-series point(s): too few to fit N(t)",
+                fits.points
+            ),
+            numbers,
+        );
+    };
+    if fmean < o.scattered_fraction {
+        return Phase {
+            phase: Some("IV".into()),
+            name: "scattered".into(),
+            reason: format!(
+                "the largest cluster holds on average {:.1}% of the cells, below {:.0}%",
+                100.0 * fmean,
+                100.0 * o.scattered_fraction
+            ),
+            uncertain: (fmean - o.scattered_fraction).abs() < 0.02,
+            numbers,
+        };
+    }
+    let rel = growth.value / nmean;
+    numbers["relative_growth_rate"] = serde_json::json!(rel);
+    let significant = growth.error.is_none_or(|e| growth.value > 3.0 * e);
+    if rel < o.finite_growth || !significant {
+        return Phase {
+            phase: Some("I".into()),
+            name: "finite".into(),
+            reason: format!(
+                "N stopped growing: dN/dt / N = {rel:.4} per {} (threshold {}){}",
+                ctx.units.time_label,
+                o.finite_growth,
+                if significant {
+                    ""
+                } else {
+                    ", and dN/dt is not 3 errors above zero"
+                }
+            ),
+            uncertain: growth
+                .error
+                .is_some_and(|e| (growth.value - o.finite_growth * nmean).abs() < 2.0 * e),
+            numbers,
+        };
+    }
+    let Some(b) = bulk else {
+        return undecided(
+            "the colony grows, but no front or radial profile gives the bulk pressure to tell II from III".into(),
+            numbers,
+        );
+    };
+    let uncertain = b.value.abs() < 2.0 * b.error;
+    let (ph, name) = if b.value < 0.0 {
+        ("II", "growing under tension")
+    } else {
+        ("III", "growing under pressure")
+    };
+    Phase {
+        phase: Some(ph.into()),
+        name: name.into(),
+        reason: format!(
+            "N grows (dN/dt / N = {rel:.4} per {}) and the bulk pressure is {:.4} ± {:.4} {} ({})",
+            ctx.units.time_label, b.value, b.error, ctx.units.stress_label, b.region
+        ),
+        uncertain,
+        numbers,
+    }
+}
+
+impl Analysis {
+    pub fn profile(&self, kind: ProfileKind) -> Option<&(Profile, Option<Balance>)> {
+        self.profiles.iter().find(|(p, _)| p.kind == kind)
+    }
+
+    /// Rows of a quantity of a profile.
+    pub fn rows(&self, kind: ProfileKind, q: &str) -> Option<&Vec<Row>> {
+        self.profile(kind).and_then(|(p, _)| p.quantities.get(q))
+    }
+}

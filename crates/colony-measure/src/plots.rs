@@ -1,0 +1,459 @@
+//! PNG plots of an analysis, drawn with `colony-plot`. A plot that cannot be drawn (no
+//! data) is reported as a warning in `phases.json`, never silently skipped.
+
+use crate::analysis::Analysis;
+use crate::error::Result;
+use crate::options::{Geometry, ProfileKind};
+use crate::output::coordinate;
+use crate::profile::{Profile, Row};
+use crate::traction::Balance;
+use colony_plot::{
+    ColorMap, Legend, LinePlot, LineStyle, Rgb, ScatterPlot, Series, palette, save_grid_png,
+};
+use std::path::{Path, PathBuf};
+
+const BLACK: Rgb = Rgb(20, 20, 20);
+
+/// x of a profile row in the plot: the front profile is drawn as x − x0 = −d, so the
+/// front is at 0 and the bulk to the left, as in the paper.
+fn px(kind: ProfileKind, r: &Row) -> f64 {
+    if kind == ProfileKind::Front {
+        -r.centre
+    } else {
+        r.centre
+    }
+}
+
+fn series_of(kind: ProfileKind, label: &str, rows: &[Row]) -> Series {
+    let x: Vec<f64> = rows.iter().map(|r| px(kind, r)).collect();
+    let y: Vec<f64> = rows.iter().map(|r| r.value).collect();
+    let e: Vec<f64> = rows.iter().map(|r| r.error).collect();
+    Series::new(label, x, y).band(e)
+}
+
+struct Out {
+    files: Vec<PathBuf>,
+    warnings: Vec<String>,
+}
+
+impl Out {
+    fn record(
+        &mut self,
+        path: PathBuf,
+        r: std::result::Result<colony_plot::RenderReport, colony_plot::PlotError>,
+    ) {
+        match r {
+            Ok(rep) => {
+                if rep.skipped_points > 0 {
+                    self.warnings.push(format!(
+                        "{}: {} point(s) not drawn (non-finite or not positive on a log axis)",
+                        path.display(),
+                        rep.skipped_points
+                    ));
+                }
+                self.files.push(path);
+            }
+            Err(e) => self.warnings.push(format!("{}: {e}", path.display())),
+        }
+    }
+}
+
+/// Draws every plot; returns the files and the warnings.
+pub fn draw_all(a: &Analysis, dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>)> {
+    let mut out = Out {
+        files: Vec::new(),
+        warnings: Vec::new(),
+    };
+    snapshots(a, dir, &mut out);
+    for (p, b) in &a.profiles {
+        stress_plot(a, p, dir, &mut out);
+        if let Some(b) = b {
+            balance_plot(a, p, b, dir, &mut out);
+        }
+        motion_plot(a, p, dir, &mut out);
+        density_plot(a, p, dir, &mut out);
+    }
+    growth_plots(a, dir, &mut out);
+    Ok((out.files, out.warnings))
+}
+
+fn title_time(a: &Analysis) -> String {
+    let c = &a.ctx;
+    format!(
+        "averaged over {} = {:.3}..{:.3}",
+        c.units.time_label,
+        c.time_of(a.window[0]),
+        c.time_of(a.window[1])
+    )
+}
+
+fn snapshots(a: &Analysis, dir: &Path, out: &mut Out) {
+    let Some(s) = &a.snapshot else { return };
+    let u = &a.ctx.units;
+    let x: Vec<f64> = s.pos.iter().map(|p| p[0]).collect();
+    let y: Vec<f64> = s.pos.iter().map(|p| p[1]).collect();
+    let head = format!(
+        "{} = {:.3}, N = {} cells",
+        u.time_label,
+        s.t,
+        s.pos.len() / 2
+    );
+    // Colour range from the 98th percentile of |P|, so a few noisy particles do not wash it out.
+    let mut absp: Vec<f64> = s
+        .local_pressure
+        .iter()
+        .map(|v| v.abs())
+        .filter(|v| v.is_finite())
+        .collect();
+    absp.sort_by(f64::total_cmp);
+    let pmax = absp
+        .get((absp.len() as f64 * 0.98) as usize)
+        .copied()
+        .unwrap_or(1.0)
+        .max(1e-12);
+    let path = dir.join("snapshot_pressure.png");
+    let r = ScatterPlot::new(format!(
+        "local pressure (disk of {} σ), {head}",
+        a.ctx.opts.snapshot_radius
+    ))
+    .points(x.clone(), y.clone(), s.local_pressure.clone())
+    .color_map(ColorMap::Diverging)
+    .value_range(-pmax, pmax)
+    .value_label(format!("P [{}]  (< 0: tension)", u.stress_label))
+    .save_png(&path);
+    out.record(path, r);
+    if a.ctx.params.v0 > 0.0 {
+        let path = dir.join("snapshot_polarization.png");
+        let r = ScatterPlot::new(format!("polarization p·n (n outward), {head}"))
+            .points(x.clone(), y.clone(), s.polarization.clone())
+            .color_map(ColorMap::Diverging)
+            .value_range(-1.0, 1.0)
+            .value_label("p·n")
+            .save_png(&path);
+        out.record(path, r);
+    }
+    let path = dir.join("snapshot_age.png");
+    let r = ScatterPlot::new(format!("cell age, {head}"))
+        .points(x, y, s.age.clone())
+        .value_label(format!("age [{}]", u.time_label))
+        .save_png(&path);
+    out.record(path, r);
+}
+
+fn stress_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
+    let k = p.kind;
+    let u = &a.ctx.units;
+    let names: &[(&str, &str)] = if k == ProfileKind::Radial {
+        &[("P", "P"), ("P_r", "P_r = −σ_rr"), ("sigma_tt", "−σ_θθ")]
+    } else {
+        &[
+            ("P", "P"),
+            ("P_x", "P_x = −σ_xx"),
+            ("sigma_yy", "P_y = −σ_yy"),
+        ]
+    };
+    let mut plot = LinePlot::new(format!("stress, {} profile, {}", k.name(), title_time(a)))
+        .x_label(coordinate(k).1)
+        .y_label(format!("pressure [{}]", u.stress_label))
+        .hline(0.0, None)
+        .legend(Legend::LowerLeft);
+    for (i, (q, label)) in names.iter().enumerate() {
+        let Some(rows) = p.quantities.get(*q) else {
+            continue;
+        };
+        // σ components are drawn as pressures (−σ) so all curves share the sign convention.
+        let rows: Vec<Row> = if q.starts_with("sigma") {
+            rows.iter()
+                .map(|r| Row {
+                    value: -r.value,
+                    ..r.clone()
+                })
+                .collect()
+        } else {
+            rows.clone()
+        };
+        plot = plot.series(series_of(k, label, &rows).color(palette(i)));
+    }
+    if k == ProfileKind::Front {
+        plot = plot.vline(0.0, Some("front x0"));
+    }
+    let path = dir.join(format!("stress_{}.png", k.name()));
+    let r = plot.save_png(&path);
+    out.record(path, r);
+}
+
+fn balance_plot(a: &Analysis, p: &Profile, b: &Balance, dir: &Path, out: &mut Out) {
+    let k = p.kind;
+    let u = &a.ctx.units;
+    let p1 = if k == ProfileKind::Radial {
+        "P_r"
+    } else {
+        "P_x"
+    };
+    let mut plot = LinePlot::new(format!(
+        "traction balance, {} profile, {}",
+        k.name(),
+        title_time(a)
+    ))
+    .x_label(coordinate(k).1)
+    .y_label(format!("{p1} [{}]", u.stress_label))
+    .hline(0.0, None)
+    .legend(Legend::LowerLeft);
+    let parts: [(&str, String, LineStyle, Rgb); 5] = [
+        (
+            "virial",
+            format!("virial {p1}"),
+            LineStyle::Solid,
+            palette(0),
+        ),
+        (
+            "friction",
+            "friction part −∫f_fric".into(),
+            LineStyle::Dashed,
+            palette(1),
+        ),
+        (
+            "motility",
+            "motility part −∫f_mot".into(),
+            LineStyle::Dotted,
+            palette(2),
+        ),
+        (
+            "hoop",
+            "hoop part −∫(σ_rr−σ_θθ)/r".into(),
+            LineStyle::Dotted,
+            palette(4),
+        ),
+        ("sum", "sum of the parts".into(), LineStyle::Dashed, BLACK),
+    ];
+    for (key, label, style, color) in parts {
+        let Some(rows) = b.parts.get(key) else {
+            continue;
+        };
+        let mut s = series_of(k, &label, rows).style(style).color(color);
+        if key != "virial" && key != "sum" {
+            // Bands only on the two curves that are compared, to keep the figure legible.
+            let x: Vec<f64> = rows.iter().map(|r| px(k, r)).collect();
+            let y: Vec<f64> = rows.iter().map(|r| r.value).collect();
+            s = Series::new(label, x, y).style(style).color(color);
+        }
+        plot = plot.series(s);
+    }
+    if let Some(t) = b.tension {
+        plot = plot.hline(-t.0, Some("−T"));
+    }
+    let path = dir.join(format!("traction_balance_{}.png", k.name()));
+    let r = plot.save_png(&path);
+    out.record(path, r);
+}
+
+fn motion_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
+    let k = p.kind;
+    let u = &a.ctx.units;
+    let (vq, vl) = if k == ProfileKind::Radial {
+        ("v_r", "v_r")
+    } else {
+        ("v_out", "outward velocity v·n")
+    };
+    let mut panels = Vec::new();
+    if let Some(rows) = p.quantities.get(vq) {
+        panels.push(
+            LinePlot::new(format!("velocity, {} profile, {}", k.name(), title_time(a)))
+                .x_label(coordinate(k).1)
+                .y_label(format!("{vl} [{}]", u.v_label))
+                .hline(0.0, None)
+                .legend(Legend::Hidden)
+                .series(series_of(k, vl, rows).style(LineStyle::Dotted).width(2)),
+        );
+    }
+    if let Some(rows) = p.quantities.get("polarization") {
+        panels.push(
+            LinePlot::new(format!("polarization, {} profile", k.name()))
+                .x_label(coordinate(k).1)
+                .y_label("⟨p·n⟩ (n outward)")
+                .hline(0.0, None)
+                .legend(Legend::Hidden)
+                .series(series_of(k, "⟨p·n⟩", rows).color(palette(2))),
+        );
+    }
+    if panels.is_empty() {
+        return;
+    }
+    let path = dir.join(format!("velocity_polarization_{}.png", k.name()));
+    let r = save_grid_png(&path, &panels, 1, (900, 450));
+    out.record(path, r);
+}
+
+fn density_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
+    let k = p.kind;
+    let u = &a.ctx.units;
+    let mut panels = Vec::new();
+    if let Some(rows) = p.quantities.get("rho") {
+        panels.push(
+            LinePlot::new(format!(
+                "cell density, {} profile, {}",
+                k.name(),
+                title_time(a)
+            ))
+            .x_label(coordinate(k).1)
+            .y_label(format!("ρ [{}]", u.density_label))
+            .legend(Legend::Hidden)
+            .series(series_of(k, "ρ", rows)),
+        );
+    }
+    let mut rates = LinePlot::new("division and apoptosis rates")
+        .x_label(coordinate(k).1)
+        .y_label(format!("rate per cell [{}]", u.rate_label))
+        .legend(Legend::UpperLeft);
+    let mut any = false;
+    for (i, (q, l)) in [
+        ("division_rate", "divisions"),
+        ("apoptosis_rate", "apoptoses"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        if let Some(rows) = p.quantities.get(*q).filter(|r| !r.is_empty()) {
+            rates = rates.series(series_of(k, l, rows).color(palette(i + 1)));
+            any = true;
+        }
+    }
+    if any {
+        panels.push(rates);
+    }
+    if panels.is_empty() {
+        return;
+    }
+    let path = dir.join(format!("density_rates_{}.png", k.name()));
+    let r = save_grid_png(&path, &panels, 1, (900, 450));
+    out.record(path, r);
+}
+
+fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
+    let u = &a.ctx.units;
+    let rows: Vec<_> = a
+        .series
+        .iter()
+        .filter(|r| r.t > 0.0 && r.cells > 0)
+        .collect();
+    if rows.len() >= 2 {
+        let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+        let n: Vec<f64> = rows.iter().map(|r| r.cells as f64).collect();
+        // Guide N ∝ t² through the last point.
+        let (tl, nl) = (t[t.len() - 1], n[n.len() - 1]);
+        let guide: Vec<f64> = t.iter().map(|x| nl * (x / tl).powi(2)).collect();
+        let alpha = a
+            .fits
+            .alpha
+            .as_ref()
+            .map(|e| match e.error {
+                Some(err) => format!(", late α = {:.2} ± {:.2}", e.value, err),
+                None => format!(", late α = {:.2}", e.value),
+            })
+            .unwrap_or_default();
+        let path = dir.join("n_of_t.png");
+        let r = LinePlot::new(format!("number of cells{alpha}"))
+            .x_label(u.time_label.clone())
+            .y_label("N (cells)")
+            .log_x(true)
+            .log_y(true)
+            .legend(Legend::UpperLeft)
+            .series(Series::new("N(t)", t.clone(), n.clone()))
+            .series(
+                Series::new("N ∝ t²", t, guide)
+                    .style(LineStyle::Dashed)
+                    .color(BLACK),
+            )
+            .save_png(&path);
+        out.record(path, r);
+        let nb: Vec<f64> = rows.iter().map(|r| r.boundary_cells as f64).collect();
+        let (nn, bl) = (n[n.len() - 1], nb[nb.len() - 1].max(1.0));
+        let guide: Vec<f64> = n.iter().map(|x| bl * (x / nn).sqrt()).collect();
+        let beta = a
+            .fits
+            .beta
+            .as_ref()
+            .map(|e| match e.error {
+                Some(err) => format!(", late β = {:.2} ± {:.2}", e.value, err),
+                None => format!(", late β = {:.2}", e.value),
+            })
+            .unwrap_or_default();
+        let path = dir.join("nb_vs_n.png");
+        let r = LinePlot::new(format!(
+            "boundary cells (gap > {}° within {} σ){beta}",
+            a.ctx.opts.boundary_angle, a.ctx.opts.boundary_radius
+        ))
+        .x_label("N (cells)")
+        .y_label("N_b (boundary cells)")
+        .log_x(true)
+        .log_y(true)
+        .legend(Legend::UpperLeft)
+        .series(
+            Series::new("N_b(N)", n.clone(), nb)
+                .style(LineStyle::Points)
+                .width(3),
+        )
+        .series(
+            Series::new("N_b ∝ N^(1/2)", n, guide)
+                .style(LineStyle::Dashed)
+                .color(BLACK),
+        )
+        .save_png(&path);
+        out.record(path, r);
+    }
+    let (label, vals): (&str, Vec<(f64, f64)>) = match a.ctx.geometry {
+        Geometry::Strip => (
+            "half width (x0_right − x0_left)/2 [σ]",
+            a.series
+                .iter()
+                .filter_map(|r| r.half_width.map(|v| (r.t, v)))
+                .collect(),
+        ),
+        Geometry::Colony => (
+            "r0 [σ]",
+            a.series
+                .iter()
+                .filter_map(|r| r.r0.map(|v| (r.t, v)))
+                .collect(),
+        ),
+        Geometry::Bulk => return,
+    };
+    if vals.len() < 2 {
+        return;
+    }
+    let (t, x): (Vec<f64>, Vec<f64>) = vals.into_iter().unzip();
+    let mut plot = LinePlot::new(match &a.fits.speed {
+        Some(e) => format!(
+            "front position; speed {:.4}{} {}",
+            e.value,
+            e.error.map_or(String::new(), |v| format!(" ± {v:.4}")),
+            u.v_label
+        ),
+        None => "front position".into(),
+    })
+    .x_label(u.time_label.clone())
+    .y_label(label)
+    .legend(Legend::UpperLeft)
+    .series(Series::new("measured", t.clone(), x.clone()));
+    let fw = [
+        a.ctx.time_of(a.fit_window[0]),
+        a.ctx.time_of(a.fit_window[1]),
+    ];
+    let sel: (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(&x)
+        .filter(|(tt, _)| **tt >= fw[0] && **tt <= fw[1])
+        .map(|(a, b)| (*a, *b))
+        .unzip();
+    if let Some((b, c)) = crate::stats::linear_fit(&sel.0, &sel.1) {
+        let y: Vec<f64> = sel.0.iter().map(|v| c + b * v).collect();
+        plot = plot.series(
+            Series::new("least-squares fit (fit window)", sel.0.clone(), y)
+                .style(LineStyle::Dashed)
+                .color(BLACK),
+        );
+    }
+    let path = dir.join("front.png");
+    let r = plot.save_png(&path);
+    out.record(path, r);
+}

@@ -1,0 +1,144 @@
+//! Traction balance of a motile strip: the virial P_x profile against −∫(f_fric + f_mot)
+//! from the front in (MODEL.md section 8).
+
+mod common;
+
+use colony_core::{Simulation, init};
+use colony_measure::analysis::{Analysis, Analyzer, Context};
+use colony_measure::options::{MeasureOptions, ProfileKind, StressAssignment};
+use colony_measure::sample::{Needs, Sample};
+use common::*;
+
+/// The paper's motile strip point (ε* = 2, G* = 17.8, v0* = 238.5).
+const MOTILE_STRIP: &str = r#"
+[run]
+steps = 10
+seed = 7
+[model]
+units = "reduced"
+G = 17.8
+epsilon = 2.0
+v0 = 238.5
+kBT = 0.03
+[geometry]
+kind = "strip"
+Ly = 20.0
+[init]
+kind = "band"
+width = 10.0
+density = 0.5
+"#;
+
+fn options(asg: StressAssignment) -> MeasureOptions {
+    MeasureOptions {
+        profiles: Some(vec![ProfileKind::Front]),
+        bin_width: 1.0,
+        blocks: 10,
+        stress_assignment: asg,
+        virial_noise: false,
+        plots: false,
+        ..Default::default()
+    }
+}
+
+/// Runs `warm` steps, then samples every `every` steps for `steps` steps into one
+/// analyzer per stress assignment.
+fn measure(text: &str, warm: u64, steps: u64, every: u64) -> (Analysis, Analysis) {
+    let cfg = config(text);
+    let p = cfg.params().unwrap();
+    let st = init::initial_state(&cfg, &p).unwrap();
+    let mut sim = Simulation::new(p.clone(), st).unwrap();
+    for _ in 0..warm {
+        sim.step().unwrap();
+    }
+    let window = [warm + every, warm + steps];
+    let mk = |asg| {
+        let ctx = Context::new(p.clone(), options(asg), &sim.state.sim_box).unwrap();
+        Analyzer::new(ctx, window, window, "test").unwrap()
+    };
+    let (mut bond, mut part) = (mk(StressAssignment::Bond), mk(StressAssignment::Particle));
+    let needs = Needs {
+        virial: true,
+        pairs: true,
+        noise: false,
+    };
+    while sim.state.step < warm + steps {
+        sim.step().unwrap();
+        let s = sim.state.step;
+        if s.is_multiple_of(every) {
+            let sample = Sample::from_sim(&sim, needs);
+            bond.add_profile_sample(&sample).unwrap();
+            part.add_profile_sample(&sample).unwrap();
+        }
+        if s.is_multiple_of(500) {
+            let sample = Sample::from_sim(&sim, Needs::NONE);
+            bond.add_series_sample(&sample);
+            part.add_series_sample(&sample);
+        }
+    }
+    (bond.finish().unwrap(), part.finish().unwrap())
+}
+
+fn parts(a: &Analysis) -> &colony_measure::traction::Balance {
+    a.profile(ProfileKind::Front).unwrap().1.as_ref().unwrap()
+}
+
+#[test]
+fn traction_balance_closes_for_a_motile_strip() {
+    let (bond, part) = measure(MOTILE_STRIP, 5000, 15000, 10);
+    let b = parts(&bond);
+    let dev = b.max_deviation.as_ref().unwrap();
+    // Irving–Kirkwood assignment: closes in every bin within its error.
+    assert!(dev.max_sigma < 4.0, "bond assignment: deviation {dev:?}");
+    // Not vacuous: the motility part is far from zero (its sign depends on how far the
+    // polarities have sorted), and leaving it out breaks the balance.
+    let (t, te) = b.tension.unwrap();
+    assert!(t.abs() > 5.0 * te, "motility tension T = {t} ± {te}");
+    let without_mot = b.parts["deviation"]
+        .iter()
+        .zip(&b.parts["motility"])
+        .map(|(d, m)| (d.value + m.value).abs() / d.error)
+        .fold(0.0, f64::max);
+    assert!(
+        without_mot > 5.0,
+        "dropping the motility part should break the balance ({without_mot:.1} errors)"
+    );
+    // Particle assignment (MODEL.md): same balance away from the surface layer, where it
+    // carries a dipole on the bond scale.
+    let bp = parts(&part);
+    for r in &bp.parts["deviation"] {
+        if r.centre >= 2.5 {
+            assert!(
+                r.value.abs() < 4.0 * r.error,
+                "particle assignment at d = {}: {} ± {}",
+                r.centre,
+                r.value,
+                r.error
+            );
+        }
+    }
+}
+
+/// Longer runs at the default temperature (release mode: `cargo test --release -- --ignored`).
+#[test]
+#[ignore]
+fn traction_balance_closes_for_a_motile_strip_long() {
+    for text in [
+        MOTILE_STRIP.to_string(),
+        MOTILE_STRIP.replace("kBT = 0.03", "kBT = 0.1"),
+    ] {
+        let (bond, _) = measure(&text, 5000, 100_000, 10);
+        let b = parts(&bond);
+        let dev = b.max_deviation.as_ref().unwrap();
+        for k in ["virial", "friction", "motility", "deviation"] {
+            eprintln!(
+                "{k}: {:?}",
+                b.parts[k]
+                    .iter()
+                    .map(|r| format!("{:.2}:{:.3}±{:.3}", r.centre, r.value, r.error))
+                    .collect::<Vec<_>>()
+            );
+        }
+        assert!(dev.max_sigma < 4.0, "bond assignment: deviation {dev:?}");
+    }
+}

@@ -1,0 +1,171 @@
+//! `colony analyze`: the measurements of a saved run (MODEL.md section 8), written to
+//! DIR/analysis/.
+
+use anyhow::{Context, Result};
+use colony_measure::options::{KineticReference, ProfileKind};
+use colony_measure::{MeasureOptions, TrajectoryRequest};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct AnalyzeArgs {
+    /// Run directory (with trajectory.gsd and config.toml) or a GSD file.
+    pub input: PathBuf,
+    /// Output directory (default: DIR/analysis).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// First frame (negative counts from the end).
+    #[arg(long, allow_hyphen_values = true)]
+    pub from: Option<i64>,
+    /// Last frame (negative counts from the end).
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: Option<i64>,
+    /// Use every n-th frame.
+    #[arg(long, default_value_t = 1)]
+    pub stride: usize,
+    /// A TOML file whose [measure] table replaces the run's.
+    #[arg(long)]
+    pub measure: Option<PathBuf>,
+    /// Profile window START,END in t·k_a (default: [measure].window, else the second half).
+    #[arg(long, value_delimiter = ',', num_args = 2, allow_hyphen_values = true)]
+    pub window: Option<Vec<f64>>,
+    /// Fit window START,END in t·k_a for speed and exponents (default: the profile window).
+    #[arg(long, value_delimiter = ',', num_args = 2, allow_hyphen_values = true)]
+    pub fit_window: Option<Vec<f64>>,
+    /// Bin width in σ.
+    #[arg(long)]
+    pub bin_width: Option<f64>,
+    /// Blocks for the error bars.
+    #[arg(long)]
+    pub blocks: Option<usize>,
+    /// Profiles: lab, front (strip), radial (colony).
+    #[arg(long, value_delimiter = ',')]
+    pub profiles: Option<Vec<String>>,
+    /// Drop the zero-mean pair random forces from the virial (smaller error bars).
+    #[arg(long)]
+    pub no_virial_noise: bool,
+    /// Kinetic stress about the global mean velocity instead of the bin's.
+    #[arg(long)]
+    pub global_kinetic: bool,
+    /// Skip the PNG plots.
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Worker threads.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+}
+
+fn window(v: &Option<Vec<f64>>) -> Option<[f64; 2]> {
+    v.as_ref().map(|w| [w[0], w[1]])
+}
+
+pub fn run(a: AnalyzeArgs) -> Result<()> {
+    let threads = crate::runcmd::threads_or_default(a.threads);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    pool.install(|| run_in_pool(a))
+}
+
+fn run_in_pool(a: AnalyzeArgs) -> Result<()> {
+    let (dir, _) = colony_measure::trajectory::locate(&a.input)?;
+    // Options: --measure file, else the run's [measure], then command-line overrides.
+    let base = match &a.measure {
+        Some(p) => {
+            let cfg = colony_core::Config::from_file(p)?;
+            Some(MeasureOptions::from_config(&cfg)?)
+        }
+        None => {
+            let cfg_path = dir.join(colony_core::run::CONFIG);
+            if cfg_path.exists() {
+                Some(MeasureOptions::from_config(
+                    &colony_core::Config::from_file(&cfg_path)?,
+                )?)
+            } else {
+                None
+            }
+        }
+    };
+    let mut o = base.unwrap_or_default();
+    if let Some(w) = window(&a.window) {
+        o.window = Some(w);
+    }
+    if let Some(w) = window(&a.fit_window) {
+        o.fit_window = Some(w);
+    }
+    if let Some(b) = a.bin_width {
+        o.bin_width = b;
+    }
+    if let Some(b) = a.blocks {
+        o.blocks = b;
+    }
+    if let Some(p) = &a.profiles {
+        let kinds = p
+            .iter()
+            .map(|s| match s.as_str() {
+                "lab" => Ok(ProfileKind::Lab),
+                "front" => Ok(ProfileKind::Front),
+                "radial" => Ok(ProfileKind::Radial),
+                other => Err(anyhow::anyhow!(
+                    "unknown profile `{other}`: choose lab, front or radial"
+                )),
+            })
+            .collect::<Result<Vec<_>>>()?;
+        o.profiles = Some(kinds);
+    }
+    if a.no_virial_noise {
+        o.virial_noise = false;
+    }
+    if a.global_kinetic {
+        o.kinetic_reference = KineticReference::Global;
+    }
+    if a.no_plots {
+        o.plots = false;
+    }
+    o.validate()?;
+    let req = TrajectoryRequest {
+        from: a.from,
+        to: a.to,
+        stride: a.stride,
+        options: Some(o),
+        config: None,
+    };
+    let t0 = std::time::Instant::now();
+    let (an, files) = colony_measure::analyze_and_write(&a.input, &req, a.out.as_deref())
+        .with_context(|| format!("analysing {}", a.input.display()))?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| dir.join(colony_measure::observer::ANALYSIS_DIR));
+    let u = &an.ctx.units;
+    eprintln!(
+        "analysed {} frame(s) in {:.1} s: phase {} ({}); {} files in {}",
+        an.series.len(),
+        t0.elapsed().as_secs_f64(),
+        an.phase.phase.as_deref().unwrap_or("undecided"),
+        an.phase.reason,
+        files.len(),
+        out.display()
+    );
+    if let Some(s) = &an.fits.speed {
+        eprintln!(
+            "expansion speed {:.5}{} {}",
+            s.value,
+            s.error.map_or(String::new(), |e| format!(" ± {e:.5}")),
+            u.v_label
+        );
+    }
+    for (p, b) in &an.profiles {
+        if let Some(d) = b.as_ref().and_then(|b| b.max_deviation.as_ref()) {
+            eprintln!(
+                "{} traction balance: largest deviation {:.4} ± {:.4} {} at {:.2} σ ({:.1} errors at most)",
+                p.kind.name(),
+                d.value,
+                d.error,
+                u.stress_label,
+                d.at,
+                d.max_sigma
+            );
+        }
+    }
+    Ok(())
+}
