@@ -147,8 +147,10 @@ pub struct Snapshot {
     pub step: u64,
     pub t: f64,
     pub pos: Vec<[f64; 2]>,
-    /// Local pressure (disk average of the per-particle stress).
+    /// Local pressure (disk average of the per-particle stress), averaged by particle over
+    /// `averaged_over` samples of the window's last block where the particle was present.
     pub local_pressure: Vec<f64>,
+    pub averaged_over: usize,
     /// p·outward per particle.
     pub polarization: Vec<f64>,
     /// Cell age per particle in output time units.
@@ -171,6 +173,10 @@ pub struct Analyzer {
     series: Vec<SeriesRow>,
     box_pressure: Vec<(u64, f64)>,
     last: Option<Sample>,
+    /// Local pressure per particle id summed over the samples of the window's last block,
+    /// so the snapshot shows a time average rather than one frame's thermal noise.
+    snap_sum: HashMap<u64, (f64, u32)>,
+    snap_samples: usize,
     pub source: String,
 }
 
@@ -279,6 +285,8 @@ impl Analyzer {
             series: Vec::new(),
             box_pressure: Vec::new(),
             last: None,
+            snap_sum: HashMap::new(),
+            snap_samples: 0,
             source: source.into(),
         })
     }
@@ -349,6 +357,17 @@ impl Analyzer {
                     ProfileKind::Radial => (BinFrame::Radial { com }, edge_radius(s, com)),
                 };
                 acc.add(block, s, &frame, events.as_ref(), edge)?;
+            }
+            if block == self.ctx.opts.blocks - 1
+                && let Some(v) = s.virial.as_ref()
+            {
+                let lp = local_pressure(s, v, self.ctx.opts.snapshot_radius, self.ctx.params.mass);
+                for (id, p) in s.particle_id.iter().zip(lp) {
+                    let e = self.snap_sum.entry(*id).or_insert((0.0, 0));
+                    e.0 += p;
+                    e.1 += 1;
+                }
+                self.snap_samples += 1;
             }
             if let (Some(lx), Some(ly), Some(v)) = (self.ctx.lx, self.ctx.ly, s.virial.as_ref()) {
                 self.box_pressure
@@ -437,7 +456,10 @@ impl Analyzer {
         let bulk_pressure = self.bulk_pressure()?;
         let fits = self.fits();
         let phase = classify(&self.ctx, &fits, bulk_pressure.as_ref(), &self.series);
-        let snapshot = self.last.as_ref().map(|s| snapshot(&self.ctx, s));
+        let snapshot = self
+            .last
+            .as_ref()
+            .map(|s| snapshot(&self.ctx, s, &self.snap_sum, self.snap_samples));
         Ok(Analysis {
             ctx: self.ctx.clone(),
             source: self.source.clone(),
@@ -711,14 +733,29 @@ pub fn local_pressure(s: &Sample, virial: &[[f64; 4]], radius: f64, mass: f64) -
         .collect()
 }
 
-fn snapshot(ctx: &Context, s: &Sample) -> Snapshot {
+fn snapshot(
+    ctx: &Context,
+    s: &Sample,
+    sums: &HashMap<u64, (f64, u32)>,
+    samples: usize,
+) -> Snapshot {
     let o = &ctx.opts;
     let com = s.com();
     let centre = shape::strip_fronts(s, o.front_row).map_or(0.0, |f| f.centre());
-    let local = match &s.virial {
+    let now = match &s.virial {
         Some(v) => local_pressure(s, v, o.snapshot_radius, ctx.params.mass),
         None => vec![0.0; s.n_particles()],
     };
+    // Time average by particle where the window's last block saw it; else this frame.
+    let local: Vec<f64> = s
+        .particle_id
+        .iter()
+        .zip(&now)
+        .map(|(id, p)| match sums.get(id) {
+            Some(&(sum, n)) if n > 0 => sum / n as f64,
+            _ => *p,
+        })
+        .collect();
     let bc = shape::boundary_particles(s, o.boundary_radius, o.boundary_angle);
     let mut pol = Vec::with_capacity(s.n_particles());
     let mut age = Vec::with_capacity(s.n_particles());
@@ -734,6 +771,7 @@ fn snapshot(ctx: &Context, s: &Sample) -> Snapshot {
         t: ctx.time_of(s.step),
         pos: s.pos.clone(),
         local_pressure: local,
+        averaged_over: samples.max(1),
         polarization: pol,
         age,
         boundary: bc,

@@ -113,8 +113,8 @@ fn snapshots(a: &Analysis, dir: &Path, out: &mut Out) {
         .max(1e-12);
     let path = dir.join("snapshot_pressure.png");
     let r = ScatterPlot::new(format!(
-        "local pressure (disk of {} σ), {head}",
-        a.ctx.opts.snapshot_radius
+        "local pressure (disk of {} σ, mean of {} samples), {head}",
+        a.ctx.opts.snapshot_radius, s.averaged_over
     ))
     .points(x.clone(), y.clone(), s.local_pressure.clone())
     .color_map(ColorMap::Diverging)
@@ -329,6 +329,32 @@ fn density_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
     out.record(path, r);
 }
 
+/// Whole decades around the positive values: colony-plot labels only decade ticks on a
+/// log axis, so a range narrower than a decade would carry no numbers.
+fn decades(v: &[f64]) -> Option<(f64, f64)> {
+    let (lo, hi) = v
+        .iter()
+        .filter(|x| x.is_finite() && **x > 0.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(*x), b.max(*x))
+        });
+    if lo > hi {
+        return None;
+    }
+    let (l, h) = (lo.log10().floor(), hi.log10().ceil());
+    Some((10f64.powf(l), 10f64.powf(if h > l { h } else { l + 1.0 })))
+}
+
+fn log_ranges(mut p: LinePlot, x: &[f64], y: &[f64]) -> LinePlot {
+    if let Some((a, b)) = decades(x) {
+        p = p.x_range(a, b);
+    }
+    if let Some((a, b)) = decades(y) {
+        p = p.y_range(a, b);
+    }
+    p
+}
+
 fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
     let u = &a.ctx.units;
     let rows: Vec<_> = a
@@ -339,20 +365,21 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
     if rows.len() >= 2 {
         let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
         let n: Vec<f64> = rows.iter().map(|r| r.cells as f64).collect();
-        // Guide N ∝ t² through the last point.
+        // Guide N ∝ t² through the last point, over the late half of the times shown.
         let (tl, nl) = (t[t.len() - 1], n[n.len() - 1]);
-        let guide: Vec<f64> = t.iter().map(|x| nl * (x / tl).powi(2)).collect();
-        let alpha = a
-            .fits
-            .alpha
-            .as_ref()
-            .map(|e| match e.error {
-                Some(err) => format!(", late α = {:.2} ± {:.2}", e.value, err),
-                None => format!(", late α = {:.2}", e.value),
-            })
-            .unwrap_or_default();
+        let tg: Vec<f64> = t.iter().copied().filter(|x| *x >= 0.5 * tl).collect();
+        let guide: Vec<f64> = tg.iter().map(|x| nl * (x / tl).powi(2)).collect();
+        let fmt = |e: &Option<crate::stats::Estimate>, name: &str| {
+            e.as_ref()
+                .map(|e| match e.error {
+                    Some(err) => format!(", late {name} = {:.2} ± {:.2}", e.value, err),
+                    None => format!(", late {name} = {:.2}", e.value),
+                })
+                .unwrap_or_default()
+        };
+        let all_n: Vec<f64> = n.iter().chain(&guide).copied().collect();
         let path = dir.join("n_of_t.png");
-        let r = LinePlot::new(format!("number of cells{alpha}"))
+        let plot = LinePlot::new(format!("number of cells{}", fmt(&a.fits.alpha, "α")))
             .x_label(u.time_label.clone())
             .y_label("N (cells)")
             .log_x(true)
@@ -360,28 +387,22 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
             .legend(Legend::UpperLeft)
             .series(Series::new("N(t)", t.clone(), n.clone()))
             .series(
-                Series::new("N ∝ t²", t, guide)
+                Series::new("N ∝ t²", tg, guide)
                     .style(LineStyle::Dashed)
                     .color(BLACK),
-            )
-            .save_png(&path);
+            );
+        let r = log_ranges(plot, &t, &all_n).save_png(&path);
         out.record(path, r);
         let nb: Vec<f64> = rows.iter().map(|r| r.boundary_cells as f64).collect();
         let (nn, bl) = (n[n.len() - 1], nb[nb.len() - 1].max(1.0));
         let guide: Vec<f64> = n.iter().map(|x| bl * (x / nn).sqrt()).collect();
-        let beta = a
-            .fits
-            .beta
-            .as_ref()
-            .map(|e| match e.error {
-                Some(err) => format!(", late β = {:.2} ± {:.2}", e.value, err),
-                None => format!(", late β = {:.2}", e.value),
-            })
-            .unwrap_or_default();
+        let all_b: Vec<f64> = nb.iter().chain(&guide).copied().collect();
         let path = dir.join("nb_vs_n.png");
-        let r = LinePlot::new(format!(
-            "boundary cells (gap > {}° within {} σ){beta}",
-            a.ctx.opts.boundary_angle, a.ctx.opts.boundary_radius
+        let plot = LinePlot::new(format!(
+            "boundary cells (gap > {}° within {} σ){}",
+            a.ctx.opts.boundary_angle,
+            a.ctx.opts.boundary_radius,
+            fmt(&a.fits.beta, "β")
         ))
         .x_label("N (cells)")
         .y_label("N_b (boundary cells)")
@@ -394,11 +415,11 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
                 .width(3),
         )
         .series(
-            Series::new("N_b ∝ N^(1/2)", n, guide)
+            Series::new("N_b ∝ N^(1/2)", n.clone(), guide)
                 .style(LineStyle::Dashed)
                 .color(BLACK),
-        )
-        .save_png(&path);
+        );
+        let r = log_ranges(plot, &n, &all_b).save_png(&path);
         out.record(path, r);
     }
     let (label, vals): (&str, Vec<(f64, f64)>) = match a.ctx.geometry {

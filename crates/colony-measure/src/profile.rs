@@ -197,9 +197,47 @@ impl Sums {
     }
 }
 
+/// Per-sample scratch bins over a contiguous index range that grows as needed (a sample's
+/// bins are contiguous, and a vector is much faster than a map in this inner loop).
+#[derive(Default)]
+struct Dense {
+    lo: i64,
+    v: Vec<Scratch>,
+}
+
+impl Dense {
+    #[inline]
+    fn at(&mut self, k: i64) -> &mut Scratch {
+        if self.v.is_empty() {
+            self.lo = k;
+        }
+        if k < self.lo {
+            let add = (self.lo - k) as usize;
+            self.v
+                .splice(0..0, std::iter::repeat_n(Scratch::default(), add));
+            self.lo = k;
+        }
+        let i = (k - self.lo) as usize;
+        if i >= self.v.len() {
+            self.v.resize(i + 1, Scratch::default());
+        }
+        let t = &mut self.v[i];
+        t.touched = true;
+        t
+    }
+
+    fn iter(&self) -> impl Iterator<Item = (i64, &Scratch)> {
+        self.v
+            .iter()
+            .enumerate()
+            .map(|(i, t)| (self.lo + i as i64, t))
+    }
+}
+
 /// Per-sample scratch of one bin, before the kinetic part is taken about the bin mean.
 #[derive(Clone, Copy, Default)]
 struct Scratch {
+    touched: bool,
     n: f64,
     w: [f64; 3],
     u: [f64; 2],
@@ -383,11 +421,26 @@ impl ProfileAcc {
             KineticReference::Global => s.mean_velocity(),
         };
         let bond = self.assignment == StressAssignment::Bond;
-        let mut tmp: BTreeMap<i64, Scratch> = BTreeMap::new();
+        // A blown-up or stray particle must not make the scratch bins explode.
+        let (lo, hi) = s
+            .pos
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                let c = frame.locate(*p).0;
+                (a.min(c), b.max(c))
+            });
+        if !(lo.is_finite() && hi.is_finite()) || (hi - lo) / w > 1e6 {
+            return Err(MeasureError::NonFinite(format!(
+                "step {}: the {} profile's particles span {lo}..{hi} σ, over a million bins of {w} σ",
+                s.step,
+                self.kind.name()
+            )));
+        }
+        let mut tmp = Dense::default();
         for (i, &wv) in vir.iter().enumerate() {
             let (coord, e1) = frame.locate(s.pos[i]);
             let e2 = [-e1[1], e1[0]];
-            let t = tmp.entry(bin_of(coord)).or_default();
+            let t = tmp.at(bin_of(coord));
             if !bond {
                 // e·W·f for W = [xx, xy, yx, yy].
                 let proj = |a: [f64; 2], b: [f64; 2]| {
@@ -439,7 +492,7 @@ impl ProfileAcc {
                     let (f1, f2) = (f[0] * e1[0] + f[1] * e1[1], f[0] * e2[0] + f[1] * e2[1]);
                     let o = [r1 * f1, r2 * f2, 0.5 * (r1 * f2 + r2 * f1)];
                     spread(c0, c1, w, |k, g| {
-                        let t = tmp.entry(fix(k)).or_default();
+                        let t = tmp.at(fix(k));
                         let a = frac * g;
                         t.w[0] += a * o[0];
                         t.w[1] += a * o[1];
@@ -450,15 +503,18 @@ impl ProfileAcc {
         }
         if let Some(ev) = events {
             for p in &ev.divisions {
-                tmp.entry(bin_of(frame.locate(*p).0)).or_default().div += 1.0;
+                tmp.at(bin_of(frame.locate(*p).0)).div += 1.0;
             }
             for p in &ev.apoptoses {
-                tmp.entry(bin_of(frame.locate(*p).0)).or_default().apo += 1.0;
+                tmp.at(bin_of(frame.locate(*p).0)).apo += 1.0;
             }
         }
         let m = self.consts.mass;
         let nb = self.n_blocks;
-        for (k, t) in tmp {
+        for (k, t) in tmp.iter() {
+            if !t.touched {
+                continue;
+            }
             let local = self.kinetic == KineticReference::Bin && t.n > 0.0;
             let (c1, c2) = if local {
                 (t.u[0] / t.n, t.u[1] / t.n)

@@ -15,6 +15,8 @@ pub struct Sample {
     /// Positions, wrapped into the box along periodic axes.
     pub pos: Vec<[f64; 2]>,
     pub vel: Vec<[f64; 2]>,
+    /// Stable particle ids.
+    pub particle_id: Vec<u64>,
     /// Cell index of each particle.
     pub cell_of: Vec<u32>,
     /// Per-particle pair virial [xx, xy, yx, yy]; `None` for samples that only feed the
@@ -69,6 +71,7 @@ impl Sample {
             sim_box: bx,
             pos: st.particles.pos.iter().map(|&r| bx.wrap(r)).collect(),
             vel: st.particles.vel.clone(),
+            particle_id: st.particles.id.clone(),
             cell_of: st.particles.cell.clone(),
             virial,
             pairs: None,

@@ -184,8 +184,8 @@ division = false
 apoptosis = false
 [geometry]
 kind = "bulk"
-Lx = 30.0
-Ly = 30.0
+Lx = 26.0
+Ly = 26.0
 [init]
 kind = "fill"
 density = 1.0
@@ -193,7 +193,7 @@ density = 1.0
     let cfg = config(text);
     let p = cfg.params().unwrap();
     let st = init::initial_state(&cfg, &p).unwrap();
-    let area = 900.0;
+    let area = 26.0 * 26.0;
     let rho = st.particles.len() as f64 / area;
     let mut sim = Simulation::new(p.clone(), st).unwrap();
     for _ in 0..1000 {
