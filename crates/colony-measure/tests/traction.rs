@@ -136,17 +136,15 @@ fn traction_balance_closes_for_an_outward_polarized_strip() {
     // (the friction part is small here: adhesion holds the cells nearly in place).
     let (t, te) = b.tension.unwrap();
     assert!(t > 0.5 && t > 10.0 * te, "motility tension T = {t} ± {te}");
-    for part in ["motility"] {
-        let off = b.parts["deviation"]
-            .iter()
-            .zip(&b.parts[part])
-            .map(|(d, m)| (d.value + m.value).abs() / d.error)
-            .fold(0.0, f64::max);
-        assert!(
-            off > 5.0,
-            "dropping the {part} part should break the balance ({off:.1} errors)"
-        );
-    }
+    let off = b.parts["deviation"]
+        .iter()
+        .zip(&b.parts["motility"])
+        .map(|(d, m)| (d.value + m.value).abs() / d.error)
+        .fold(0.0, f64::max);
+    assert!(
+        off > 5.0,
+        "dropping the motility part should break the balance ({off:.1} errors)"
+    );
     // Particle assignment (MODEL.md): the same balance away from the surface layer, where
     // it carries a dipole on the bond scale.
     for r in &parts(&part).parts["deviation"] {
