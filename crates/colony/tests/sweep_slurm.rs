@@ -54,6 +54,10 @@ fn unavailable(conf: &Option<PathBuf>) -> Option<String> {
         .output();
     match out {
         Err(e) => Some(format!("cannot run sinfo: {e}")),
+        Ok(o) if o.status.code() == Some(124) => Some(format!(
+            "no slurmctld answered within 5 s (config {}; is the cluster stopped?)",
+            conf.display()
+        )),
         Ok(o) if !o.status.success() => Some(format!(
             "sinfo failed ({}): {}",
             o.status,
