@@ -18,7 +18,7 @@ use std::collections::{HashMap, HashSet};
 #[derive(Clone, Debug, Serialize)]
 pub struct Units {
     pub system: OutputUnits,
-    /// t_out = t[τ] · time_scale.
+    /// t_out = (t in τ) · time_scale.
     pub time_scale: f64,
     pub time_label: String,
     pub v_scale: f64,
@@ -888,8 +888,17 @@ pub fn classify(
         phase: Some(ph.into()),
         name: name.into(),
         reason: format!(
-            "N grows (dN/dt / N = {rel:.4} per {}) and the bulk pressure is {:.4} ± {:.4} {} ({})",
-            ctx.units.time_label, b.value, b.error, ctx.units.stress_label, b.region
+            "N grows (dN/dt / N = {rel:.4} per {}) and the bulk pressure is {:.4} ± {:.4} {} ({}){}",
+            ctx.units.time_label,
+            b.value,
+            b.error,
+            ctx.units.stress_label,
+            b.region,
+            if uncertain {
+                "; uncertain: the sign is within 2 errors of zero"
+            } else {
+                ""
+            }
         ),
         uncertain,
         numbers,

@@ -673,11 +673,13 @@ impl ProfileAcc {
                 )));
             }
         }
-        // Inside the tissue = between the outermost bins held in at least half the samples.
+        // Inside the tissue = between the outermost bins held at least half as often as the
+        // most often held one (bins narrower than the particle spacing are rarely held at all).
+        let most = ks.iter().map(|&k| occ(k)).fold(0.0, f64::max);
         let core: Vec<i64> = ks
             .iter()
             .copied()
-            .filter(|&k| occ(k) >= 0.5 * total)
+            .filter(|&k| occ(k) >= 0.5 * most)
             .collect();
         if let (Some(&lo), Some(&hi)) = (core.first(), core.last()) {
             for k in lo..=hi {

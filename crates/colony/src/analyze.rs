@@ -26,10 +26,10 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub measure: Option<PathBuf>,
     /// Profile window START,END in t·k_a (default: [measure].window, else the second half).
-    #[arg(long, value_delimiter = ',', num_args = 2, allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub window: Option<Vec<f64>>,
     /// Fit window START,END in t·k_a for speed and exponents (default: the profile window).
-    #[arg(long, value_delimiter = ',', num_args = 2, allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub fit_window: Option<Vec<f64>>,
     /// Bin width in σ.
     #[arg(long)]
@@ -54,8 +54,15 @@ pub struct AnalyzeArgs {
     pub threads: usize,
 }
 
-fn window(v: &Option<Vec<f64>>) -> Option<[f64; 2]> {
-    v.as_ref().map(|w| [w[0], w[1]])
+fn window(name: &str, v: &Option<Vec<f64>>) -> Result<Option<[f64; 2]>> {
+    match v.as_deref() {
+        None => Ok(None),
+        Some([a, b]) => Ok(Some([*a, *b])),
+        Some(w) => Err(anyhow::anyhow!(
+            "--{name} takes START,END in t·k_a (two numbers), got {} value(s)",
+            w.len()
+        )),
+    }
 }
 
 pub fn run(a: AnalyzeArgs) -> Result<()> {
@@ -86,10 +93,10 @@ fn run_in_pool(a: AnalyzeArgs) -> Result<()> {
         }
     };
     let mut o = base.unwrap_or_default();
-    if let Some(w) = window(&a.window) {
+    if let Some(w) = window("window", &a.window)? {
         o.window = Some(w);
     }
-    if let Some(w) = window(&a.fit_window) {
+    if let Some(w) = window("fit-window", &a.fit_window)? {
         o.fit_window = Some(w);
     }
     if let Some(b) = a.bin_width {
