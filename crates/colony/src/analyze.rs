@@ -2,7 +2,7 @@
 //! DIR/analysis/.
 
 use anyhow::{Context, Result};
-use colony_measure::options::{KineticReference, ProfileKind};
+use colony_measure::options::{KineticReference, ProfileKind, StressAssignment};
 use colony_measure::{MeasureOptions, TrajectoryRequest};
 use std::path::PathBuf;
 
@@ -40,6 +40,10 @@ pub struct AnalyzeArgs {
     /// Profiles: lab, front (strip), radial (colony).
     #[arg(long, value_delimiter = ',')]
     pub profiles: Option<Vec<String>>,
+    /// Stress of a bin: "particle" (MODEL.md: W_i in its particle's bin) or "bond"
+    /// (Irving–Kirkwood: each pair's virial spread along the pair).
+    #[arg(long)]
+    pub stress_assignment: Option<String>,
     /// Drop the zero-mean pair random forces from the virial (smaller error bars).
     #[arg(long)]
     pub no_virial_noise: bool,
@@ -118,6 +122,15 @@ fn run_in_pool(a: AnalyzeArgs) -> Result<()> {
             })
             .collect::<Result<Vec<_>>>()?;
         o.profiles = Some(kinds);
+    }
+    if let Some(sa) = &a.stress_assignment {
+        o.stress_assignment = match sa.as_str() {
+            "particle" => StressAssignment::Particle,
+            "bond" => StressAssignment::Bond,
+            other => {
+                anyhow::bail!("unknown --stress-assignment `{other}`: choose particle or bond")
+            }
+        };
     }
     if a.no_virial_noise {
         o.virial_noise = false;
