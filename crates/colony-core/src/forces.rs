@@ -4,7 +4,7 @@
 
 use crate::config::Params;
 use crate::geometry::SimBox;
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NeighborList, for_each_group as nl_for_each_group};
 use crate::rng::{self, Purpose};
 use crate::state::State;
 use rayon::prelude::*;
@@ -70,9 +70,6 @@ pub struct ForceBuffers {
     pub cell_d: Vec<[f64; 2]>,
     /// Polarity unit vector per cell.
     pub cell_p: Vec<[f64; 2]>,
-    /// Per listed pair (e_x, e_y, γ_t w²) from the last full pass; positions do not
-    /// change between steps 3 and 5, so step 5 needs only the new velocities.
-    pub pair_e: Vec<Vec<[f64; 3]>>,
 }
 
 /// Constants of the pair kernels, precomputed once.
@@ -117,11 +114,13 @@ impl Kernel {
     }
 }
 
-/// Which parts to (re)compute: step 3 of DPD-VV computes all, step 5 only dissipative.
+/// Which parts to (re)compute: step 3 of DPD-VV computes all, step 5 only dissipative;
+/// after events, `Dirty` recomputes all forces of the particles the events touched.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Pass {
     All,
     Dissipative,
+    Dirty,
 }
 
 /// Read-only view of what the pair kernels need.
@@ -238,13 +237,15 @@ fn cell_pair(
 /// stripe by stripe.
 pub fn compute(
     state: &mut State,
-    nl: &NeighborList,
+    nl: &mut NeighborList,
     buf: &mut ForceBuffers,
     k: &Kernel,
     key_step: u64,
     pass: Pass,
 ) {
-    let all = pass == Pass::All;
+    // `all`: conservative and random parts too; `dirty`: only particles events touched.
+    let all = pass != Pass::Dissipative;
+    let only_dirty = pass == Pass::Dirty;
     let nc = state.cells.len();
     buf.cell_cr.resize(nc, [0.0; 2]);
     buf.cell_d.resize(nc, [0.0; 2]);
@@ -257,6 +258,7 @@ pub fn compute(
         bx: &state.sim_box,
     };
     let cells = &state.cells;
+    // Cells are renumbered by events, so their buffers are redone in every pass.
     buf.cell_cr
         .par_iter_mut()
         .zip(buf.cell_d.par_iter_mut())
@@ -281,11 +283,15 @@ pub fn compute(
     // Own terms of each particle: its cell pair, substrate friction and noise, motility.
     let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
     let cell_of = &parts.cell;
+    let dirty = &nl.dirty;
     let (f_cr, f_d) = (&mut parts.f_cr, &mut parts.f_d);
     f_cr.par_iter_mut()
         .zip(f_d.par_iter_mut())
         .enumerate()
         .for_each(|(i, (cr, d))| {
+            if only_dirty && !dirty[i] {
+                return;
+            }
             let c = cell_of[i] as usize;
             let s = if cells.a[c] as usize == i { 1.0 } else { -1.0 };
             *d = [
@@ -307,18 +313,28 @@ pub fn compute(
     // Pairs between cells, Newton's third law through the striped loop; the force on i
     // is summed in registers, pair by pair in list order.
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
+    let independent = nl.independent();
+    let (stripes, pair_e, dirty) = (&nl.stripes, &mut nl.pair_e, &nl.dirty);
     if all {
-        buf.pair_e.resize_with(nl.stripes.len(), Vec::new);
-        for (e, st) in buf.pair_e.iter_mut().zip(&nl.stripes) {
+        pair_e.resize_with(stripes.len(), Vec::new);
+        for (e, st) in pair_e.iter_mut().zip(stripes) {
             e.resize(st.len(), [0.0; 3]);
         }
-        let pe = Shared::new(&mut buf.pair_e);
-        nl.for_each_group(|i, js, stripe, off| {
+        let pe = Shared::new(pair_e);
+        // With `only_dirty`, a pair adds to its dirty ends only: the other end's force
+        // already holds this unchanged pair (it would be dirty if the pair were new).
+        let write = |i: usize| !only_dirty || dirty[i];
+        nl_for_each_group(stripes, independent, |i, js, stripe, off| {
             let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
+            let wi = write(i);
             // SAFETY: a stripe is processed by one task at a time.
             let pe_s = unsafe { pe.at(stripe) };
             for (o, p) in js.iter().enumerate() {
                 let j = p[1] as usize;
+                let wj = write(j);
+                if !wi && !wj {
+                    continue;
+                }
                 let slot = &mut pe_s[off + o];
                 match k.pair(&view, i, j, key_step, true) {
                     Some(pf) => {
@@ -327,33 +343,37 @@ pub fn compute(
                         di[1] += pf.d[1];
                         ci[0] += pf.cr[0];
                         ci[1] += pf.cr[1];
-                        // SAFETY: for_each_group never runs two groups sharing a particle.
-                        unsafe {
-                            let dj = pd.at(j);
-                            dj[0] -= pf.d[0];
-                            dj[1] -= pf.d[1];
-                            let cj = pcr.at(j);
-                            cj[0] -= pf.cr[0];
-                            cj[1] -= pf.cr[1];
+                        if wj {
+                            // SAFETY: for_each_group never runs two groups sharing a particle.
+                            unsafe {
+                                let dj = pd.at(j);
+                                dj[0] -= pf.d[0];
+                                dj[1] -= pf.d[1];
+                                let cj = pcr.at(j);
+                                cj[0] -= pf.cr[0];
+                                cj[1] -= pf.cr[1];
+                            }
                         }
                     }
                     None => *slot = [0.0; 3],
                 }
             }
-            // SAFETY: as above; i belongs to this group only.
-            unsafe {
-                let d = pd.at(i);
-                d[0] += di[0];
-                d[1] += di[1];
-                let c = pcr.at(i);
-                c[0] += ci[0];
-                c[1] += ci[1];
+            if wi {
+                // SAFETY: as above; i belongs to this group only.
+                unsafe {
+                    let d = pd.at(i);
+                    d[0] += di[0];
+                    d[1] += di[1];
+                    let c = pcr.at(i);
+                    c[0] += ci[0];
+                    c[1] += ci[1];
+                }
             }
         });
     } else {
-        let pe = &buf.pair_e;
+        let pe = &*pair_e;
         let vel = view.vel;
-        nl.for_each_group(|i, js, stripe, off| {
+        nl_for_each_group(stripes, independent, |i, js, stripe, off| {
             let mut di = [0.0; 2];
             let pe_s = &pe[stripe];
             for (o, p) in js.iter().enumerate() {

@@ -28,9 +28,38 @@ pub struct NeighborList {
     pub builds: u64,
     /// Particles added or removed by patches since the last build; storage order decays.
     pub patched: usize,
+    /// Per listed pair (e_x, e_y, γ_t w²) from the last force pass, aligned with
+    /// `stripes`: positions do not change between steps 3 and 5 of DPD-VV.
+    pub pair_e: Vec<Vec<[f64; 3]>>,
+    /// Particles whose forces changed by events since the last force pass.
+    pub dirty: Vec<bool>,
 }
 
 type Key = (i64, i64);
+
+/// [`NeighborList::for_each_group`] on borrowed stripes, so that other fields of the
+/// list (its pair cache) can be written meanwhile.
+pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
+    stripes: &[Vec<[u32; 2]>],
+    independent: bool,
+    f: F,
+) {
+    let ns = stripes.len();
+    let run = |s: usize| {
+        let mut off = 0;
+        for g in stripes[s].chunk_by(|a, b| a[0] == b[0]) {
+            f(g[0][0] as usize, g, s, off);
+            off += g.len();
+        }
+    };
+    if independent {
+        for parity in 0..2 {
+            (parity..ns).into_par_iter().step_by(2).for_each(run);
+        }
+    } else {
+        (0..ns).for_each(run);
+    }
+}
 
 impl NeighborList {
     /// Calls `f(i, js, stripe, offset)` for every particle i with its listed partners js
@@ -38,21 +67,11 @@ impl NeighborList {
     /// parallel, then the other. Within a call only particle i and the js may be
     /// written; calls running at the same time never share a particle.
     pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(&self, f: F) {
-        let ns = self.stripes.len();
-        let run = |s: usize| {
-            let mut off = 0;
-            for g in self.stripes[s].chunk_by(|a, b| a[0] == b[0]) {
-                f(g[0][0] as usize, g, s, off);
-                off += g.len();
-            }
-        };
-        if self.independent {
-            for parity in 0..2 {
-                (parity..ns).into_par_iter().step_by(2).for_each(run);
-            }
-        } else {
-            (0..ns).for_each(run);
-        }
+        for_each_group(&self.stripes, self.independent, f);
+    }
+
+    pub fn independent(&self) -> bool {
+        self.independent
     }
 
     /// All listed pairs, stripe by stripe.
@@ -81,31 +100,55 @@ impl NeighborList {
         let n_old = self.row.len();
         self.patched += clones.len();
         let mut clone_of = vec![u32::MAX; n_old];
+        self.dirty.resize(n_old, false);
         for &(o, c) in clones {
             debug_assert_eq!(c as usize, self.row.len());
             clone_of[o as usize] = c;
             self.row.push(self.row[o as usize]);
             self.ref_pos.push(self.ref_pos[o as usize]);
+            self.dirty[o as usize] = true;
+            self.dirty.push(true);
         }
-        self.stripes.par_iter_mut().for_each(|st| {
-            let n = st.len();
-            for k in 0..n {
-                let [p, q] = st[k];
-                let (cp, cq) = (clone_of[p as usize], clone_of[q as usize]);
-                if cp != u32::MAX {
-                    st.push([cp, q]);
+        // The partners of a clone gain a pair: their forces change too.
+        let touched: Vec<Vec<u32>> = self
+            .stripes
+            .par_iter_mut()
+            .map(|st| {
+                let mut touched = Vec::new();
+                let n = st.len();
+                for k in 0..n {
+                    let [p, q] = st[k];
+                    let (cp, cq) = (clone_of[p as usize], clone_of[q as usize]);
+                    if cp != u32::MAX {
+                        st.push([cp, q]);
+                        touched.push(q);
+                    }
+                    if cq != u32::MAX {
+                        st.push([p, cq]);
+                        touched.push(p);
+                    }
+                    if cp != u32::MAX && cq != u32::MAX {
+                        st.push([cp, cq]);
+                    }
                 }
-                if cq != u32::MAX {
-                    st.push([p, cq]);
-                }
-                if cp != u32::MAX && cq != u32::MAX {
-                    st.push([cp, cq]);
-                }
-            }
-        });
+                touched
+            })
+            .collect();
+        for i in touched.into_iter().flatten() {
+            self.dirty[i as usize] = true;
+        }
         for &[p, q] in cross {
             let s = self.stripe_of(self.row[p as usize], self.row[q as usize]);
             self.stripes[s].push([p, q]);
+        }
+        self.align_pair_e();
+    }
+
+    /// Keeps `pair_e` one entry per listed pair (new pairs get theirs in the next pass).
+    fn align_pair_e(&mut self) {
+        self.pair_e.resize_with(self.stripes.len(), Vec::new);
+        for (e, st) in self.pair_e.iter_mut().zip(&self.stripes) {
+            e.resize(st.len(), [0.0; 3]);
         }
     }
 
@@ -113,25 +156,61 @@ impl NeighborList {
     /// each particle, or `u32::MAX` if it was removed.
     pub fn remap(&mut self, new_index: &[u32]) {
         let dead = u32::MAX;
-        self.stripes.par_iter_mut().for_each(|st| {
-            st.retain_mut(|p| {
-                let (a, b) = (new_index[p[0] as usize], new_index[p[1] as usize]);
-                *p = [a, b];
-                a != dead && b != dead
-            });
-        });
+        self.align_pair_e();
+        // Drop pairs with a removed particle (their survivors' forces change), renumber
+        // the rest; pair_e follows in lockstep.
+        let lost: Vec<Vec<u32>> = self
+            .stripes
+            .par_iter_mut()
+            .zip(self.pair_e.par_iter_mut())
+            .map(|(st, pe)| {
+                let mut lost = Vec::new();
+                let mut w = 0;
+                for k in 0..st.len() {
+                    let (a, b) = (new_index[st[k][0] as usize], new_index[st[k][1] as usize]);
+                    if a != dead && b != dead {
+                        st[w] = [a, b];
+                        pe[w] = pe[k];
+                        w += 1;
+                    } else if a != dead {
+                        lost.push(a);
+                    } else if b != dead {
+                        lost.push(b);
+                    }
+                }
+                st.truncate(w);
+                pe.truncate(w);
+                lost
+            })
+            .collect();
         let n_new = new_index.iter().filter(|&&x| x != dead).count();
         self.patched += new_index.len() - n_new;
         let mut row = vec![0; n_new];
         let mut refp = vec![[0.0; 2]; n_new];
+        let mut dirty = vec![false; n_new];
+        self.dirty.resize(new_index.len(), false);
         for (old, &k) in new_index.iter().enumerate() {
             if k != dead {
                 row[k as usize] = self.row[old];
                 refp[k as usize] = self.ref_pos[old];
+                dirty[k as usize] = self.dirty[old];
             }
+        }
+        for i in lost.into_iter().flatten() {
+            dirty[i as usize] = true;
         }
         self.row = row;
         self.ref_pos = refp;
+        self.dirty = dirty;
+    }
+
+    /// Whether events left particles whose forces must be recomputed.
+    pub fn any_dirty(&self) -> bool {
+        self.dirty.iter().any(|&d| d)
+    }
+
+    pub fn clear_dirty(&mut self) {
+        self.dirty.iter_mut().for_each(|d| *d = false);
     }
 
     /// Largest displacement since the last build, squared.
@@ -316,6 +395,10 @@ impl NeighborList {
             }
         }
         self.row = keys.iter().map(|k| (k.0 - row0) as u32).collect();
+        self.pair_e.iter_mut().for_each(Vec::clear);
+        self.align_pair_e();
+        self.dirty.clear();
+        self.dirty.resize(n, false);
         self.wraps = geo[major].2.is_some();
         if n_rows < 4 {
             self.independent = false;

@@ -20,6 +20,8 @@ pub struct Simulation {
     forces_stale: bool,
     /// The neighbour list must be rebuilt from scratch before the next force pass.
     needs_build: bool,
+    /// The step whose events have been applied.
+    events_applied: Option<u64>,
 
     /// Virial tensor (pair + kinetic) of the last step, when requested or needed.
     pub virial: Option<observe::Virial>,
@@ -78,6 +80,7 @@ impl Simulation {
             kernel,
             forces_stale: true,
             needs_build: true,
+            events_applied: None,
             virial: None,
             want_virial: false,
             timers: Timers::default(),
@@ -98,27 +101,51 @@ impl Simulation {
     /// Events of the last completed step are applied at the start of the next one, so a
     /// state returned by [`Self::step`] always has forces that match it.
     fn events_pending(&self) -> bool {
-        self.state.step > 0
+        self.state.step > 0 && self.events_applied != Some(self.state.step)
+    }
+
+    /// Applies the events of the last completed step and brings forces up to date: the
+    /// first half of [`Self::step`], exposed so that tests can compare forces after events.
+    pub fn apply_pending(&mut self) -> Result<StepInfo> {
+        let mut info = StepInfo::default();
+        let mut t = std::time::Instant::now();
+        if self.events_pending() {
+            info = self.apply_events()?;
+            self.events_applied = Some(self.state.step);
+        }
+        lap(&mut t, &mut self.timers.events);
+        if self.forces_stale {
+            self.refresh(self.state.step)?;
+            info.rebuilt = true;
+        }
+        Ok(info)
     }
 
     fn refresh(&mut self, key_step: u64) -> Result<()> {
         let mut t = std::time::Instant::now();
-        // A list patched by events stays valid; a fresh one is built after loading or a
-        // frame write, so that a restart from that frame retraces the run.
-        if self.needs_build || self.nlist.ref_pos.len() != self.state.particles.len() {
+        // A list patched by events stays valid and only the forces the events touched are
+        // redone; after loading or a frame write everything is rebuilt, so that a
+        // restart from that frame retraces the run.
+        let pass = if self.needs_build || self.nlist.ref_pos.len() != self.state.particles.len() {
             self.nlist
                 .build(&mut self.state, self.params.r_pp, self.params.skin)?;
             self.needs_build = false;
-        }
+            Pass::All
+        } else if self.nlist.any_dirty() {
+            Pass::Dirty
+        } else {
+            Pass::All
+        };
         lap(&mut t, &mut self.timers.neighbor);
         forces::compute(
             &mut self.state,
-            &self.nlist,
+            &mut self.nlist,
             &mut self.buf,
             &self.kernel,
             key_step,
-            Pass::All,
+            pass,
         );
+        self.nlist.clear_dirty();
         lap(&mut t, &mut self.timers.forces_all);
         self.forces_stale = false;
         Ok(())
@@ -134,18 +161,9 @@ impl Simulation {
     }
 
     pub fn step(&mut self) -> Result<StepInfo> {
-        let mut info = StepInfo::default();
-        let mut t = std::time::Instant::now();
         // 7 (of the previous step): division and apoptosis.
-        if self.events_pending() {
-            info = self.apply_events()?;
-        }
-        lap(&mut t, &mut self.timers.events);
-        if self.forces_stale {
-            self.refresh(self.state.step)?;
-            info.rebuilt = true;
-        }
-        t = std::time::Instant::now();
+        let mut info = self.apply_pending()?;
+        let mut t = std::time::Instant::now();
         let s = self.state.step + 1;
         let p = &self.params;
         let h = 0.5 * p.dt / p.mass;
@@ -193,10 +211,14 @@ impl Simulation {
             info.rebuilt = true;
             lap(&mut t, &mut self.timers.neighbor);
         }
+        // 6, done before 3: rotational diffusion of the polarity. The same update; placed
+        // here the motility force of this step uses the θ the state holds afterwards, so
+        // saved forces and polarities always agree.
+        self.diffuse_polarity(s);
         // 3: all forces at the new positions, noise keyed by this step.
         forces::compute(
             &mut self.state,
-            &self.nlist,
+            &mut self.nlist,
             &mut self.buf,
             &self.kernel,
             s,
@@ -217,15 +239,13 @@ impl Simulation {
         // 5: dissipative forces with the new velocities.
         forces::compute(
             &mut self.state,
-            &self.nlist,
+            &mut self.nlist,
             &mut self.buf,
             &self.kernel,
             s,
             Pass::Dissipative,
         );
         lap(&mut t, &mut self.timers.forces_dissipative);
-        // 6: rotational diffusion of the polarity.
-        self.diffuse_polarity(s);
         self.state.step = s;
         if self.want_virial || self.params.barostat.is_some() {
             self.virial = Some(observe::virial(self));

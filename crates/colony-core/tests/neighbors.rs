@@ -221,3 +221,62 @@ width = 10.0
     }
     assert!(events > 5 && checked > 3, "the test needs events: {events}");
 }
+
+/// Forces redone only for the particles that events touched equal a recomputation of
+/// everything from scratch (to rounding: the summation order differs).
+#[test]
+fn forces_after_events_match_a_full_recompute() {
+    let toml = r#"
+[run]
+steps = 1
+seed = 8
+[model]
+units = "simulation"
+k_a = 2.0
+v0 = 0.2
+[geometry]
+kind = "bulk"
+Lx = 30.0
+Ly = 24.0
+[init]
+kind = "fill"
+"#;
+    let cfg = common::config(toml);
+    let mut s = common::sim(&cfg);
+    let mut checked = 0;
+    for _ in 0..300 {
+        s.step().unwrap();
+        let info = s.apply_pending().unwrap();
+        if info.divisions + info.apoptoses == 0 {
+            continue;
+        }
+        let mut fresh = colony_core::Simulation::new(s.params.clone(), s.state.clone()).unwrap();
+        fresh.prepare().unwrap();
+        let index: std::collections::HashMap<u64, usize> = fresh
+            .state
+            .particles
+            .id
+            .iter()
+            .enumerate()
+            .map(|(k, id)| (*id, k))
+            .collect();
+        let (a, b) = (&s.state.particles, &fresh.state.particles);
+        let mut worst: f64 = 0.0;
+        for i in 0..a.len() {
+            let k = index[&a.id[i]];
+            for c in 0..2 {
+                let scale = 1.0 + b.f_cr[k][c].abs() + b.f_d[k][c].abs();
+                worst = worst.max((a.f_cr[i][c] - b.f_cr[k][c]).abs() / scale);
+                worst = worst.max((a.f_d[i][c] - b.f_d[k][c]).abs() / scale);
+            }
+        }
+        assert!(
+            worst < 1e-9,
+            "after {} divisions and {} deaths forces differ by {worst:e}",
+            info.divisions,
+            info.apoptoses
+        );
+        checked += 1;
+    }
+    assert!(checked >= 5, "the test needs event steps: {checked}");
+}
