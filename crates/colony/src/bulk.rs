@@ -1,0 +1,195 @@
+//! `colony bulk`: homeostatic pressure and density, growth response κ and screening
+//! length λ of a bulk tissue (MODEL.md §9), for one parameter point or a list of them.
+
+use anyhow::{Context, Result, bail};
+use colony_bulk::report::{self, Invocation};
+use colony_bulk::runner::ProgressEvent;
+use colony_bulk::{BulkInput, PointSpec, measure_points};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct BulkArgs {
+    /// Config file (TOML). [model] and run.dt, run.seed, run.skin give the parameter point;
+    /// an optional [bulk] table the measurement (box, run lengths, offsets, ...); geometry,
+    /// init, barostat and run length are set by the measurement.
+    pub config: PathBuf,
+    /// Output directory: bulk.json, time series and k_vs_p.png; with several points one
+    /// subdirectory per point plus bulk_table.csv, bulk_summary.json and p_h.png.
+    #[arg(long, default_value = "bulk-out")]
+    pub out: PathBuf,
+    /// Worker threads in all (0: all cores); points and pressure runs share them.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Random seed (overrides run.seed).
+    #[arg(long)]
+    pub seed: Option<u32>,
+    /// G values, one point each (in model.units of the file, reduced by default).
+    #[arg(long = "G", value_delimiter = ',')]
+    pub g: Vec<f64>,
+    /// ε values, combined with every G and v0.
+    #[arg(long, value_delimiter = ',')]
+    pub epsilon: Vec<f64>,
+    /// Motility v0 values, combined with every G and ε.
+    #[arg(long, value_delimiter = ',')]
+    pub v0: Vec<f64>,
+    /// Box side in σ, or Lx,Ly (overrides bulk.box).
+    #[arg(long = "box", value_delimiter = ',')]
+    pub box_size: Vec<f64>,
+    /// Averaging window of the fixed-area run in t·k_a (bulk.measure).
+    #[arg(long)]
+    pub measure: Option<f64>,
+    /// Longest relaxation allowed in t·k_a (bulk.relax_max).
+    #[arg(long)]
+    pub relax_max: Option<f64>,
+    /// Counting window of each barostat run in t·k_a (bulk.baro_measure).
+    #[arg(long)]
+    pub baro_measure: Option<f64>,
+    /// Relaxation of each barostat run in t·k_a (bulk.baro_relax).
+    #[arg(long)]
+    pub baro_relax: Option<f64>,
+    /// Imposed pressures as offsets from P_H, ε/σ² (bulk.offsets).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub offsets: Vec<f64>,
+    /// Imposed pressures as absolute values, ε/σ² (bulk.pressures; replaces offsets).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub pressures: Vec<f64>,
+    /// No progress lines.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run(a: BulkArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let mut input = BulkInput::from_file(&a.config)?;
+    if let Some(s) = a.seed {
+        input.config.run.seed = s;
+    }
+    let o = &mut input.options;
+    match a.box_size.as_slice() {
+        [] => {}
+        [l] => o.box_size = [*l, *l],
+        [lx, ly] => o.box_size = [*lx, *ly],
+        more => bail!("--box takes one side or Lx,Ly, got {} values", more.len()),
+    }
+    if let Some(v) = a.measure {
+        o.measure = v;
+    }
+    if let Some(v) = a.relax_max {
+        o.relax_max = v;
+    }
+    if let Some(v) = a.baro_measure {
+        o.baro_measure = v;
+    }
+    if let Some(v) = a.baro_relax {
+        o.baro_relax = v;
+    }
+    if !a.offsets.is_empty() {
+        o.offsets = a.offsets.clone();
+    }
+    if !a.pressures.is_empty() {
+        o.pressures = Some(a.pressures.clone());
+    }
+    let specs = PointSpec::grid(&a.g, &a.epsilon, &a.v0);
+    // Check every point before any runs, so a bad value fails in seconds.
+    for s in &specs {
+        let c = s.apply(&input.config);
+        input
+            .options
+            .validate(&c)
+            .with_context(|| format!("point {}", s.label(&input.config)))?;
+        colony_bulk::options::fixed_area_config(&c, &input.options)
+            .params()
+            .with_context(|| format!("point {}", s.label(&input.config)))?;
+    }
+    for sec in &input.overridden {
+        eprintln!(
+            "note: [{sec}] of {} is ignored: the bulk measurement sets it",
+            a.config.display()
+        );
+    }
+    let threads = crate::runcmd::threads_or_default(a.threads);
+    let o = &input.options;
+    if !a.quiet {
+        let n_runs = specs.len() * (1 + o.pressures.as_ref().unwrap_or(&o.offsets).len());
+        eprintln!(
+            "colony bulk: {} point(s), {} runs on {threads} thread(s); box {}×{}σ, fixed area ≤ {} + {} t·k_a, \
+             barostat {} + {} t·k_a each",
+            specs.len(),
+            n_runs,
+            o.box_size[0],
+            o.box_size[1],
+            o.relax_max,
+            o.measure,
+            o.baro_relax,
+            o.baro_measure
+        );
+    }
+    let last: Mutex<HashMap<String, Instant>> = Mutex::new(HashMap::new());
+    let quiet = a.quiet;
+    let progress = move |e: &ProgressEvent| {
+        if quiet {
+            return;
+        }
+        let Ok(mut m) = last.lock() else { return };
+        let now = Instant::now();
+        let due = m
+            .get(e.run)
+            .is_none_or(|t| now.duration_since(*t).as_secs_f64() > 15.0);
+        if due {
+            m.insert(e.run.to_string(), now);
+            eprintln!(
+                "  [{}] t·k_a = {:.2}, N = {}, P = {:.3}, {:.2e} particle-steps/s",
+                e.run, e.t_ka, e.cells, e.pressure, e.particle_steps_per_s
+            );
+        }
+    };
+    let points = measure_points(&input.config, &specs, o, threads, &progress);
+    let inv = Invocation {
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+        threads,
+        wall_s: t0.elapsed().as_secs_f64(),
+    };
+    let single = points.len() == 1;
+    let mut bad = Vec::new();
+    for p in &points {
+        let dir = if single {
+            a.out.clone()
+        } else {
+            a.out.join(&p.label)
+        };
+        let (_, notes) = report::write_point(&dir, p, o, &inv)?;
+        println!("{}", report::headline(p));
+        println!("    cost: {}", report::cost_line(&p.cost));
+        for w in p.warnings.iter().chain(&notes) {
+            println!("    warning: {w}");
+        }
+        for pr in &p.problems {
+            println!("    problem: {pr}");
+        }
+        if p.status != "ok" {
+            bad.push(format!("{} ({})", p.label, p.status));
+        }
+    }
+    if !single {
+        let (_, notes) = report::write_summary(&a.out, &points, o, &inv)?;
+        for n in notes {
+            println!("note: {n}");
+        }
+    }
+    println!(
+        "wrote {} ({:.0} s wall on {threads} thread(s))",
+        a.out.display(),
+        inv.wall_s
+    );
+    if !bad.is_empty() {
+        bail!(
+            "not every bulk number was measured for {}; the partial results and the reasons are in {}",
+            bad.join(", "),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
