@@ -585,8 +585,15 @@ pub fn assemble(
     }
     let k_a = cfg.model.k_a;
     let used: Vec<&GrowthRun> = growth.iter().filter(|g| g.used_in_fit).collect();
-    let fit = fit_growth(&used, k_a, h.p_h.as_ref()).map_err(|e| problems.push(e.to_string()));
-    let fit = fit.ok();
+    let fit = if o.p_h_only {
+        warnings
+            .push("p_h_only: no barostat runs, so κ, the second P_H and λ are not measured".into());
+        None
+    } else {
+        fit_growth(&used, k_a, h.p_h.as_ref())
+            .map_err(|e| problems.push(e.to_string()))
+            .ok()
+    };
     if let Some(f) = &fit {
         for g in &used {
             if let Some(k) = &g.k
@@ -835,11 +842,7 @@ pub fn measure_points(
     let mut tasks = Vec::new();
     let mut planned = Vec::new();
     for (i, (h, relaxed)) in stage1.iter().enumerate() {
-        let list: Vec<(f64, Option<f64>)> = match (&o.pressures, &h.p_h) {
-            (Some(ps), _) => ps.iter().map(|&p| (p, None)).collect(),
-            (None, Some(ph)) => o.offsets.iter().map(|&d| (ph.value + d, Some(d))).collect(),
-            (None, None) => Vec::new(),
-        };
+        let list = o.growth_pressures(h.p_h.as_ref().map(|q| q.value));
         planned.push(list.len());
         if let Some(rel) = relaxed {
             for (j, (p0, off)) in list.into_iter().enumerate() {

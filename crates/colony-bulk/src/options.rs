@@ -43,10 +43,14 @@ pub struct BulkOptions {
     pub measure: f64,
     /// Imposed pressures of the growth runs as offsets from the measured P_H (ε/σ²).
     /// Lopsided by default: under extra tension the tissue grows (costly) and may tear
-    /// (at ε* = 2, G* = 16.4 it does at P_H − 1.5), under compression it only shrinks.
+    /// (at ε* = 2, G* = 16.4, P_H ≈ −2.5, it tears at P ≈ −3.3), under compression it
+    /// only shrinks.
     pub offsets: Vec<f64>,
     /// Imposed pressures as absolute values (ε/σ²); replaces `offsets` when given.
     pub pressures: Option<Vec<f64>>,
+    /// Only the fixed-area run (P_H, ρ_H): no barostat runs, so no κ or λ. For cheap
+    /// scans such as P_H(v0).
+    pub p_h_only: bool,
     /// Relaxation of each barostat run before counting (t·k_a).
     pub baro_relax: f64,
     /// Counting window of each barostat run (t·k_a).
@@ -83,8 +87,9 @@ impl Default for BulkOptions {
             relax_min: 0.2,
             relax_max: 3.0,
             measure: 2.0,
-            offsets: vec![-1.0, -0.5, 0.0, 0.75, 1.5],
+            offsets: vec![-0.5, 0.0, 0.5, 1.0, 1.5],
             pressures: None,
+            p_h_only: false,
             baro_relax: 0.3,
             baro_measure: 1.5,
             beta_t: 1.0,
@@ -196,6 +201,25 @@ impl BulkOptions {
                 ));
             }
         }
+        self.validate_pressures()?;
+        let m = &cfg.model;
+        if m.k_a.is_nan() || m.k_a <= 0.0 || !m.apoptosis || !m.division || !m.growth {
+            return Err(BulkError::option(
+                "model",
+                format!(
+                    "k_a = {}, apoptosis = {}, division = {}, growth = {}",
+                    m.k_a, m.apoptosis, m.division, m.growth
+                ),
+                "a homeostatic state needs turnover: k_a > 0 with growth, division and apoptosis on",
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_pressures(&self) -> Result<()> {
+        if self.p_h_only {
+            return Ok(());
+        }
         let list = self.pressures.as_ref().unwrap_or(&self.offsets);
         let field = if self.pressures.is_some() {
             "bulk.pressures"
@@ -215,18 +239,19 @@ impl BulkOptions {
                 "at least two distinct imposed pressures, to fit κ",
             ));
         }
-        let m = &cfg.model;
-        if m.k_a.is_nan() || m.k_a <= 0.0 || !m.apoptosis || !m.division || !m.growth {
-            return Err(BulkError::option(
-                "model",
-                format!(
-                    "k_a = {}, apoptosis = {}, division = {}, growth = {}",
-                    m.k_a, m.apoptosis, m.division, m.growth
-                ),
-                "a homeostatic state needs turnover: k_a > 0 with growth, division and apoptosis on",
-            ));
-        }
         Ok(())
+    }
+
+    /// Imposed pressures of the growth runs: (P0, offset) given the measured P_H.
+    pub fn growth_pressures(&self, p_h: Option<f64>) -> Vec<(f64, Option<f64>)> {
+        if self.p_h_only {
+            return Vec::new();
+        }
+        match (&self.pressures, p_h) {
+            (Some(ps), _) => ps.iter().map(|&p| (p, None)).collect(),
+            (None, Some(ph)) => self.offsets.iter().map(|&d| (ph + d, Some(d))).collect(),
+            (None, None) => Vec::new(),
+        }
     }
 
     /// Steps in `t_ka` units of reduced time.

@@ -153,6 +153,8 @@ pub fn write_point(
     let path = dir.join(K_PLOT);
     match k_plot(p, &path) {
         Ok(true) => files.push(path),
+        // Without growth runs (p_h_only, or skipped) the reason is already in `problems`.
+        Ok(false) if p.growth.is_empty() => {}
         Ok(false) => notes.push("k(P) plot skipped: no growth run measured k".into()),
         Err(e) => notes.push(e.to_string()),
     }
@@ -552,15 +554,19 @@ fn p_h_plot(points: &[PointResult], path: &Path) -> Result<bool> {
     for (i, (key, mut pts)) in groups.into_iter().enumerate() {
         pts.sort_by(|a, b| a.0.total_cmp(&b.0));
         let c = palette(i);
-        plot = plot.series(
-            Series::new(
-                key,
-                pts.iter().map(|t| t.0).collect::<Vec<_>>(),
-                pts.iter().map(|t| t.1).collect::<Vec<_>>(),
+        let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().map(|t| (t.0, t.1)).unzip();
+        plot = plot
+            .series(
+                Series::new(key, x.clone(), y.clone())
+                    .band(pts.iter().map(|t| t.2).collect::<Vec<_>>())
+                    .color(c),
             )
-            .band(pts.iter().map(|t| t.2).collect::<Vec<_>>())
-            .color(c),
-        );
+            .series(
+                Series::new("", x, y)
+                    .style(LineStyle::Points)
+                    .color(c)
+                    .width(4),
+            );
     }
     plot.save_png(path).map_err(|e| BulkError::Plot {
         path: path.display().to_string(),

@@ -56,6 +56,9 @@ pub struct BulkArgs {
     /// Imposed pressures as absolute values, ε/σ² (bulk.pressures; replaces offsets).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub pressures: Vec<f64>,
+    /// Only the fixed-area runs (P_H, ρ_H; no κ, λ): cheap scans such as P_H(v0).
+    #[arg(long)]
+    pub p_h_only: bool,
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -92,6 +95,7 @@ pub fn run(a: BulkArgs) -> Result<()> {
     if !a.pressures.is_empty() {
         o.pressures = Some(a.pressures.clone());
     }
+    o.p_h_only |= a.p_h_only;
     let specs = PointSpec::grid(&a.g, &a.epsilon, &a.v0);
     // Check every point before any runs, so a bad value fails in seconds.
     for s in &specs {
@@ -113,7 +117,12 @@ pub fn run(a: BulkArgs) -> Result<()> {
     let threads = crate::runcmd::threads_or_default(a.threads);
     let o = &input.options;
     if !a.quiet {
-        let n_runs = specs.len() * (1 + o.pressures.as_ref().unwrap_or(&o.offsets).len());
+        let n_growth = if o.p_h_only {
+            0
+        } else {
+            o.pressures.as_ref().unwrap_or(&o.offsets).len()
+        };
+        let n_runs = specs.len() * (1 + n_growth);
         eprintln!(
             "colony bulk: {} point(s), {} runs on {threads} thread(s); box {}×{}σ, fixed area ≤ {} + {} t·k_a, \
              barostat {} + {} t·k_a each",

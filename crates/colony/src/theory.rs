@@ -578,10 +578,16 @@ pub fn run(a: TheoryArgs) -> Result<()> {
     };
     let delta_table = profile_table(delta.as_ref(), &grid)?;
     let dk_pw = dk_piecewise.map_or(dk, |d| d.0);
-    let piecewise = if motility.is_none() && a.dx < x0_large {
-        Some(PiecewiseStrip::new(bp, dk_pw, a.dx, x0_large)?)
-    } else {
+    let piecewise = if motility.is_some() {
         None
+    } else if a.dx >= x0_large {
+        notes.push(format!(
+            "piecewise form skipped: the growth layer Δx = {}σ is not thinner than the half-width x0 = {x0_large}σ",
+            a.dx
+        ));
+        None
+    } else {
+        Some(PiecewiseStrip::new(bp, dk_pw, a.dx, x0_large)?)
     };
     let piecewise_table = match &piecewise {
         Some(p) => Some(profile_table(p, &grid)?),
@@ -696,8 +702,15 @@ pub fn run(a: TheoryArgs) -> Result<()> {
         _ => None,
     };
     let speed_red = speed.map(|(v, e)| (red_v(v), red_v(e)));
-    let label_main = format!("{} {main_label}", b.label);
-    let mut fig = ComparisonFigure::new(format!("continuum theory vs simulation — {}", b.label))
+    let label_main = b.label.clone();
+    let title = match main_label {
+        "piecewise" => format!(
+            "theory (growth layer Δx = {}σ) vs simulation — {}",
+            a.dx, b.label
+        ),
+        m => format!("theory ({m}) vs simulation — {}", b.label),
+    };
+    let mut fig = ComparisonFigure::new(title)
         .labels("x − x0 [σ]", "P_x [ε/σ²]", "v [σ·k_a]")
         .curve(ComparisonCurve {
             label: &label_main,
@@ -711,7 +724,7 @@ pub fn run(a: TheoryArgs) -> Result<()> {
             speed_theory: red_v(v_theory),
             speed_measured: speed_red,
         });
-    let label_delta = format!("{} delta", b.label);
+    let label_delta = "delta form".to_string();
     if main_label != "delta" && main_label != "motile" {
         fig = fig.curve(ComparisonCurve {
             label: &label_delta,
