@@ -136,6 +136,7 @@ pub fn run(
     if !resume {
         traj.write(&sim.state, Some(&cfg_text))?;
         sim.invalidate_forces();
+        sim.prepare()?;
         last_frame = Some(sim.state.step);
         sim.virial = Some(observe::virial(sim));
         write_row(&mut ts, &ts_path, sim)?;
@@ -159,7 +160,9 @@ pub fn run(
             if ((every_frame > 0 && s.is_multiple_of(every_frame)) || last || too_many) && !extinct
             {
                 traj.write(&sim.state, None)?;
+                // Rebuild and recompute now, exactly as a restart from this frame will.
                 sim.invalidate_forces();
+                sim.prepare()?;
                 last_frame = Some(s);
             }
             if extinct {

@@ -385,11 +385,21 @@ impl Simulation {
                 theta,
             )?;
         }
-        // The neighbour list follows the events; only forces are recomputed.
-        self.nlist.add_clones(&clones, &cross);
+        // A built list follows the events and only touched forces are redone; one that
+        // is due for a rebuild anyway (or was never built) is left alone.
+        let patch = !self.needs_build
+            && self.nlist.ref_pos.len() == self.state.particles.len() - clones.len();
+        if patch {
+            self.nlist.add_clones(&clones, &cross);
+        }
         if !dying.is_empty() {
             let new_index = self.state.remove_cells(dying);
-            self.nlist.remap(&new_index);
+            if patch {
+                self.nlist.remap(&new_index);
+            }
+        }
+        if !patch {
+            self.needs_build = true;
         }
         self.forces_stale = true;
         Ok(info)

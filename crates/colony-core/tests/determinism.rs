@@ -93,39 +93,93 @@ P0 = 0.5
     );
 }
 
+/// Fast turnover so that events fall on the restart steps themselves.
+const BUSY: &str = r#"
+[run]
+steps = 400
+seed = 5
+[model]
+units = "simulation"
+v0 = 0.3
+k_a = 10.0
+gamma_b = 1.0
+[geometry]
+kind = "colony"
+[init]
+kind = "disk"
+radius = 8.0
+density = 0.5
+[output]
+trajectory_every = 20
+timeseries_every = 1
+"#;
+
 #[test]
 fn restart_from_a_frame_is_bit_identical() {
-    let cfg = common::config(COLONY);
+    let cfg = common::config(BUSY);
     let dir = tempfile::tempdir().unwrap();
-    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
-    // In one go.
+    let one = dir.path().join("one");
     let mut s = common::sim(&cfg);
-    run::run(&cfg, &mut s, &one, 600, false, 2, &mut NoObserver).unwrap();
-    // In two parts: stop at 300, restart from the last frame of the trajectory.
-    let mut s = common::sim(&cfg);
-    run::run(&cfg, &mut s, &two, 300, false, 2, &mut NoObserver).unwrap();
-    let st = Trajectory::open(&two.join(TRAJECTORY))
-        .unwrap()
-        .read(-1)
-        .unwrap();
-    assert_eq!(st.step, 300);
-    let mut s = Simulation::new(cfg.params().unwrap(), st).unwrap();
-    run::run(&cfg, &mut s, &two, 600, true, 1, &mut NoObserver).unwrap();
+    run::run(&cfg, &mut s, &one, 400, false, 2, &mut NoObserver).unwrap();
     let a = Trajectory::open(&one.join(TRAJECTORY)).unwrap();
-    let b = Trajectory::open(&two.join(TRAJECTORY)).unwrap();
-    assert_eq!(a.n_frames(), 3);
-    assert_eq!(b.n_frames(), 3);
-    let (fa, fb) = (a.read(-1).unwrap(), b.read(-1).unwrap());
-    assert_eq!(fa.step, 600);
-    assert!(fa.n_divisions > 0);
-    assert_eq!(bits(&fa), bits(&fb));
-    // The timeseries of the restarted run has each step once.
-    let ts = std::fs::read_to_string(two.join(run::TIMESERIES)).unwrap();
-    let steps: Vec<u64> = ts
+    let fa = a.read(-1).unwrap();
+    assert!(fa.n_divisions > 0 && fa.n_apoptoses > 0);
+    // Restart at frames where the events of that very step are still to be applied.
+    let ts = std::fs::read_to_string(one.join(run::TIMESERIES)).unwrap();
+    let events: Vec<u64> = ts
         .lines()
         .skip(1)
-        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .map(|l| {
+            let v: Vec<u64> = l.split(',').map(|x| x.parse().unwrap_or(0)).collect();
+            v[5] + v[6]
+        })
         .collect();
-    let expect: Vec<u64> = (0..=6).map(|k| k * 100).collect();
-    assert_eq!(steps, expect);
+    let splits: Vec<u64> = (1..20)
+        .map(|k| k * 20)
+        .filter(|&s| events[s as usize + 1] > events[s as usize])
+        .take(2)
+        .collect();
+    assert_eq!(splits.len(), 2, "the test needs events at frame steps");
+    for split in splits {
+        let two = dir.path().join(format!("two-{split}"));
+        let mut s = common::sim(&cfg);
+        run::run(&cfg, &mut s, &two, split, false, 1, &mut NoObserver).unwrap();
+        let st = Trajectory::open(&two.join(TRAJECTORY))
+            .unwrap()
+            .read(-1)
+            .unwrap();
+        assert_eq!(st.step, split);
+        let mut s = Simulation::new(cfg.params().unwrap(), st).unwrap();
+        run::run(&cfg, &mut s, &two, 400, true, 2, &mut NoObserver).unwrap();
+        let b = Trajectory::open(&two.join(TRAJECTORY)).unwrap();
+        assert_eq!(b.n_frames(), a.n_frames());
+        assert_eq!(
+            bits(&fa),
+            bits(&b.read(-1).unwrap()),
+            "restart at step {split}"
+        );
+        // The timeseries of the restarted run has each step once.
+        let ts = std::fs::read_to_string(two.join(run::TIMESERIES)).unwrap();
+        let steps: Vec<u64> = ts
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(steps, (0..=400).collect::<Vec<u64>>());
+    }
+}
+
+/// A state with events pending can be stepped without `prepare` (the list is built then).
+#[test]
+fn stepping_a_loaded_state_directly_works() {
+    let cfg = common::config(BUSY);
+    let mut s = common::sim(&cfg);
+    for _ in 0..50 {
+        s.step().unwrap();
+    }
+    let mut t = Simulation::new(s.params.clone(), s.state.clone()).unwrap();
+    for _ in 0..20 {
+        t.step().unwrap();
+    }
+    assert_eq!(t.state.step, 70);
 }
