@@ -84,6 +84,25 @@ impl NeighborList {
     }
 
     /// The stripe of a pair joining rows ra and rb (adjacent, or last and first).
+    /// Marks the stripes that can hold pairs of the given particles: those of their row
+    /// and of the row below.
+    fn stripes_of(&self, particles: impl Iterator<Item = u32>) -> Vec<bool> {
+        let ns = self.stripes.len();
+        let mut a = vec![false; ns];
+        for p in particles {
+            let r = self.row[p as usize] as usize;
+            if r < ns {
+                a[r] = true;
+            }
+            if r > 0 {
+                a[r - 1] = true;
+            } else if self.wraps && ns > 0 {
+                a[ns - 1] = true;
+            }
+        }
+        a
+    }
+
     fn stripe_of(&self, ra: u32, rb: u32) -> usize {
         let (lo, hi) = (ra.min(rb), ra.max(rb));
         if hi > lo + 1 && self.wraps {
@@ -110,10 +129,14 @@ impl NeighborList {
             self.dirty.push(true);
         }
         // The partners of a clone gain a pair: their forces change too.
+        // Only the two stripes around an original's row can hold its pairs.
+        let affected = self.stripes_of(clones.iter().map(|&(o, _)| o));
         let touched: Vec<Vec<u32>> = self
             .stripes
             .par_iter_mut()
-            .map(|st| {
+            .zip(affected.par_iter())
+            .filter(|(_, a)| **a)
+            .map(|(st, _)| {
                 let mut touched = Vec::new();
                 let n = st.len();
                 for k in 0..n {
@@ -159,11 +182,17 @@ impl NeighborList {
         self.align_pair_e();
         // Drop pairs with a removed particle (their survivors' forces change), renumber
         // the rest; pair_e follows in lockstep.
+        // Pairs change only in the stripes of particles that were removed or moved.
+        let affected = self.stripes_of(
+            new_index.iter().enumerate().filter(|(old, k)| **k as usize != *old).map(|(old, _)| old as u32),
+        );
         let lost: Vec<Vec<u32>> = self
             .stripes
             .par_iter_mut()
             .zip(self.pair_e.par_iter_mut())
-            .map(|(st, pe)| {
+            .zip(affected.par_iter())
+            .filter(|(_, a)| **a)
+            .map(|((st, pe), _)| {
                 let mut lost = Vec::new();
                 let mut w = 0;
                 for k in 0..st.len() {
