@@ -258,13 +258,18 @@ pub fn compute(
         bx: &state.sim_box,
     };
     let cells = &state.cells;
-    // Cells are renumbered by events, so their buffers are redone in every pass.
+    // Cells are renumbered by events, so their buffers are redone in every pass (in a
+    // dirty pass, those of the cells it will read).
     buf.cell_cr
         .par_iter_mut()
         .zip(buf.cell_d.par_iter_mut())
         .zip(buf.cell_p.par_iter_mut())
         .enumerate()
         .for_each(|(c, ((cr, d), p))| {
+            if only_dirty && !nl.dirty[cells.a[c] as usize] && !nl.dirty[cells.b[c] as usize] {
+                // Read only for dirty particles until the next full pass.
+                return;
+            }
             let (fcr, fd) = cell_pair(
                 k,
                 &view,
@@ -314,6 +319,8 @@ pub fn compute(
     // is summed in registers, pair by pair in list order.
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
     let independent = nl.independent();
+    // A dirty pass visits only the stripes that can hold pairs of dirty particles.
+    let mask = only_dirty.then(|| nl.stripes_of((0..nl.dirty.len() as u32).filter(|&i| nl.dirty[i as usize])));
     let (stripes, pair_e, dirty) = (&nl.stripes, &mut nl.pair_e, &nl.dirty);
     if all {
         pair_e.resize_with(stripes.len(), Vec::new);
@@ -324,7 +331,7 @@ pub fn compute(
         // With `only_dirty`, a pair adds to its dirty ends only: the other end's force
         // already holds this unchanged pair (it would be dirty if the pair were new).
         let write = |i: usize| !only_dirty || dirty[i];
-        nl_for_each_group(stripes, independent, |i, js, stripe, off| {
+        nl_for_each_group(stripes, independent, mask.as_deref(), |i, js, stripe, off| {
             let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
             let wi = write(i);
             // SAFETY: a stripe is processed by one task at a time.
@@ -373,7 +380,7 @@ pub fn compute(
     } else {
         let pe = &*pair_e;
         let vel = view.vel;
-        nl_for_each_group(stripes, independent, |i, js, stripe, off| {
+        nl_for_each_group(stripes, independent, mask.as_deref(), |i, js, stripe, off| {
             let mut di = [0.0; 2];
             let pe_s = &pe[stripe];
             for (o, p) in js.iter().enumerate() {

@@ -42,10 +42,14 @@ type Key = (i64, i64);
 pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
     stripes: &[Vec<[u32; 2]>],
     independent: bool,
+    mask: Option<&[bool]>,
     f: F,
 ) {
     let ns = stripes.len();
     let run = |s: usize| {
+        if mask.is_some_and(|m| !m[s]) {
+            return;
+        }
         let mut off = 0;
         for g in stripes[s].chunk_by(|a, b| a[0] == b[0]) {
             f(g[0][0] as usize, g, s, off);
@@ -67,7 +71,7 @@ impl NeighborList {
     /// parallel, then the other. Within a call only particle i and the js may be
     /// written; calls running at the same time never share a particle.
     pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(&self, f: F) {
-        for_each_group(&self.stripes, self.independent, f);
+        for_each_group(&self.stripes, self.independent, None, f);
     }
 
     pub fn independent(&self) -> bool {
@@ -86,7 +90,7 @@ impl NeighborList {
     /// The stripe of a pair joining rows ra and rb (adjacent, or last and first).
     /// Marks the stripes that can hold pairs of the given particles: those of their row
     /// and of the row below.
-    fn stripes_of(&self, particles: impl Iterator<Item = u32>) -> Vec<bool> {
+    pub(crate) fn stripes_of(&self, particles: impl Iterator<Item = u32>) -> Vec<bool> {
         let ns = self.stripes.len();
         let mut a = vec![false; ns];
         for p in particles {
