@@ -18,13 +18,14 @@ pub struct BenchArgs {
     /// Untimed warm-up steps.
     #[arg(long, default_value_t = 100)]
     pub warmup: u64,
-    /// Cell density of the bulk tissue (cells/σ²).
-    #[arg(long, default_value_t = 0.5)]
+    /// Cell density of the bulk tissue (cells/σ²); the default is about the homeostatic
+    /// density ρ_H measured by `colony bulk` at the default parameters (0.60 at ε* = 2).
+    #[arg(long, default_value_t = 0.6)]
     pub density: f64,
 }
 
-/// The benchmark tissue: a periodic box at `density`, default (paper) parameters,
-/// growth, division, apoptosis, both thermostats and motility v0* = 10 all on.
+/// The benchmark tissue: a periodic box at `density`, default parameters (ε* = 2,
+/// G* = 16.4), growth, division, apoptosis, both thermostats and motility v0* = 10 on.
 pub fn bench_config(n_particles: usize, density: f64) -> Config {
     let mut cfg = Config::default();
     let area = n_particles as f64 / (2.0 * density);
@@ -34,7 +35,6 @@ pub fn bench_config(n_particles: usize, density: f64) -> Config {
     cfg.init.kind = colony_core::config::InitKind::Fill;
     cfg.init.density = density;
     cfg.model.v0 = 10.0;
-    cfg.model.epsilon = 1.0;
     cfg
 }
 
