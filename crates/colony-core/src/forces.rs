@@ -320,7 +320,8 @@ pub fn compute(
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
     let independent = nl.independent();
     // A dirty pass visits only the stripes that can hold pairs of dirty particles.
-    let mask = only_dirty.then(|| nl.stripes_of((0..nl.dirty.len() as u32).filter(|&i| nl.dirty[i as usize])));
+    let mask = only_dirty
+        .then(|| nl.stripes_of((0..nl.dirty.len() as u32).filter(|&i| nl.dirty[i as usize])));
     let (stripes, pair_e, dirty) = (&nl.stripes, &mut nl.pair_e, &nl.dirty);
     if all {
         pair_e.resize_with(stripes.len(), Vec::new);
@@ -331,78 +332,88 @@ pub fn compute(
         // With `only_dirty`, a pair adds to its dirty ends only: the other end's force
         // already holds this unchanged pair (it would be dirty if the pair were new).
         let write = |i: usize| !only_dirty || dirty[i];
-        nl_for_each_group(stripes, independent, mask.as_deref(), |i, js, stripe, off| {
-            let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
-            let wi = write(i);
-            // SAFETY: a stripe is processed by one task at a time.
-            let pe_s = unsafe { pe.at(stripe) };
-            for (o, p) in js.iter().enumerate() {
-                let j = p[1] as usize;
-                let wj = write(j);
-                if !wi && !wj {
-                    continue;
-                }
-                let slot = &mut pe_s[off + o];
-                match k.pair(&view, i, j, key_step, true) {
-                    Some(pf) => {
-                        *slot = pf.e_c;
-                        di[0] += pf.d[0];
-                        di[1] += pf.d[1];
-                        ci[0] += pf.cr[0];
-                        ci[1] += pf.cr[1];
-                        if wj {
-                            // SAFETY: for_each_group never runs two groups sharing a particle.
-                            unsafe {
-                                let dj = pd.at(j);
-                                dj[0] -= pf.d[0];
-                                dj[1] -= pf.d[1];
-                                let cj = pcr.at(j);
-                                cj[0] -= pf.cr[0];
-                                cj[1] -= pf.cr[1];
+        nl_for_each_group(
+            stripes,
+            independent,
+            mask.as_deref(),
+            |i, js, stripe, off| {
+                let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
+                let wi = write(i);
+                // SAFETY: a stripe is processed by one task at a time.
+                let pe_s = unsafe { pe.at(stripe) };
+                for (o, p) in js.iter().enumerate() {
+                    let j = p[1] as usize;
+                    let wj = write(j);
+                    if !wi && !wj {
+                        continue;
+                    }
+                    let slot = &mut pe_s[off + o];
+                    match k.pair(&view, i, j, key_step, true) {
+                        Some(pf) => {
+                            *slot = pf.e_c;
+                            di[0] += pf.d[0];
+                            di[1] += pf.d[1];
+                            ci[0] += pf.cr[0];
+                            ci[1] += pf.cr[1];
+                            if wj {
+                                // SAFETY: for_each_group never runs two groups sharing a particle.
+                                unsafe {
+                                    let dj = pd.at(j);
+                                    dj[0] -= pf.d[0];
+                                    dj[1] -= pf.d[1];
+                                    let cj = pcr.at(j);
+                                    cj[0] -= pf.cr[0];
+                                    cj[1] -= pf.cr[1];
+                                }
                             }
                         }
+                        None => *slot = [0.0; 3],
                     }
-                    None => *slot = [0.0; 3],
                 }
-            }
-            if wi {
-                // SAFETY: as above; i belongs to this group only.
+                if wi {
+                    // SAFETY: as above; i belongs to this group only.
+                    unsafe {
+                        let d = pd.at(i);
+                        d[0] += di[0];
+                        d[1] += di[1];
+                        let c = pcr.at(i);
+                        c[0] += ci[0];
+                        c[1] += ci[1];
+                    }
+                }
+            },
+        );
+    } else {
+        let pe = &*pair_e;
+        let vel = view.vel;
+        nl_for_each_group(
+            stripes,
+            independent,
+            mask.as_deref(),
+            |i, js, stripe, off| {
+                let mut di = [0.0; 2];
+                let pe_s = &pe[stripe];
+                for (o, p) in js.iter().enumerate() {
+                    let j = p[1] as usize;
+                    let [ex, ey, c] = pe_s[off + o];
+                    let ev = ex * (vel[i][0] - vel[j][0]) + ey * (vel[i][1] - vel[j][1]);
+                    let fd = [-c * ev * ex, -c * ev * ey];
+                    di[0] += fd[0];
+                    di[1] += fd[1];
+                    // SAFETY: for_each_group never runs two groups sharing a particle.
+                    unsafe {
+                        let dj = pd.at(j);
+                        dj[0] -= fd[0];
+                        dj[1] -= fd[1];
+                    }
+                }
+                // SAFETY: as above.
                 unsafe {
                     let d = pd.at(i);
                     d[0] += di[0];
                     d[1] += di[1];
-                    let c = pcr.at(i);
-                    c[0] += ci[0];
-                    c[1] += ci[1];
                 }
-            }
-        });
-    } else {
-        let pe = &*pair_e;
-        let vel = view.vel;
-        nl_for_each_group(stripes, independent, mask.as_deref(), |i, js, stripe, off| {
-            let mut di = [0.0; 2];
-            let pe_s = &pe[stripe];
-            for (o, p) in js.iter().enumerate() {
-                let j = p[1] as usize;
-                let [ex, ey, c] = pe_s[off + o];
-                let ev = ex * (vel[i][0] - vel[j][0]) + ey * (vel[i][1] - vel[j][1]);
-                let fd = [-c * ev * ex, -c * ev * ey];
-                di[0] += fd[0];
-                di[1] += fd[1];
-                // SAFETY: for_each_group never runs two groups sharing a particle.
-                unsafe {
-                    let dj = pd.at(j);
-                    dj[0] -= fd[0];
-                    dj[1] -= fd[1];
-                }
-            }
-            // SAFETY: as above.
-            unsafe {
-                let d = pd.at(i);
-                d[0] += di[0];
-                d[1] += di[1];
-            }
-        });
+            },
+        );
     }
 }

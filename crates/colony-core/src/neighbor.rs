@@ -188,7 +188,11 @@ impl NeighborList {
         // the rest; pair_e follows in lockstep.
         // Pairs change only in the stripes of particles that were removed or moved.
         let affected = self.stripes_of(
-            new_index.iter().enumerate().filter(|(old, k)| **k as usize != *old).map(|(old, _)| old as u32),
+            new_index
+                .iter()
+                .enumerate()
+                .filter(|(old, k)| **k as usize != *old)
+                .map(|(old, _)| old as u32),
         );
         let lost: Vec<Vec<u32>> = self
             .stripes
