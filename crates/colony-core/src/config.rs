@@ -516,8 +516,4 @@ impl Params {
         }
         Ok(())
     }
-
-    pub fn r_m(&self) -> f64 {
-        elj::R_M
-    }
 }

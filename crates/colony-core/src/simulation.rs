@@ -65,7 +65,6 @@ fn lap(t: &mut std::time::Instant, acc: &mut f64) {
 pub struct StepInfo {
     pub divisions: u32,
     pub apoptoses: u32,
-    pub rebuilt: bool,
 }
 
 impl Simulation {
@@ -116,7 +115,6 @@ impl Simulation {
         lap(&mut t, &mut self.timers.events);
         if self.forces_stale {
             self.refresh(self.state.step)?;
-            info.rebuilt = true;
         }
         Ok(info)
     }
@@ -162,7 +160,7 @@ impl Simulation {
 
     pub fn step(&mut self) -> Result<StepInfo> {
         // 7 (of the previous step): division and apoptosis.
-        let mut info = self.apply_pending()?;
+        let info = self.apply_pending()?;
         let mut t = std::time::Instant::now();
         let s = self.state.step + 1;
         let p = &self.params;
@@ -208,7 +206,6 @@ impl Simulation {
         lap(&mut t, &mut self.timers.integrate);
         if rebuild {
             self.nlist.build(&mut self.state, p.r_pp, p.skin)?;
-            info.rebuilt = true;
             lap(&mut t, &mut self.timers.neighbor);
         }
         // 6, done before 3: rotational diffusion of the polarity. The same update; placed
@@ -353,7 +350,6 @@ impl Simulation {
         let info = StepInfo {
             divisions: dividing.len() as u32,
             apoptoses: dying.len() as u32,
-            rebuilt: false,
         };
         if dividing.is_empty() && dying.is_empty() {
             return Ok(info);

@@ -8,6 +8,11 @@ fn colony() -> Command {
     Command::new(env!("CARGO_BIN_EXE_colony"))
 }
 
+/// Runs `colony ARGS --out OUT` and returns its output.
+fn run_into(args: &[&str], out: &Path) -> std::process::Output {
+    colony().args(args).arg("--out").arg(out).output().unwrap()
+}
+
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
@@ -67,11 +72,7 @@ fn examples_parse_and_validate() {
 #[test]
 fn default_colony_grows_from_one_cell() {
     let out = tempfile::tempdir().unwrap();
-    let o = colony()
-        .args(["run", "--steps", "40000", "--out"])
-        .arg(out.path())
-        .output()
-        .unwrap();
+    let o = run_into(&["run", "--steps", "40000"], out.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let s: serde_json::Value =
         serde_json::from_str(&read(&out.path().join("summary.json"))).unwrap();
@@ -120,11 +121,7 @@ fn blow_up_stops_with_a_message_and_keeps_the_last_good_frame() {
 #[test]
 fn restart_continues_a_run_directory() {
     let out = tempfile::tempdir().unwrap();
-    let o = colony()
-        .args(["run", "--steps", "3000", "--out"])
-        .arg(out.path())
-        .output()
-        .unwrap();
+    let o = run_into(&["run", "--steps", "3000"], out.path());
     assert!(o.status.success());
     let o = colony()
         .args(["run", "--steps", "6000", "--restart"])
