@@ -37,6 +37,28 @@ pub struct NeighborList {
 
 type Key = (i64, i64);
 
+/// Calls `f(stripe)` for every stripe that `mask` keeps: stripes of one parity in
+/// parallel, then the other (all in order when they are not `independent`).
+pub fn for_each_stripe<F: Fn(usize) + Sync>(
+    n_stripes: usize,
+    independent: bool,
+    mask: Option<&[bool]>,
+    f: F,
+) {
+    let run = |s: usize| {
+        if mask.is_none_or(|m| m[s]) {
+            f(s);
+        }
+    };
+    if independent {
+        for parity in 0..2 {
+            (parity..n_stripes).into_par_iter().step_by(2).for_each(run);
+        }
+    } else {
+        (0..n_stripes).for_each(run);
+    }
+}
+
 /// [`NeighborList::for_each_group`] on borrowed stripes, so that other fields of the
 /// list (its pair cache) can be written meanwhile.
 pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
@@ -45,24 +67,13 @@ pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
     mask: Option<&[bool]>,
     f: F,
 ) {
-    let ns = stripes.len();
-    let run = |s: usize| {
-        if mask.is_some_and(|m| !m[s]) {
-            return;
-        }
+    for_each_stripe(stripes.len(), independent, mask, |s| {
         let mut off = 0;
         for g in stripes[s].chunk_by(|a, b| a[0] == b[0]) {
             f(g[0][0] as usize, g, s, off);
             off += g.len();
         }
-    };
-    if independent {
-        for parity in 0..2 {
-            (parity..ns).into_par_iter().step_by(2).for_each(run);
-        }
-    } else {
-        (0..ns).for_each(run);
-    }
+    });
 }
 
 impl NeighborList {

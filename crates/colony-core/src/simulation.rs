@@ -90,6 +90,11 @@ impl Simulation {
         &self.kernel
     }
 
+    /// Chooses the pair kernel (a speed choice: every kernel gives the same bits).
+    pub fn set_isa(&mut self, isa: crate::forces::Isa) {
+        self.kernel.isa = isa;
+    }
+
     /// Marks forces for recomputation from scratch before the next step. Done after every
     /// frame write so that a restart from that frame retraces the run bit for bit.
     pub fn invalidate_forces(&mut self) {

@@ -1,6 +1,7 @@
 //! Same seed, same result: bit-identical on 1 and 2 threads and across a restart.
 
 mod common;
+use colony_core::forces::Isa;
 use colony_core::gsd_io::Trajectory;
 use colony_core::run::{self, NoObserver, TRAJECTORY};
 use colony_core::{Simulation, State};
@@ -43,8 +44,13 @@ fn bits(st: &State) -> Vec<u64> {
 }
 
 fn run_steps(threads: usize, toml: &str, steps: u64) -> State {
+    run_with(threads, toml, steps, Isa::detect())
+}
+
+fn run_with(threads: usize, toml: &str, steps: u64, isa: Isa) -> State {
     common::in_pool(threads, || {
         let mut s: Simulation = common::sim(&common::config(toml));
+        s.set_isa(isa);
         for _ in 0..steps {
             s.step().expect("step");
         }
@@ -65,9 +71,7 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(bits(&a), bits(&b));
 }
 
-#[test]
-fn bulk_with_barostat_is_bit_identical_across_threads() {
-    let toml = r#"
+const BULK: &str = r#"
 [run]
 steps = 300
 seed = 9
@@ -84,13 +88,49 @@ density = 0.5
 [barostat]
 P0 = 0.5
 "#;
-    let a = run_steps(1, toml, 300);
-    let b = run_steps(2, toml, 300);
+
+#[test]
+fn bulk_with_barostat_is_bit_identical_across_threads() {
+    let a = run_steps(1, BULK, 300);
+    let b = run_steps(2, BULK, 300);
     assert_eq!(bits(&a), bits(&b));
     assert_eq!(
         a.sim_box.l[0].map(f64::to_bits),
         b.sim_box.l[0].map(f64::to_bits)
     );
+}
+
+/// The batched pair kernels (every instruction set this CPU has) reproduce the per-pair
+/// reference kernel bit for bit: open colony with events, periodic bulk with barostat,
+/// and a periodic strip.
+#[test]
+fn every_pair_kernel_gives_the_reference_bits() {
+    let strip = r#"
+[run]
+steps = 200
+seed = 3
+[model]
+units = "simulation"
+k_a = 2.0
+[geometry]
+kind = "strip"
+Ly = 14.0
+[init]
+kind = "band"
+width = 10.0
+density = 0.55
+"#;
+    let kernels = Isa::available();
+    assert!(kernels.len() >= 2, "{kernels:?}");
+    for (toml, steps) in [(COLONY, 300), (BULK, 200), (strip, 200)] {
+        let want = bits(&run_with(2, toml, steps, Isa::Reference));
+        for &isa in &kernels[1..] {
+            assert!(
+                bits(&run_with(2, toml, steps, isa)) == want,
+                "{isa:?} differs"
+            );
+        }
+    }
 }
 
 /// Fast turnover so that events fall on the restart steps themselves.

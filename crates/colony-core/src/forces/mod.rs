@@ -4,10 +4,13 @@
 
 use crate::config::Params;
 use crate::geometry::SimBox;
-use crate::neighbor::{NeighborList, for_each_group as nl_for_each_group};
+use crate::neighbor::{NeighborList, for_each_group as nl_for_each_group, for_each_stripe};
 use crate::rng::{self, Purpose};
 use crate::state::State;
 use rayon::prelude::*;
+
+mod batch;
+pub use batch::Isa;
 
 /// Extended Lennard-Jones: LJ core, flat plateau of width σ̄, LJ tail shifted by σ̄.
 pub mod elj {
@@ -90,6 +93,8 @@ pub struct Kernel {
     pub g: f64,
     pub f_mot: f64,
     pub seed: u32,
+    /// Build of the batched pair pass (speed only: every build gives the same bits).
+    pub isa: Isa,
 }
 
 impl Kernel {
@@ -110,6 +115,7 @@ impl Kernel {
             g: if p.growth { p.g } else { 0.0 },
             f_mot: p.gamma_b * p.v0,
             seed: p.seed,
+            isa: Isa::detect(),
         }
     }
 }
@@ -329,6 +335,21 @@ pub fn compute(
             e.resize(st.len(), [0.0; 3]);
         }
         let pe = Shared::new(pair_e);
+        if !only_dirty && k.isa != Isa::Reference {
+            for_each_stripe(stripes.len(), independent, None, |s| {
+                // SAFETY: a stripe is processed by one task at a time, and stripes
+                // running together share no particle (for_each_stripe).
+                unsafe {
+                    let out = batch::StripeOut {
+                        f_cr: pcr,
+                        f_d: pd,
+                        pair_e: pe.at(s),
+                    };
+                    batch::stripe_all(k.isa, k, &view, &stripes[s], key_step, out);
+                }
+            });
+            return;
+        }
         // With `only_dirty`, a pair adds to its dirty ends only: the other end's force
         // already holds this unchanged pair (it would be dirty if the pair were new).
         let write = |i: usize| !only_dirty || dirty[i];

@@ -1,0 +1,228 @@
+//! The pair pass of DPD-VV step 3 (all forces) over a whole stripe, in blocks of listed
+//! pairs: gather, then geometry, ELJ, dissipative factors and the seeding of
+//! the pair streams lane-parallel (loops the compiler vectorises), then the Gaussian
+//! draws and the Newton's-third-law scatter in list order.
+//!
+//! Every lane does the IEEE operations of [`Kernel::pair`] in the same order, so the
+//! forces are bit-identical to the scalar kernel whatever instruction set runs them
+//! (tested); on x86-64 the AVX-512 or AVX2 build is chosen at run time.
+
+use super::{Kernel, PairView, Shared, elj};
+use crate::rng::{PairStreams, Purpose};
+
+/// Which pair kernel runs the full pair pass. Results do not depend on it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// The per-pair kernel [`Kernel::pair`], one pair at a time (the reference).
+    Reference,
+    /// The batched kernel, baseline instructions of the target (SSE2 on x86-64).
+    Baseline,
+    Avx2,
+    Avx512,
+}
+
+impl Isa {
+    /// The widest build this CPU runs.
+    pub fn detect() -> Self {
+        Self::available().last().copied().unwrap_or(Isa::Baseline)
+    }
+
+    /// Every kernel this CPU runs, the reference first, then by width.
+    pub fn available() -> Vec<Isa> {
+        #[allow(unused_mut)]
+        let mut v = vec![Isa::Reference, Isa::Baseline];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                v.push(Isa::Avx2);
+            }
+            if std::is_x86_feature_detected!("avx512f")
+                && std::is_x86_feature_detected!("avx512dq")
+                && std::is_x86_feature_detected!("avx512vl")
+            {
+                v.push(Isa::Avx512);
+            }
+        }
+        v
+    }
+}
+
+/// Where a stripe's pair forces go: the per-particle sums and the stripe's pair cache.
+pub(super) struct StripeOut<'a> {
+    pub f_cr: Shared<[f64; 2]>,
+    pub f_d: Shared<[f64; 2]>,
+    pub pair_e: &'a mut [[f64; 3]],
+}
+
+/// Adds the ELJ, random and dissipative forces of all `pairs` of one stripe.
+///
+/// # Safety
+/// No other thread may touch the particles of these pairs meanwhile (the striped loop's
+/// guarantee), and every index must be in bounds of the view and of `out`.
+pub(super) unsafe fn stripe_all(
+    isa: Isa,
+    k: &Kernel,
+    v: &PairView,
+    pairs: &[[u32; 2]],
+    key_step: u64,
+    out: StripeOut,
+) {
+    match isa {
+        // SAFETY: `Isa::available` only offers builds this CPU runs.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { stripe_avx512(k, v, pairs, key_step, out) },
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { stripe_avx2(k, v, pairs, key_step, out) },
+        _ => unsafe { stripe_impl(k, v, pairs, key_step, out) },
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+unsafe fn stripe_avx512(k: &Kernel, v: &PairView, p: &[[u32; 2]], s: u64, o: StripeOut) {
+    unsafe { stripe_impl(k, v, p, s, o) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn stripe_avx2(k: &Kernel, v: &PairView, p: &[[u32; 2]], s: u64, o: StripeOut) {
+    unsafe { stripe_impl(k, v, p, s, o) }
+}
+
+/// Half length and length of an axis; infinite for an open axis, which never shifts.
+fn axis(v: &PairView, a: usize) -> (f64, f64) {
+    v.bx.l[a].map_or((f64::INFINITY, f64::INFINITY), |l| (0.5 * l, l))
+}
+
+/// The first shift of [`crate::geometry::SimBox::min_image`].
+#[inline(always)]
+fn shift(d: f64, h: f64, l: f64) -> f64 {
+    if d > h {
+        d - l
+    } else if d < -h {
+        d + l
+    } else {
+        d
+    }
+}
+
+/// Pairs per block. Each phase of a block runs over all of it, so the vector loads of
+/// one phase never wait on the scalar stores of the previous one (store forwarding).
+const B: usize = 64;
+
+#[inline(always)]
+unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut) {
+    let (hx, lx) = axis(v, 0);
+    let (hy, ly) = axis(v, 1);
+    let (pos, vel, ids) = (v.pos, v.vel, v.ids);
+    // Force sums of the current row particle i, added when the row ends (as the
+    // scalar loop does per group).
+    let mut cur = usize::MAX;
+    let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
+    let flush = |i: usize, ci: [f64; 2], di: [f64; 2]| {
+        if i != usize::MAX {
+            // SAFETY: the caller's contract; i is a particle of this stripe.
+            unsafe {
+                let d = out.f_d.at(i);
+                d[0] += di[0];
+                d[1] += di[1];
+                let c = out.f_cr.at(i);
+                c[0] += ci[0];
+                c[1] += ci[1];
+            }
+        }
+    };
+    let mut dx = [0.0; B];
+    let mut dy = [0.0; B];
+    let mut dvx = [0.0; B];
+    let mut dvy = [0.0; B];
+    let mut id_i = [0u64; B];
+    let mut id_j = [0u64; B];
+    let mut r2 = [0.0; B];
+    let mut ex = [0.0; B];
+    let mut ey = [0.0; B];
+    let mut w = [0.0; B];
+    let mut c = [0.0; B];
+    let mut fdm = [0.0; B];
+    let mut fel = [0.0; B];
+    let mut xi = [0.0; B];
+    for (block, pe) in pairs.chunks(B).zip(out.pair_e.chunks_mut(B)) {
+        let m = block.len();
+        for (l, p) in block.iter().enumerate() {
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            dx[l] = pos[i][0] - pos[j][0];
+            dy[l] = pos[i][1] - pos[j][1];
+            dvx[l] = vel[i][0] - vel[j][0];
+            dvy[l] = vel[i][1] - vel[j][1];
+            id_i[l] = ids[i];
+            id_j[l] = ids[j];
+        }
+        // Padding lanes sit at r = R_PP: finite, and outside the cutoff.
+        for l in m..B {
+            (dx[l], dy[l], dvx[l], dvy[l]) = (k.r_pp, 0.0, 0.0, 0.0);
+        }
+        let mut far = false;
+        for l in 0..B {
+            dx[l] = shift(dx[l], hx, lx);
+            dy[l] = shift(dy[l], hy, ly);
+            far |= dx[l].abs() > hx || dy[l].abs() > hy;
+        }
+        if far {
+            // More than one box length apart (a state not wrapped since it was
+            // built): take the full minimum image.
+            for (l, p) in block.iter().enumerate() {
+                let (i, j) = (p[0] as usize, p[1] as usize);
+                let d =
+                    v.bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
+                dx[l] = d[0];
+                dy[l] = d[1];
+            }
+        }
+        for l in 0..B {
+            r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
+            let r = r2[l].sqrt();
+            let inv_r = 1.0 / r;
+            ex[l] = dx[l] * inv_r;
+            ey[l] = dy[l] * inv_r;
+            w[l] = 1.0 - r * k.inv_rpp;
+            let ev = ex[l] * dvx[l] + ey[l] * dvy[l];
+            c[l] = k.gamma_t * w[l] * w[l];
+            fdm[l] = -c[l] * ev;
+            fel[l] = elj::force_inv(r, inv_r, k.eps, k.sigma_bar);
+        }
+        let streams = PairStreams::new(k.seed, key_step, Purpose::PairNoise, &id_i, &id_j);
+        for (l, x) in xi.iter_mut().enumerate().take(m) {
+            *x = streams.lane(l).normal();
+        }
+        for (l, p) in block.iter().enumerate() {
+            let (i, j) = (p[0] as usize, p[1] as usize);
+            if i != cur {
+                flush(cur, ci, di);
+                cur = i;
+                (ci, di) = ([0.0; 2], [0.0; 2]);
+            }
+            if r2[l] >= k.rpp2 {
+                pe[l] = [0.0; 3];
+                continue;
+            }
+            let f = fel[l] + k.amp_t * w[l] * xi[l];
+            let fc = [f * ex[l], f * ey[l]];
+            let fd = [fdm[l] * ex[l], fdm[l] * ey[l]];
+            pe[l] = [ex[l], ey[l], c[l]];
+            di[0] += fd[0];
+            di[1] += fd[1];
+            ci[0] += fc[0];
+            ci[1] += fc[1];
+            // SAFETY: the caller's contract.
+            unsafe {
+                let d = out.f_d.at(j);
+                d[0] -= fd[0];
+                d[1] -= fd[1];
+                let cr = out.f_cr.at(j);
+                cr[0] -= fc[0];
+                cr[1] -= fc[1];
+            }
+        }
+    }
+    flush(cur, ci, di);
+}
