@@ -22,6 +22,9 @@ pub struct BenchArgs {
     /// density ρ_H measured by `colony bulk` at the default parameters (0.60 at ε* = 2).
     #[arg(long, default_value_t = 0.6)]
     pub density: f64,
+    /// Neighbour-list skin in σ (default: that of `run.skin`).
+    #[arg(long)]
+    pub skin: Option<f64>,
 }
 
 /// The benchmark tissue: a periodic box at `density`, default parameters (ε* = 2,
@@ -50,7 +53,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
     );
     println!("particles,threads,steps,seconds,particle_steps_per_s,neighbor_builds");
     for &n in &a.particles {
-        let cfg = bench_config(n, a.density);
+        let mut cfg = bench_config(n, a.density);
+        if let Some(skin) = a.skin {
+            cfg.run.skin = skin;
+        }
         let params = cfg.params()?;
         let state0 = init::initial_state(&cfg, &params)?;
         for &t in &a.threads {

@@ -8,7 +8,7 @@
 //! (tested); on x86-64 the AVX-512 or AVX2 build is chosen at run time.
 
 use super::{Kernel, PairView, Shared, elj};
-use crate::rng::{PairStreams, Purpose};
+use crate::rng::{Purpose, Streams};
 
 /// Which pair kernel runs the full pair pass. Results do not depend on it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -22,9 +22,30 @@ pub enum Isa {
 }
 
 impl Isa {
-    /// The widest build this CPU runs.
+    /// The fastest kernel this CPU runs, unless the environment variable `COLONY_ISA`
+    /// names one (`reference`, `baseline`, `avx2`, `avx512`) that it runs.
     pub fn detect() -> Self {
-        Self::available().last().copied().unwrap_or(Isa::Baseline)
+        let available = Self::available();
+        if let Ok(name) = std::env::var("COLONY_ISA")
+            && let Some(isa) = available.iter().find(|i| i.name() == name)
+        {
+            return *isa;
+        }
+        // Without vector registers wider than SSE2 the batched kernel is slower than
+        // the per-pair one (measured on x86-64).
+        match available.last() {
+            Some(&isa) if isa != Isa::Baseline => isa,
+            _ => Isa::Reference,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Reference => "reference",
+            Isa::Baseline => "baseline",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
     }
 
     /// Every kernel this CPU runs, the reference first, then by width.
@@ -54,39 +75,58 @@ pub(super) struct StripeOut<'a> {
     pub pair_e: &'a mut [[f64; 3]],
 }
 
-/// Adds the ELJ, random and dissipative forces of all `pairs` of one stripe.
-///
-/// # Safety
-/// No other thread may touch the particles of these pairs meanwhile (the striped loop's
-/// guarantee), and every index must be in bounds of the view and of `out`.
-pub(super) unsafe fn stripe_all(
-    isa: Isa,
-    k: &Kernel,
-    v: &PairView,
-    pairs: &[[u32; 2]],
-    key_step: u64,
-    out: StripeOut,
-) {
-    match isa {
-        // SAFETY: `Isa::available` only offers builds this CPU runs.
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => unsafe { stripe_avx512(k, v, pairs, key_step, out) },
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => unsafe { stripe_avx2(k, v, pairs, key_step, out) },
-        _ => unsafe { stripe_impl(k, v, pairs, key_step, out) },
-    }
+/// Defines `$name(isa, args…)`, which runs `$imp(args…)` compiled for `isa`.
+macro_rules! dispatch {
+    ($(#[$m:meta])* $vis:vis unsafe fn $name:ident => $imp:ident($($a:ident: $t:ty),*) $(-> $r:ty)?) => {
+        $(#[$m])*
+        $vis unsafe fn $name(isa: Isa, $($a: $t),*) $(-> $r)? {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+            unsafe fn avx512($($a: $t),*) $(-> $r)? {
+                unsafe { $imp($($a),*) }
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            unsafe fn avx2($($a: $t),*) $(-> $r)? {
+                unsafe { $imp($($a),*) }
+            }
+            // SAFETY: `Isa::available` only offers builds this CPU runs; the rest is
+            // the caller's contract.
+            match isa {
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx512 => unsafe { avx512($($a),*) },
+                #[cfg(target_arch = "x86_64")]
+                Isa::Avx2 => unsafe { avx2($($a),*) },
+                _ => unsafe { $imp($($a),*) },
+            }
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-unsafe fn stripe_avx512(k: &Kernel, v: &PairView, p: &[[u32; 2]], s: u64, o: StripeOut) {
-    unsafe { stripe_impl(k, v, p, s, o) }
+dispatch! {
+    /// Adds the ELJ, random and dissipative forces of all `pairs` of one stripe.
+    ///
+    /// # Safety
+    /// No other thread may touch the particles of these pairs meanwhile (the striped
+    /// loop's guarantee), and every index must be in bounds of the view and of `out`.
+    pub(super) unsafe fn stripe_all => stripe_impl(
+        k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut
+    )
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn stripe_avx2(k: &Kernel, v: &PairView, p: &[[u32; 2]], s: u64, o: StripeOut) {
-    unsafe { stripe_impl(k, v, p, s, o) }
+dispatch! {
+    /// [`Streams::new`] for a block, compiled for `isa`.
+    ///
+    /// # Safety
+    /// None beyond `isa` being available.
+    pub(super) unsafe fn streams => streams_impl(
+        seed: u32, step: u64, purpose: Purpose, index: &[u64; B]
+    ) -> Streams<B>
+}
+
+#[inline(always)]
+unsafe fn streams_impl(seed: u32, step: u64, purpose: Purpose, index: &[u64; B]) -> Streams<B> {
+    Streams::new(seed, step, purpose, index)
 }
 
 /// Half length and length of an axis; infinite for an open axis, which never shifts.
@@ -108,7 +148,7 @@ fn shift(d: f64, h: f64, l: f64) -> f64 {
 
 /// Pairs per block. Each phase of a block runs over all of it, so the vector loads of
 /// one phase never wait on the scalar stores of the previous one (store forwarding).
-const B: usize = 64;
+pub(super) const B: usize = 64;
 
 #[inline(always)]
 unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut) {
@@ -190,7 +230,7 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             fdm[l] = -c[l] * ev;
             fel[l] = elj::force_inv(r, inv_r, k.eps, k.sigma_bar);
         }
-        let streams = PairStreams::new(k.seed, key_step, Purpose::PairNoise, &id_i, &id_j);
+        let streams = Streams::pairs(k.seed, key_step, Purpose::PairNoise, &id_i, &id_j);
         for (l, x) in xi.iter_mut().enumerate().take(m) {
             *x = streams.lane(l).normal();
         }

@@ -208,14 +208,15 @@ impl<T> Shared<T> {
 }
 
 /// Within-cell pair (growth, dissipative with weight 1, random), no cutoff: force on a.
-#[inline]
+/// `xi` draws the pair's number (only with `all`).
+#[inline(always)]
 fn cell_pair(
     k: &Kernel,
     v: &PairView,
     a: usize,
     b: usize,
-    key_step: u64,
     all: bool,
+    xi: impl FnOnce() -> f64,
 ) -> ([f64; 2], [f64; 2]) {
     let (pos, vel) = (v.pos, v.vel);
     let dr =
@@ -229,13 +230,44 @@ fn cell_pair(
     let ev = e[0] * (vel[a][0] - vel[b][0]) + e[1] * (vel[a][1] - vel[b][1]);
     let fdm = -k.gamma_c * ev;
     let cr = if all {
-        let xi = rng::pair_normal_purpose(k.seed, key_step, Purpose::CellNoise, v.ids[a], v.ids[b]);
-        let f = k.g + k.amp_c * xi;
+        let f = k.g + k.amp_c * xi();
         [f * e[0], f * e[1]]
     } else {
         [0.0; 2]
     };
     (cr, [fdm * e[0], fdm * e[1]])
+}
+
+/// Per-particle terms of particle i of cell c: its share of the cell pair, substrate
+/// friction and (with `all`) substrate noise from `xi` and motility. Returns (F^CR, F^D).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn own_terms(
+    k: &Kernel,
+    v: &PairView,
+    i: usize,
+    sign: f64,
+    cell: ([f64; 2], [f64; 2], [f64; 2]),
+    all: bool,
+    xi: impl FnOnce() -> [f64; 2],
+) -> ([f64; 2], [f64; 2]) {
+    let (cell_cr, cell_d, cell_p) = cell;
+    let d = [
+        sign * cell_d[0] - k.gamma_b * v.vel[i][0],
+        sign * cell_d[1] - k.gamma_b * v.vel[i][1],
+    ];
+    let mut f = [0.0; 2];
+    if all {
+        f = [sign * cell_cr[0], sign * cell_cr[1]];
+        if k.amp_b > 0.0 {
+            let xi = xi();
+            f[0] += k.amp_b * xi[0];
+            f[1] += k.amp_b * xi[1];
+        }
+        f[0] += k.f_mot * cell_p[0];
+        f[1] += k.f_mot * cell_p[1];
+    }
+    (f, d)
 }
 
 /// Computes per-particle forces `f_cr` (Pass::All) and `f_d`, random numbers keyed by
@@ -264,63 +296,107 @@ pub fn compute(
         bx: &state.sim_box,
     };
     let cells = &state.cells;
-    // Cells are renumbered by events, so their buffers are redone in every pass (in a
-    // dirty pass, those of the cells it will read).
-    buf.cell_cr
-        .par_iter_mut()
-        .zip(buf.cell_d.par_iter_mut())
-        .zip(buf.cell_p.par_iter_mut())
-        .enumerate()
-        .for_each(|(c, ((cr, d), p))| {
-            if only_dirty && !nl.dirty[cells.a[c] as usize] && !nl.dirty[cells.b[c] as usize] {
-                // Read only for dirty particles until the next full pass.
-                return;
-            }
-            let (fcr, fd) = cell_pair(
-                k,
-                &view,
-                cells.a[c] as usize,
-                cells.b[c] as usize,
-                key_step,
-                all,
-            );
-            *d = fd;
-            if all {
-                *cr = fcr;
-                let th = cells.theta[c];
-                *p = [th.cos(), th.sin()];
-            }
-        });
-    // Own terms of each particle: its cell pair, substrate friction and noise, motility.
-    let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
     let cell_of = &parts.cell;
     let dirty = &nl.dirty;
     let (f_cr, f_d) = (&mut parts.f_cr, &mut parts.f_d);
-    f_cr.par_iter_mut()
-        .zip(f_d.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (cr, d))| {
-            if only_dirty && !dirty[i] {
-                return;
-            }
-            let c = cell_of[i] as usize;
-            let s = if cells.a[c] as usize == i { 1.0 } else { -1.0 };
-            *d = [
-                s * cell_d[c][0] - k.gamma_b * view.vel[i][0],
-                s * cell_d[c][1] - k.gamma_b * view.vel[i][1],
-            ];
-            if all {
-                let mut f = [s * cell_cr[c][0], s * cell_cr[c][1]];
-                if k.amp_b > 0.0 {
-                    let xi = rng::particle_normal2(k.seed, key_step, view.ids[i]);
-                    f[0] += k.amp_b * xi[0];
-                    f[1] += k.amp_b * xi[1];
+    let sign = |i: usize, c: usize| if cells.a[c] as usize == i { 1.0 } else { -1.0 };
+    if pass == Pass::All && k.isa != Isa::Reference {
+        // The same terms as below, the random streams seeded a block at a time.
+        let ids = view.ids;
+        buf.cell_cr
+            .par_chunks_mut(batch::B)
+            .zip(buf.cell_d.par_chunks_mut(batch::B))
+            .zip(buf.cell_p.par_chunks_mut(batch::B))
+            .enumerate()
+            .for_each(|(blk, ((cr, d), p))| {
+                let c0 = blk * batch::B;
+                let mut index = [0u64; batch::B];
+                for (l, x) in index.iter_mut().enumerate().take(cr.len()) {
+                    let (a, b) = (cells.a[c0 + l] as usize, cells.b[c0 + l] as usize);
+                    *x = rng::pair_index(ids[a], ids[b]);
                 }
-                f[0] += k.f_mot * cell_p[c][0];
-                f[1] += k.f_mot * cell_p[c][1];
-                *cr = f;
-            }
-        });
+                // SAFETY: Kernel::isa is one this CPU runs.
+                let st =
+                    unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::CellNoise, &index) };
+                for l in 0..cr.len() {
+                    let c = c0 + l;
+                    let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
+                    (cr[l], d[l]) = cell_pair(k, &view, a, b, true, || st.lane(l).normal());
+                    let th = cells.theta[c];
+                    p[l] = [th.cos(), th.sin()];
+                }
+            });
+        let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
+        f_cr.par_chunks_mut(batch::B)
+            .zip(f_d.par_chunks_mut(batch::B))
+            .enumerate()
+            .for_each(|(blk, (cr, d))| {
+                let i0 = blk * batch::B;
+                let mut index = [0u64; batch::B];
+                index[..cr.len()].copy_from_slice(&ids[i0..i0 + cr.len()]);
+                // SAFETY: as above.
+                let st = unsafe {
+                    batch::streams(k.isa, k.seed, key_step, Purpose::SubstrateNoise, &index)
+                };
+                for l in 0..cr.len() {
+                    let i = i0 + l;
+                    let c = cell_of[i] as usize;
+                    let cell = (cell_cr[c], cell_d[c], cell_p[c]);
+                    (cr[l], d[l]) =
+                        own_terms(k, &view, i, sign(i, c), cell, true, || st.lane(l).normal2());
+                }
+            });
+    } else {
+        // Cells are renumbered by events, so their buffers are redone in every pass
+        // (in a dirty pass, those of the cells it will read).
+        buf.cell_cr
+            .par_iter_mut()
+            .zip(buf.cell_d.par_iter_mut())
+            .zip(buf.cell_p.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, ((cr, d), p))| {
+                let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
+                if only_dirty && !dirty[a] && !dirty[b] {
+                    // Read only for dirty particles until the next full pass.
+                    return;
+                }
+                let (fcr, fd) = cell_pair(k, &view, a, b, all, || {
+                    rng::pair_normal_purpose(
+                        k.seed,
+                        key_step,
+                        Purpose::CellNoise,
+                        view.ids[a],
+                        view.ids[b],
+                    )
+                });
+                *d = fd;
+                if all {
+                    *cr = fcr;
+                    let th = cells.theta[c];
+                    *p = [th.cos(), th.sin()];
+                }
+            });
+        // Own terms of each particle: its cell pair, substrate friction and noise,
+        // motility.
+        let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
+        f_cr.par_iter_mut()
+            .zip(f_d.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (cr, d))| {
+                if only_dirty && !dirty[i] {
+                    return;
+                }
+                let c = cell_of[i] as usize;
+                let cell = (cell_cr[c], cell_d[c], cell_p[c]);
+                let (fcr, fd) = own_terms(k, &view, i, sign(i, c), cell, all, || {
+                    rng::particle_normal2(k.seed, key_step, view.ids[i])
+                });
+                *d = fd;
+                if all {
+                    *cr = fcr;
+                }
+            });
+    }
     // Pairs between cells, Newton's third law through the striped loop; the force on i
     // is summed in registers, pair by pair in list order.
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
