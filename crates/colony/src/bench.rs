@@ -25,6 +25,17 @@ pub struct BenchArgs {
     /// Neighbour-list skin in σ (default: that of `run.skin`).
     #[arg(long)]
     pub skin: Option<f64>,
+    /// Timed repetitions per measurement; the table reports the fastest (the least
+    /// disturbed by other load on the machine).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
+}
+
+/// The CPU model, where the system says it.
+fn cpu_model() -> Option<String> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("model name"))?;
+    Some(line.split(':').nth(1)?.trim().to_string())
 }
 
 /// The benchmark tissue: a periodic box at `density`, default parameters (ε* = 2,
@@ -48,8 +59,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         a.density
     );
     println!(
-        "# machine: {} logical CPUs available",
-        std::thread::available_parallelism().map_or(1, |n| n.get())
+        "# machine: {}, {} logical CPUs available; pair kernel: {} (override with COLONY_ISA={})",
+        cpu_model().unwrap_or_else(|| std::env::consts::ARCH.to_string()),
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        colony_core::forces::Isa::detect().name(),
+        colony_core::forces::Isa::available()
+            .iter()
+            .map(|i| i.name())
+            .collect::<Vec<_>>()
+            .join("|"),
     );
     println!("particles,threads,steps,seconds,particle_steps_per_s,neighbor_builds");
     for &n in &a.particles {
@@ -61,30 +79,37 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let state0 = init::initial_state(&cfg, &params)?;
         for &t in &a.threads {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-            let (secs, np, builds) = pool.install(|| -> Result<(f64, usize, u64)> {
-                let mut sim = Simulation::new(params.clone(), state0.clone())?;
-                for _ in 0..a.warmup {
-                    sim.step()?;
+            let mut best: Option<(f64, usize, u64)> = None;
+            for _ in 0..a.repeat {
+                let r = pool.install(|| -> Result<(f64, usize, u64)> {
+                    let mut sim = Simulation::new(params.clone(), state0.clone())?;
+                    for _ in 0..a.warmup {
+                        sim.step()?;
+                    }
+                    let b0 = sim.nlist.builds;
+                    sim.timers = Default::default();
+                    let np = sim.state.particles.len();
+                    let t0 = Instant::now();
+                    for _ in 0..a.steps {
+                        sim.step()?;
+                    }
+                    let tm = sim.timers;
+                    eprintln!(
+                        "#   {np} particles, {t} threads: forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
+                        100.0 * tm.forces_all / tm.total(),
+                        100.0 * tm.forces_dissipative / tm.total(),
+                        100.0 * tm.neighbor / tm.total(),
+                        100.0 * tm.integrate / tm.total(),
+                        100.0 * tm.events / tm.total(),
+                        100.0 * tm.other / tm.total()
+                    );
+                    Ok((t0.elapsed().as_secs_f64(), np, sim.nlist.builds - b0))
+                })?;
+                if best.is_none_or(|b| r.0 < b.0) {
+                    best = Some(r);
                 }
-                let b0 = sim.nlist.builds;
-                sim.timers = Default::default();
-                let np = sim.state.particles.len();
-                let t0 = Instant::now();
-                for _ in 0..a.steps {
-                    sim.step()?;
-                }
-                let tm = sim.timers;
-                eprintln!(
-                    "#   {np} particles, {t} threads: forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
-                    100.0 * tm.forces_all / tm.total(),
-                    100.0 * tm.forces_dissipative / tm.total(),
-                    100.0 * tm.neighbor / tm.total(),
-                    100.0 * tm.integrate / tm.total(),
-                    100.0 * tm.events / tm.total(),
-                    100.0 * tm.other / tm.total()
-                );
-                Ok((t0.elapsed().as_secs_f64(), np, sim.nlist.builds - b0))
-            })?;
+            }
+            let (secs, np, builds) = best.expect("at least one repetition");
             println!(
                 "{np},{t},{},{secs:.3},{:.3e},{builds}",
                 a.steps,

@@ -231,9 +231,7 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             fel[l] = elj::force_inv(r, inv_r, k.eps, k.sigma_bar);
         }
         let streams = Streams::pairs(k.seed, key_step, Purpose::PairNoise, &id_i, &id_j);
-        for (l, x) in xi.iter_mut().enumerate().take(m) {
-            *x = streams.lane(l).normal();
-        }
+        streams.normals(m, &mut xi);
         for (l, p) in block.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
             if i != cur {

@@ -188,6 +188,32 @@ impl<const N: usize> Streams<N> {
         Self::new(seed, step, purpose, &index)
     }
 
+    /// One N(0,1) for each of the first `m` lanes, each drawn as [`Sfc64::normal`]
+    /// would: the first word and the ziggurat's fast path lane-parallel (table
+    /// gathers), the rare rest (about 1.2% of lanes) one lane at a time.
+    #[inline(always)]
+    pub fn normals(&self, m: usize, out: &mut [f64; N]) {
+        let mut layer = [0usize; N];
+        let mut slow = [false; N];
+        for l in 0..N {
+            // The first output of a seeded stream (counter 12).
+            let bits = self.s[0][l].wrapping_add(self.s[1][l]).wrapping_add(12);
+            let i = (bits & 0xff) as usize;
+            let u = (bits >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+            let x = u * tables::X[i];
+            layer[l] = i;
+            slow[l] = !(x.abs() < tables::X[i + 1]);
+            out[l] = x;
+        }
+        for l in 0..m {
+            if slow[l] {
+                let mut g = self.lane(l);
+                g.step();
+                out[l] = normal_slow(layer[l], out[l], &mut || g.step());
+            }
+        }
+    }
+
     /// The generator of lane `l`.
     #[inline(always)]
     pub fn lane(&self, l: usize) -> Sfc64 {
@@ -254,6 +280,8 @@ mod tests {
             let b: [u64; 8] = std::array::from_fn(|_| next() >> 32);
             for purpose in [Purpose::PairNoise, Purpose::CellNoise] {
                 let streams = Streams::pairs(seed, step, purpose, &a, &b);
+                let mut xs = [0.0; 8];
+                streams.normals(8, &mut xs);
                 for l in 0..8 {
                     let (lo, hi) = (a[l].min(b[l]), a[l].max(b[l]));
                     let mut want = Counter::new(step, purpose as u32, seed)
@@ -264,6 +292,7 @@ mod tests {
                         assert_eq!(got.next_u64(), want.next_u64());
                     }
                     let xi = streams.lane(l).normal();
+                    assert_eq!(xi.to_bits(), xs[l].to_bits());
                     assert_eq!(
                         xi.to_bits(),
                         pair_normal_purpose(seed, step, purpose, a[l], b[l]).to_bits()
