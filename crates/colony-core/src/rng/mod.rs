@@ -202,7 +202,8 @@ impl<const N: usize> Streams<N> {
             let u = (bits >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
             let x = u * tables::X[i];
             layer[l] = i;
-            slow[l] = !(x.abs() < tables::X[i + 1]);
+            // x is finite, so this is the complement of the fast-path test.
+            slow[l] = x.abs() >= tables::X[i + 1];
             out[l] = x;
         }
         for l in 0..m {
