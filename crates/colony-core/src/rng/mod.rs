@@ -9,15 +9,22 @@ use rand::RngExt;
 
 mod tables;
 
+/// Uniform in [−1, 1) from the top 52 bits of a word, through the exponent bits
+/// (integer operations and one subtraction: vectorises without AVX-512's u64→f64).
+#[inline(always)]
+fn symmetric_unit(bits: u64) -> f64 {
+    f64::from_bits(0x4000_0000_0000_0000 | (bits >> 12)) - 3.0
+}
+
 /// One N(0,1) from a stream of 64-bit words: the 256-layer ziggurat of Marsaglia and
-/// Tsang (2000). The layer comes from the low 8 bits and the abscissa from the top 53,
+/// Tsang (2000). The layer comes from the low 8 bits and the abscissa from the top 52,
 /// so the two are independent; about 98.8% of draws take one word and no branch
 /// beyond the layer test.
 #[inline(always)]
 pub fn normal_from(mut next: impl FnMut() -> u64) -> f64 {
     let bits = next();
     let i = (bits & 0xff) as usize;
-    let u = (bits >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+    let u = symmetric_unit(bits);
     let x = u * tables::X[i];
     if x.abs() < tables::X[i + 1] {
         return x;
@@ -51,7 +58,7 @@ fn normal_slow(mut i: usize, mut x: f64, next: &mut dyn FnMut() -> u64) -> f64 {
         }
         let bits = next();
         i = (bits & 0xff) as usize;
-        let u = (bits >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+        let u = symmetric_unit(bits);
         x = u * X[i];
         if x.abs() < X[i + 1] {
             return x;
@@ -151,8 +158,10 @@ impl rand::TryRng for Sfc64 {
 /// The counter index of the pair (a, b), in either order: `Counter::indices(hi, lo)`.
 #[inline(always)]
 pub fn pair_index(a: u64, b: u64) -> u64 {
-    let (lo, hi) = (a.min(b), a.max(b));
-    u64::from(lo32(hi)) << 32 | u64::from(lo32(lo))
+    // Ids fit 32 bits, so ordering the low halves orders the ids (and u32 min/max
+    // vectorise on AVX2).
+    let (a, b) = (lo32(a), lo32(b));
+    u64::from(a.max(b)) << 32 | u64::from(a.min(b))
 }
 
 /// N streams at one step, `index[l]` the counter index of lane l (a particle or cell id,
@@ -199,7 +208,7 @@ impl<const N: usize> Streams<N> {
             // The first output of a seeded stream (counter 12).
             let bits = self.s[0][l].wrapping_add(self.s[1][l]).wrapping_add(12);
             let i = (bits & 0xff) as usize;
-            let u = (bits >> 11) as f64 * (2.0 / (1u64 << 53) as f64) - 1.0;
+            let u = symmetric_unit(bits);
             let x = u * tables::X[i];
             layer[l] = i;
             // x is finite, so this is the complement of the fast-path test.
