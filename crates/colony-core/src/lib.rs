@@ -20,5 +20,9 @@ pub use error::{ColonyError, Result};
 pub use simulation::Simulation;
 pub use state::State;
 
+/// Fewest particles (or cells) per parallel task: below it a loop runs on one thread,
+/// so a small colony does not pay for waking the others.
+pub(crate) const PAR_MIN: usize = 1024;
+
 /// Version written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -37,22 +37,33 @@ pub struct NeighborList {
 
 type Key = (i64, i64);
 
+/// Below this many listed pairs the stripes run on the calling thread: a small colony's
+/// step is shorter than the cost of waking the other threads. The order (one parity,
+/// then the other) is the parallel one, so the sums are the same bits.
+const PAR_MIN_PAIRS: usize = 16_384;
+
 /// Calls `f(stripe)` for every stripe that `mask` keeps: stripes of one parity in
 /// parallel, then the other (all in order when they are not `independent`).
 pub fn for_each_stripe<F: Fn(usize) + Sync>(
-    n_stripes: usize,
+    stripes: &[Vec<[u32; 2]>],
     independent: bool,
     mask: Option<&[bool]>,
     f: F,
 ) {
+    let n_stripes = stripes.len();
     let run = |s: usize| {
         if mask.is_none_or(|m| m[s]) {
             f(s);
         }
     };
     if independent {
+        let small = stripes.iter().map(Vec::len).sum::<usize>() < PAR_MIN_PAIRS;
         for parity in 0..2 {
-            (parity..n_stripes).into_par_iter().step_by(2).for_each(run);
+            if small {
+                (parity..n_stripes).step_by(2).for_each(run);
+            } else {
+                (parity..n_stripes).into_par_iter().step_by(2).for_each(run);
+            }
         }
     } else {
         (0..n_stripes).for_each(run);
@@ -67,7 +78,7 @@ pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
     mask: Option<&[bool]>,
     f: F,
 ) {
-    for_each_stripe(stripes.len(), independent, mask, |s| {
+    for_each_stripe(stripes, independent, mask, |s| {
         let mut off = 0;
         for g in stripes[s].chunk_by(|a, b| a[0] == b[0]) {
             f(g[0][0] as usize, g, s, off);
@@ -268,6 +279,7 @@ impl NeighborList {
         }
         pos.par_iter()
             .zip(self.ref_pos.par_iter())
+            .with_min_len(crate::PAR_MIN)
             .map(|(p, q)| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2))
             .reduce(|| 0.0, f64::max)
     }

@@ -1,5 +1,6 @@
 //! The time-step loop: DPD-VV (MODEL.md section 4) with topology events between steps.
 
+use crate::PAR_MIN;
 use crate::config::{Params, PolarityRule};
 use crate::error::{ColonyError, Result};
 use crate::forces::{self, ForceBuffers, Kernel, Pass};
@@ -178,6 +179,7 @@ impl Simulation {
             .par_iter_mut()
             .zip(parts.pos.par_iter_mut())
             .zip(parts.f_cr.par_iter().zip(parts.f_d.par_iter()))
+            .with_min_len(PAR_MIN)
             .map(|((v, r), (fc, fd))| {
                 v[0] += h * (fc[0] + fd[0]);
                 v[1] += h * (fc[1] + fd[1]);
@@ -233,6 +235,7 @@ impl Simulation {
             .vel
             .par_iter_mut()
             .zip(parts.f_cr.par_iter().zip(parts.f_d.par_iter()))
+            .with_min_len(PAR_MIN)
             .for_each(|(v, (fc, fd))| {
                 v[0] += h * (fc[0] + fd[0]);
                 v[1] += h * (fc[1] + fd[1]);
@@ -272,6 +275,7 @@ impl Simulation {
             .theta
             .par_iter_mut()
             .zip(ids.par_iter())
+            .with_min_len(PAR_MIN)
             .for_each(|(th, &id)| {
                 let mut r = rng::stream(seed, s, Purpose::Polarity, id);
                 *th += amp * rng::normal(&mut r);
@@ -301,10 +305,15 @@ impl Simulation {
         for l in self.state.sim_box.l.iter_mut().flatten() {
             *l *= mu;
         }
-        self.state.particles.pos.par_iter_mut().for_each(|r| {
-            r[0] *= mu;
-            r[1] *= mu;
-        });
+        self.state
+            .particles
+            .pos
+            .par_iter_mut()
+            .with_min_len(PAR_MIN)
+            .for_each(|r| {
+                r[0] *= mu;
+                r[1] *= mu;
+            });
         Ok(())
     }
 
@@ -324,6 +333,7 @@ impl Simulation {
         let bx = st.sim_box;
         let decisions: Vec<u8> = (0..st.cells.len())
             .into_par_iter()
+            .with_min_len(PAR_MIN)
             .map(|c| {
                 if p_apo > 0.0 {
                     let mut r = rng::stream(seed, s, Purpose::Apoptosis, st.cells.id[c]);

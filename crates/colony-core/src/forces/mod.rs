@@ -2,6 +2,7 @@
 //! buffers and then gathered per particle in a fixed order, so the result does not
 //! depend on the number of threads.
 
+use crate::PAR_MIN;
 use crate::config::Params;
 use crate::geometry::SimBox;
 use crate::neighbor::{NeighborList, for_each_group as nl_for_each_group, for_each_stripe};
@@ -308,6 +309,7 @@ pub fn compute(
             .zip(buf.cell_d.par_chunks_mut(batch::B))
             .zip(buf.cell_p.par_chunks_mut(batch::B))
             .enumerate()
+            .with_min_len(PAR_MIN / batch::B)
             .for_each(|(blk, ((cr, d), p))| {
                 let c0 = blk * batch::B;
                 let mut index = [0u64; batch::B];
@@ -330,6 +332,7 @@ pub fn compute(
         f_cr.par_chunks_mut(batch::B)
             .zip(f_d.par_chunks_mut(batch::B))
             .enumerate()
+            .with_min_len(PAR_MIN / batch::B)
             .for_each(|(blk, (cr, d))| {
                 let i0 = blk * batch::B;
                 let mut index = [0u64; batch::B];
@@ -354,6 +357,7 @@ pub fn compute(
             .zip(buf.cell_d.par_iter_mut())
             .zip(buf.cell_p.par_iter_mut())
             .enumerate()
+            .with_min_len(PAR_MIN)
             .for_each(|(c, ((cr, d), p))| {
                 let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
                 if only_dirty && !dirty[a] && !dirty[b] {
@@ -382,6 +386,7 @@ pub fn compute(
         f_cr.par_iter_mut()
             .zip(f_d.par_iter_mut())
             .enumerate()
+            .with_min_len(PAR_MIN)
             .for_each(|(i, (cr, d))| {
                 if only_dirty && !dirty[i] {
                     return;
@@ -412,7 +417,7 @@ pub fn compute(
         }
         let pe = Shared::new(pair_e);
         if !only_dirty && k.isa != Isa::Reference {
-            for_each_stripe(stripes.len(), independent, None, |s| {
+            for_each_stripe(stripes, independent, None, |s| {
                 // SAFETY: a stripe is processed by one task at a time, and stripes
                 // running together share no particle (for_each_stripe).
                 unsafe {
