@@ -16,17 +16,22 @@ fn symmetric_unit(bits: u64) -> f64 {
     f64::from_bits(0x4000_0000_0000_0000 | (bits >> 12)) - 3.0
 }
 
+/// The ziggurat's first try with one word: (layer, abscissa, accepted).
+#[inline(always)]
+fn ziggurat_try(bits: u64) -> (usize, f64, bool) {
+    let i = (bits & 0xff) as usize;
+    let x = symmetric_unit(bits) * tables::X[i];
+    (i, x, x.abs() < tables::X[i + 1])
+}
+
 /// One N(0,1) from a stream of 64-bit words: the 256-layer ziggurat of Marsaglia and
 /// Tsang (2000). The layer comes from the low 8 bits and the abscissa from the top 52,
 /// so the two are independent; about 98.8% of draws take one word and no branch
 /// beyond the layer test.
 #[inline(always)]
 pub fn normal_from(mut next: impl FnMut() -> u64) -> f64 {
-    let bits = next();
-    let i = (bits & 0xff) as usize;
-    let u = symmetric_unit(bits);
-    let x = u * tables::X[i];
-    if x.abs() < tables::X[i + 1] {
+    let (i, x, ok) = ziggurat_try(next());
+    if ok {
         return x;
     }
     normal_slow(i, x, &mut next)
@@ -56,11 +61,9 @@ fn normal_slow(mut i: usize, mut x: f64, next: &mut dyn FnMut() -> u64) -> f64 {
         if y < (-0.5 * x * x).exp() {
             return x;
         }
-        let bits = next();
-        i = (bits & 0xff) as usize;
-        let u = symmetric_unit(bits);
-        x = u * X[i];
-        if x.abs() < X[i + 1] {
+        let ok;
+        (i, x, ok) = ziggurat_try(next());
+        if ok {
             return x;
         }
     }
@@ -207,12 +210,9 @@ impl<const N: usize> Streams<N> {
         for l in 0..N {
             // The first output of a seeded stream (counter 12).
             let bits = self.s[0][l].wrapping_add(self.s[1][l]).wrapping_add(12);
-            let i = (bits & 0xff) as usize;
-            let u = symmetric_unit(bits);
-            let x = u * tables::X[i];
+            let (i, x, ok) = ziggurat_try(bits);
             layer[l] = i;
-            // x is finite, so this is the complement of the fast-path test.
-            slow[l] = x.abs() >= tables::X[i + 1];
+            slow[l] = !ok;
             out[l] = x;
         }
         for l in 0..m {
