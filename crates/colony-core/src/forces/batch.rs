@@ -1,7 +1,7 @@
 //! The pair pass of DPD-VV step 3 (all forces) over a whole stripe, in blocks of listed
-//! pairs: gather, then geometry, ELJ, dissipative factors and the seeding of
-//! the pair streams lane-parallel (loops the compiler vectorises), then the Gaussian
-//! draws and the Newton's-third-law scatter in list order.
+//! pairs: gather, then geometry, ELJ, dissipative factors, the seeding of the pair
+//! streams and the ziggurat's fast path lane-parallel (loops the compiler vectorises),
+//! then the Newton's-third-law scatter in list order.
 //!
 //! Every lane does the IEEE operations of [`Kernel::pair`] in the same order, so the
 //! forces are bit-identical to the scalar kernel whatever instruction set runs them
@@ -23,13 +23,27 @@ pub enum Isa {
 
 impl Isa {
     /// The fastest kernel this CPU runs, unless the environment variable `COLONY_ISA`
-    /// names one (`reference`, `baseline`, `avx2`, `avx512`) that it runs.
+    /// names one (`reference`, `baseline`, `avx2`, `avx512`) that it runs. Decided once
+    /// per process.
     pub fn detect() -> Self {
+        static CHOSEN: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(Self::choose)
+    }
+
+    fn choose() -> Self {
         let available = Self::available();
-        if let Ok(name) = std::env::var("COLONY_ISA")
-            && let Some(isa) = available.iter().find(|i| i.name() == name)
-        {
-            return *isa;
+        if let Ok(name) = std::env::var("COLONY_ISA") {
+            if let Some(isa) = available.iter().find(|i| i.name() == name) {
+                return *isa;
+            }
+            log::warn!(
+                "COLONY_ISA={name} ignored: this CPU runs {}",
+                available
+                    .iter()
+                    .map(|i| i.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
         }
         // Without vector registers wider than SSE2 the batched kernel is slower than
         // the per-pair one (measured on x86-64).
