@@ -28,9 +28,10 @@ pub struct NeighborList {
     pub builds: u64,
     /// Particles added or removed by patches since the last build; storage order decays.
     pub patched: usize,
-    /// Per listed pair (e_x, e_y, γ_t w²) from the last force pass, aligned with
-    /// `stripes`: positions do not change between steps 3 and 5 of DPD-VV.
-    pub pair_e: Vec<Vec<[f64; 3]>>,
+    /// Per listed pair q = √γ_t·w·e from the last force pass (zero beyond the cutoff),
+    /// aligned with `stripes`: positions do not change between steps 3 and 5 of DPD-VV,
+    /// and F^D = −(q·v_ij) q needs only these two numbers.
+    pub pair_e: Vec<Vec<[f64; 2]>>,
     /// Particles whose forces changed by events since the last force pass.
     pub dirty: Vec<bool>,
 }
@@ -197,7 +198,7 @@ impl NeighborList {
     fn align_pair_e(&mut self) {
         self.pair_e.resize_with(self.stripes.len(), Vec::new);
         for (e, st) in self.pair_e.iter_mut().zip(&self.stripes) {
-            e.resize(st.len(), [0.0; 3]);
+            e.resize(st.len(), [0.0; 2]);
         }
     }
 

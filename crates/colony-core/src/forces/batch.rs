@@ -86,7 +86,7 @@ impl Isa {
 pub(super) struct StripeOut<'a> {
     pub f_cr: Shared<[f64; 2]>,
     pub f_d: Shared<[f64; 2]>,
-    pub pair_e: &'a mut [[f64; 3]],
+    pub pair_e: &'a mut [[f64; 2]],
 }
 
 /// Defines `$name(isa, args…)`, which runs `$imp(args…)` compiled for `isa`.
@@ -254,13 +254,14 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
                 (ci, di) = ([0.0; 2], [0.0; 2]);
             }
             if r2[l] >= k.rpp2 {
-                pe[l] = [0.0; 3];
+                pe[l] = [0.0; 2];
                 continue;
             }
             let f = fel[l] + k.amp_t * w[l] * xi[l];
             let fc = [f * ex[l], f * ey[l]];
             let fd = [fdm[l] * ex[l], fdm[l] * ey[l]];
-            pe[l] = [ex[l], ey[l], c[l]];
+            let sw = k.sqrt_gamma_t * w[l];
+            pe[l] = [sw * ex[l], sw * ey[l]];
             di[0] += fd[0];
             di[1] += fd[1];
             ci[0] += fc[0];

@@ -85,6 +85,7 @@ pub struct Kernel {
     pub rpp2: f64,
     pub inv_rpp: f64,
     pub gamma_t: f64,
+    pub sqrt_gamma_t: f64,
     pub gamma_c: f64,
     pub gamma_b: f64,
     /// sqrt(2 γ k_BT / Δt) amplitudes.
@@ -108,6 +109,7 @@ impl Kernel {
             rpp2: p.r_pp * p.r_pp,
             inv_rpp: 1.0 / p.r_pp,
             gamma_t: p.gamma_t,
+            sqrt_gamma_t: p.gamma_t.sqrt(),
             gamma_c: p.gamma_c,
             gamma_b: p.gamma_b,
             amp_t: amp(p.gamma_t),
@@ -144,8 +146,8 @@ pub struct PairForce {
     pub r: [f64; 2],
     pub cr: [f64; 2],
     pub d: [f64; 2],
-    /// (e_x, e_y, γ_t w²), enough to redo F^D with other velocities.
-    pub e_c: [f64; 3],
+    /// q = √γ_t·w·e: F^D = −(q·v_ij) q with other velocities (DPD-VV step 5).
+    pub q: [f64; 2],
 }
 
 impl Kernel {
@@ -184,7 +186,7 @@ impl Kernel {
             r: dr,
             cr,
             d: [fdm * e[0], fdm * e[1]],
-            e_c: [e[0], e[1], c],
+            q: [self.sqrt_gamma_t * w * e[0], self.sqrt_gamma_t * w * e[1]],
         })
     }
 }
@@ -413,7 +415,7 @@ pub fn compute(
     if all {
         pair_e.resize_with(stripes.len(), Vec::new);
         for (e, st) in pair_e.iter_mut().zip(stripes) {
-            e.resize(st.len(), [0.0; 3]);
+            e.resize(st.len(), [0.0; 2]);
         }
         let pe = Shared::new(pair_e);
         if !only_dirty && k.isa != Isa::Reference {
@@ -452,7 +454,7 @@ pub fn compute(
                     let slot = &mut pe_s[off + o];
                     match k.pair(&view, i, j, key_step, true) {
                         Some(pf) => {
-                            *slot = pf.e_c;
+                            *slot = pf.q;
                             di[0] += pf.d[0];
                             di[1] += pf.d[1];
                             ci[0] += pf.cr[0];
@@ -469,7 +471,7 @@ pub fn compute(
                                 }
                             }
                         }
-                        None => *slot = [0.0; 3],
+                        None => *slot = [0.0; 2],
                     }
                 }
                 if wi {
@@ -497,9 +499,9 @@ pub fn compute(
                 let pe_s = &pe[stripe];
                 for (o, p) in js.iter().enumerate() {
                     let j = p[1] as usize;
-                    let [ex, ey, c] = pe_s[off + o];
-                    let ev = ex * (vel[i][0] - vel[j][0]) + ey * (vel[i][1] - vel[j][1]);
-                    let fd = [-c * ev * ex, -c * ev * ey];
+                    let [qx, qy] = pe_s[off + o];
+                    let qv = qx * (vel[i][0] - vel[j][0]) + qy * (vel[i][1] - vel[j][1]);
+                    let fd = [-qv * qx, -qv * qy];
                     di[0] += fd[0];
                     di[1] += fd[1];
                     // SAFETY: for_each_group never runs two groups sharing a particle.
