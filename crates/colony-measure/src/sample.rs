@@ -154,9 +154,9 @@ impl Sample {
 
 /// Every pair force of the current step: between cells (ELJ, pair dissipative and
 /// random, from the engine's own pair kernel) and within cells (growth, dissipative and
-/// random, from the engine's force buffers). With `noise = false` the pair random forces
-/// are taken out again, recomputed from the engine's counter-based keys (MODEL.md
-/// section 6). The tests check that these terms reproduce the engine's per-particle
+/// random, from the engine's force buffers). With `noise = false` the random forces are
+/// taken out again: between cells the kernel reports its random part; within cells it
+/// is recomputed from the engine's counter-based keys (MODEL.md section 6). The tests check that these terms reproduce the engine's per-particle
 /// virial, so a change of the force law or of the keys cannot go unnoticed.
 pub fn pair_terms(sim: &Simulation, noise: bool) -> Vec<PairTerm> {
     use rayon::prelude::*;
@@ -181,12 +181,8 @@ pub fn pair_terms(sim: &Simulation, noise: bool) -> Vec<PairTerm> {
                 let pf = kernel.pair(&view, i as usize, j as usize, step, true)?;
                 let mut f = [pf.cr[0] + pf.d[0], pf.cr[1] + pf.d[1]];
                 if drop_noise {
-                    let r = (pf.r[0] * pf.r[0] + pf.r[1] * pf.r[1]).sqrt();
-                    let w = 1.0 - r / p.r_pp;
-                    let xi = rng::pair_normal(p.seed, step, ids[i as usize], ids[j as usize]);
-                    let a = kernel.amp_t * w * xi / r;
-                    f[0] -= a * pf.r[0];
-                    f[1] -= a * pf.r[1];
+                    f[0] -= pf.random[0];
+                    f[1] -= pf.random[1];
                 }
                 Some(PairTerm { i, j, r: pf.r, f })
             })

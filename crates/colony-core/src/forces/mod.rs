@@ -148,6 +148,9 @@ pub struct PairForce {
     pub d: [f64; 2],
     /// q = √γ_t·w·e: F^D = −(q·v_ij) q with other velocities (DPD-VV step 5).
     pub q: [f64; 2],
+    /// The random part of `cr`, sqrt(2γ_t k_BT/Δt)·w·ξ_ij·e, for measurements that
+    /// leave the noise out (zero with `all = false`).
+    pub random: [f64; 2],
 }
 
 impl Kernel {
@@ -175,16 +178,18 @@ impl Kernel {
         let ev = e[0] * (vel[i][0] - vel[j][0]) + e[1] * (vel[i][1] - vel[j][1]);
         let c = self.gamma_t * w * w;
         let fdm = -c * ev;
-        let cr = if all {
+        let (cr, random) = if all {
             let xi = rng::pair_normal(self.seed, key_step, v.ids[i], v.ids[j]);
-            let f = elj::force_inv(r, inv_r, self.eps, self.sigma_bar) + self.amp_t * w * xi;
-            [f * e[0], f * e[1]]
+            let fr = self.amp_t * w * xi;
+            let f = elj::force_inv(r, inv_r, self.eps, self.sigma_bar) + fr;
+            ([f * e[0], f * e[1]], [fr * e[0], fr * e[1]])
         } else {
-            [0.0; 2]
+            ([0.0; 2], [0.0; 2])
         };
         Some(PairForce {
             r: dr,
             cr,
+            random,
             d: [fdm * e[0], fdm * e[1]],
             q: [self.sqrt_gamma_t * w * e[0], self.sqrt_gamma_t * w * e[1]],
         })
