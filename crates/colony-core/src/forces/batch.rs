@@ -8,7 +8,7 @@
 //! (tested); on x86-64 the AVX-512 or AVX2 build is chosen at run time.
 
 use super::{Kernel, PairView, Shared, elj};
-use crate::rng::{Purpose, Streams};
+use crate::rng::{self, Purpose, Streams};
 
 /// Which pair kernel runs the full pair pass. Results do not depend on it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -190,8 +190,7 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
     let mut dy = [0.0; B];
     let mut dvx = [0.0; B];
     let mut dvy = [0.0; B];
-    let mut id_i = [0u64; B];
-    let mut id_j = [0u64; B];
+    let mut index = [0u64; B];
     let mut r2 = [0.0; B];
     let mut ex = [0.0; B];
     let mut ey = [0.0; B];
@@ -208,8 +207,7 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             dy[l] = pos[i][1] - pos[j][1];
             dvx[l] = vel[i][0] - vel[j][0];
             dvy[l] = vel[i][1] - vel[j][1];
-            id_i[l] = ids[i];
-            id_j[l] = ids[j];
+            index[l] = rng::pair_index(ids[i], ids[j]);
         }
         // Padding lanes sit at r = R_PP: finite, and outside the cutoff.
         for l in m..B {
@@ -244,7 +242,7 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             fdm[l] = -c[l] * ev;
             fel[l] = elj::force_inv(r, inv_r, k.eps, k.sigma_bar);
         }
-        let streams = Streams::pairs(k.seed, key_step, Purpose::PairNoise, &id_i, &id_j);
+        let streams = Streams::new(k.seed, key_step, Purpose::PairNoise, &index);
         streams.normals(m, &mut xi);
         for (l, p) in block.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
