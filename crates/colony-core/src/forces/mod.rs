@@ -246,6 +246,18 @@ fn cell_pair(
     (cr, [fdm * e[0], fdm * e[1]])
 }
 
+/// The polarity unit vector, or zero without motility (it only enters as γ_b v0 p, and
+/// sin/cos of every cell is a few percent of a step).
+#[inline(always)]
+fn polarity(k: &Kernel, theta: f64) -> [f64; 2] {
+    if k.f_mot != 0.0 {
+        let (s, c) = theta.sin_cos();
+        [c, s]
+    } else {
+        [0.0; 2]
+    }
+}
+
 /// Per-particle terms of particle i of cell c: its share of the cell pair, substrate
 /// friction and (with `all`) substrate noise from `xi` and motility. Returns (F^CR, F^D).
 #[allow(clippy::too_many_arguments)]
@@ -331,8 +343,7 @@ pub fn compute(
                     let c = c0 + l;
                     let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
                     (cr[l], d[l]) = cell_pair(k, &view, a, b, true, || st.lane(l).normal());
-                    let th = cells.theta[c];
-                    p[l] = [th.cos(), th.sin()];
+                    p[l] = polarity(k, cells.theta[c]);
                 }
             });
         let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
@@ -383,8 +394,7 @@ pub fn compute(
                 *d = fd;
                 if all {
                     *cr = fcr;
-                    let th = cells.theta[c];
-                    *p = [th.cos(), th.sin()];
+                    *p = polarity(k, cells.theta[c]);
                 }
             });
         // Own terms of each particle: its cell pair, substrate friction and noise,
