@@ -205,32 +205,24 @@ fn k_plot(p: &PointResult, path: &Path) -> Result<bool> {
         .legend(Legend::UpperRight)
         .size(1000, 700)
         .hline(0.0, None);
-    let used: Vec<_> = pts.iter().filter(|t| t.4).collect();
-    let unused: Vec<_> = pts.iter().filter(|t| !t.4).collect();
     let black = Rgb(20, 20, 20);
-    if !used.is_empty() {
-        plot = plot.series(
-            Series::new(
-                "barostat runs",
-                used.iter().map(|t| t.0).collect::<Vec<_>>(),
-                used.iter().map(|t| t.2).collect::<Vec<_>>(),
-            )
-            .style(LineStyle::Points)
-            .color(black)
-            .width(5),
-        );
-    }
-    if !unused.is_empty() {
-        plot = plot.series(
-            Series::new(
-                "failed runs (partial, not fitted)",
-                unused.iter().map(|t| t.0).collect::<Vec<_>>(),
-                unused.iter().map(|t| t.2).collect::<Vec<_>>(),
-            )
-            .style(LineStyle::Points)
-            .color(palette(3))
-            .width(5),
-        );
+    for (used, label, color) in [
+        (true, "barostat runs", black),
+        (false, "failed runs (partial, not fitted)", palette(3)),
+    ] {
+        let set: Vec<_> = pts.iter().filter(|t| t.4 == used).collect();
+        if !set.is_empty() {
+            plot = plot.series(
+                Series::new(
+                    label,
+                    set.iter().map(|t| t.0).collect::<Vec<_>>(),
+                    set.iter().map(|t| t.2).collect::<Vec<_>>(),
+                )
+                .style(LineStyle::Points)
+                .color(color)
+                .width(5),
+            );
+        }
     }
     // Error bars in k and P as short line segments.
     for t in &pts {

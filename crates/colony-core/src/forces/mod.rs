@@ -320,105 +320,85 @@ pub fn compute(
     let dirty = &nl.dirty;
     let (f_cr, f_d) = (&mut parts.f_cr, &mut parts.f_d);
     let sign = |i: usize, c: usize| if cells.a[c] as usize == i { 1.0 } else { -1.0 };
-    if pass == Pass::All && k.isa != Isa::Reference {
-        // The same terms as below, the random streams seeded a block at a time.
-        let ids = view.ids;
-        buf.cell_cr
-            .par_chunks_mut(batch::B)
-            .zip(buf.cell_d.par_chunks_mut(batch::B))
-            .zip(buf.cell_p.par_chunks_mut(batch::B))
-            .enumerate()
-            .with_min_len(PAR_MIN / batch::B)
-            .for_each(|(blk, ((cr, d), p))| {
-                let c0 = blk * batch::B;
+    // The full pass of a batched kernel seeds the random streams a block at a time;
+    // the reference and the dirty pass draw them one by one (the same numbers).
+    let batched = pass == Pass::All && k.isa != Isa::Reference;
+    let ids = view.ids;
+    // Cells are renumbered by events, so their buffers are redone in every pass (in a
+    // dirty pass, those of the cells it will read).
+    buf.cell_cr
+        .par_chunks_mut(batch::B)
+        .zip(buf.cell_d.par_chunks_mut(batch::B))
+        .zip(buf.cell_p.par_chunks_mut(batch::B))
+        .enumerate()
+        .with_min_len(PAR_MIN / batch::B)
+        .for_each(|(blk, ((cr, d), p))| {
+            let c0 = blk * batch::B;
+            let ends = |c: usize| (cells.a[c] as usize, cells.b[c] as usize);
+            let st = batched.then(|| {
                 let mut index = [0u64; batch::B];
                 for (l, x) in index.iter_mut().enumerate().take(cr.len()) {
-                    let (a, b) = (cells.a[c0 + l] as usize, cells.b[c0 + l] as usize);
+                    let (a, b) = ends(c0 + l);
                     *x = rng::pair_index(ids[a], ids[b]);
                 }
                 // SAFETY: Kernel::isa is one this CPU runs.
-                let st =
-                    unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::CellNoise, &index) };
-                for l in 0..cr.len() {
-                    let c = c0 + l;
-                    let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
-                    (cr[l], d[l]) = cell_pair(k, &view, a, b, true, || st.lane(l).normal());
-                    p[l] = polarity(k, cells.theta[c]);
-                }
+                unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::CellNoise, &index) }
             });
-        let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
-        f_cr.par_chunks_mut(batch::B)
-            .zip(f_d.par_chunks_mut(batch::B))
-            .enumerate()
-            .with_min_len(PAR_MIN / batch::B)
-            .for_each(|(blk, (cr, d))| {
-                let i0 = blk * batch::B;
-                let mut index = [0u64; batch::B];
-                index[..cr.len()].copy_from_slice(&ids[i0..i0 + cr.len()]);
-                // SAFETY: as above.
-                let st = unsafe {
-                    batch::streams(k.isa, k.seed, key_step, Purpose::SubstrateNoise, &index)
-                };
-                for l in 0..cr.len() {
-                    let i = i0 + l;
-                    let c = cell_of[i] as usize;
-                    let cell = (cell_cr[c], cell_d[c], cell_p[c]);
-                    (cr[l], d[l]) =
-                        own_terms(k, &view, i, sign(i, c), cell, true, || st.lane(l).normal2());
-                }
-            });
-    } else {
-        // Cells are renumbered by events, so their buffers are redone in every pass
-        // (in a dirty pass, those of the cells it will read).
-        buf.cell_cr
-            .par_iter_mut()
-            .zip(buf.cell_d.par_iter_mut())
-            .zip(buf.cell_p.par_iter_mut())
-            .enumerate()
-            .with_min_len(PAR_MIN)
-            .for_each(|(c, ((cr, d), p))| {
-                let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
+            for l in 0..cr.len() {
+                let c = c0 + l;
+                let (a, b) = ends(c);
                 if only_dirty && !dirty[a] && !dirty[b] {
                     // Read only for dirty particles until the next full pass.
-                    return;
+                    continue;
                 }
-                let (fcr, fd) = cell_pair(k, &view, a, b, all, || {
-                    rng::pair_normal_purpose(
+                let (fcr, fd) = cell_pair(k, &view, a, b, all, || match &st {
+                    Some(st) => st.lane(l).normal(),
+                    None => rng::pair_normal_purpose(
                         k.seed,
                         key_step,
                         Purpose::CellNoise,
-                        view.ids[a],
-                        view.ids[b],
-                    )
+                        ids[a],
+                        ids[b],
+                    ),
                 });
-                *d = fd;
+                d[l] = fd;
                 if all {
-                    *cr = fcr;
-                    *p = polarity(k, cells.theta[c]);
+                    cr[l] = fcr;
+                    p[l] = polarity(k, cells.theta[c]);
                 }
+            }
+        });
+    // Own terms of each particle: its cell pair, substrate friction and noise, motility.
+    let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
+    f_cr.par_chunks_mut(batch::B)
+        .zip(f_d.par_chunks_mut(batch::B))
+        .enumerate()
+        .with_min_len(PAR_MIN / batch::B)
+        .for_each(|(blk, (cr, d))| {
+            let i0 = blk * batch::B;
+            let st = batched.then(|| {
+                let mut index = [0u64; batch::B];
+                index[..cr.len()].copy_from_slice(&ids[i0..i0 + cr.len()]);
+                // SAFETY: as above.
+                unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::SubstrateNoise, &index) }
             });
-        // Own terms of each particle: its cell pair, substrate friction and noise,
-        // motility.
-        let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
-        f_cr.par_iter_mut()
-            .zip(f_d.par_iter_mut())
-            .enumerate()
-            .with_min_len(PAR_MIN)
-            .for_each(|(i, (cr, d))| {
+            for l in 0..cr.len() {
+                let i = i0 + l;
                 if only_dirty && !dirty[i] {
-                    return;
+                    continue;
                 }
                 let c = cell_of[i] as usize;
                 let cell = (cell_cr[c], cell_d[c], cell_p[c]);
-                let (fcr, fd) = own_terms(k, &view, i, sign(i, c), cell, all, || {
-                    rng::particle_normal2(k.seed, key_step, view.ids[i])
+                let (fcr, fd) = own_terms(k, &view, i, sign(i, c), cell, all, || match &st {
+                    Some(st) => st.lane(l).normal2(),
+                    None => rng::particle_normal2(k.seed, key_step, ids[i]),
                 });
-                *d = fd;
+                d[l] = fd;
                 if all {
-                    *cr = fcr;
+                    cr[l] = fcr;
                 }
-            });
-    }
+            }
+        });
     // Pairs between cells, Newton's third law through the striped loop; the force on i
     // is summed in registers, pair by pair in list order.
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));

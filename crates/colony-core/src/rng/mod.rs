@@ -193,13 +193,6 @@ impl<const N: usize> Streams<N> {
         Streams { s: [s0, s1, s2] }
     }
 
-    /// Streams of the pairs (a[l], b[l]).
-    #[inline(always)]
-    pub fn pairs(seed: u32, step: u64, purpose: Purpose, a: &[u64; N], b: &[u64; N]) -> Self {
-        let index: [u64; N] = std::array::from_fn(|l| pair_index(a[l], b[l]));
-        Self::new(seed, step, purpose, &index)
-    }
-
     /// One N(0,1) for each of the first `m` lanes, each drawn as [`Sfc64::normal`]
     /// would: the first word and the ziggurat's fast path lane-parallel (table
     /// gathers), the rare rest (about 1.2% of lanes) one lane at a time.
@@ -289,7 +282,8 @@ mod tests {
             let a: [u64; 8] = std::array::from_fn(|_| next() >> 32);
             let b: [u64; 8] = std::array::from_fn(|_| next() >> 32);
             for purpose in [Purpose::PairNoise, Purpose::CellNoise] {
-                let streams = Streams::pairs(seed, step, purpose, &a, &b);
+                let index: [u64; 8] = std::array::from_fn(|l| pair_index(a[l], b[l]));
+                let streams = Streams::new(seed, step, purpose, &index);
                 let mut xs = [0.0; 8];
                 streams.normals(8, &mut xs);
                 for l in 0..8 {
