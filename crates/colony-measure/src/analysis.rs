@@ -216,6 +216,11 @@ pub struct Fits {
     pub beta: Option<Estimate>,
     /// dN/dt over the fit window (cells per output time unit).
     pub growth: Option<Estimate>,
+    /// Largest retrograde (inward) flow: −min of the outward velocity over the bins of the
+    /// front-folded (strip) or radial (colony) profile that were occupied in at least half
+    /// of the samples of the best-filled bin; 0 when the flow is outward everywhere. Its
+    /// error is that bin's block error; the note says where it was.
+    pub retrograde: Option<Estimate>,
     pub n_mean: Option<f64>,
     pub largest_cluster_fraction_mean: Option<f64>,
     pub largest_cluster_fraction_min: Option<f64>,
@@ -454,7 +459,8 @@ impl Analyzer {
             profiles.push((p, bal));
         }
         let bulk_pressure = self.bulk_pressure()?;
-        let fits = self.fits();
+        let mut fits = self.fits();
+        fits.retrograde = retrograde(&profiles);
         let phase = classify(&self.ctx, &fits, bulk_pressure.as_ref(), &self.series);
         let snapshot = self
             .last
@@ -604,6 +610,32 @@ impl Analyzer {
         }
         fits
     }
+}
+
+/// See [`Fits::retrograde`].
+fn retrograde(profiles: &[(Profile, Option<Balance>)]) -> Option<Estimate> {
+    let (p, q) = profiles.iter().find_map(|(p, _)| match p.kind {
+        ProfileKind::Front => Some((p, "v_out")),
+        ProfileKind::Radial => Some((p, "v_r")),
+        ProfileKind::Lab => None,
+    })?;
+    let rows = p.quantities.get(q)?;
+    let full = rows.iter().map(|r| r.samples).max()?;
+    let r = rows
+        .iter()
+        .filter(|r| 2 * r.samples >= full)
+        .min_by(|a, b| a.value.total_cmp(&b.value))?;
+    Some(Estimate {
+        value: (-r.value).max(0.0),
+        error: Some(r.error),
+        points: rows.len(),
+        blocks: p.blocks,
+        note: Some(format!(
+            "{q} at bin centre {:.2} of the {} profile",
+            r.centre,
+            p.kind.name()
+        )),
+    })
 }
 
 /// √2·R_g about `com`: the radius of the disk with the same radius of gyration.

@@ -270,6 +270,11 @@ fn phases_json(
                 crate::options::Geometry::Bulk => "no front in a periodic box",
             },
         },
+        "retrograde": {
+            "value": a.fits.retrograde,
+            "unit": u.v_label,
+            "meaning": "largest inward (retrograde) flow: −min of the outward velocity profile over well-filled bins; 0 when all flow is outward",
+        },
         "alpha": {"value": a.fits.alpha, "meaning": "N ∝ t^α over the fit window"},
         "beta": {"value": a.fits.beta, "meaning": "N_b ∝ N^β over the fit window"},
         "growth": {"value": a.fits.growth, "unit": format!("cells per {}", u.time_label)},

@@ -41,6 +41,9 @@ pub struct Spec {
     pub analysis: Vec<String>,
     /// Threads per point.
     pub threads: usize,
+    /// Points given one by one instead of the product of the axes (e.g. by `colony
+    /// calibrate`); the axes then only name the parameters the points set.
+    pub explicit: Option<Vec<PointSpec>>,
 }
 
 /// One axis: a parameter by dotted path and its values.
@@ -195,11 +198,15 @@ impl Spec {
             axes,
             analysis,
             threads,
+            explicit: None,
         })
     }
 
     /// All points (the first axis varies slowest). Names are unique.
     pub fn points(&self) -> Vec<PointSpec> {
+        if let Some(p) = &self.explicit {
+            return p.clone();
+        }
         let mut out = vec![PointSpec {
             name: String::new(),
             params: Vec::new(),

@@ -3,6 +3,7 @@
 mod analyze;
 mod bench;
 mod bulk;
+mod calibrate;
 mod progress;
 mod runcmd;
 mod runplots;
@@ -46,6 +47,8 @@ enum Cmd {
     Bulk(bulk::BulkArgs),
     /// Continuum-theory predictions from bulk.json, overlaid on a run's analysis.
     Theory(theory::TheoryArgs),
+    /// Calibrate unstated parameters against targets (grid, surrogate refinement, replicas).
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 pub const EXAMPLES: [(&str, &str); 4] = [
@@ -86,6 +89,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(a) => sweep::run(a),
         Cmd::Bulk(a) => bulk::run(a),
         Cmd::Theory(a) => theory::run(a),
+        Cmd::Calibrate(a) => calibrate::run(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,319 @@
+//! The result of a calibration: `calibration.json`, `points.csv` and one plot per target
+//! and searched parameter.
+
+use crate::driver::State;
+use crate::error::{CalError, Result};
+use crate::search::{self, Model, TargetResult};
+use crate::spec::{CalSpec, Goal};
+use colony_plot::{Legend, LinePlot, LineStyle, Rgb, Series};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+pub const RESULT: &str = "calibration.json";
+pub const POINTS: &str = "points.csv";
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ParamResult {
+    pub path: String,
+    pub value: f64,
+    /// Values compatible with the targets by the surrogate (predicted loss within 1 of
+    /// its minimum), clipped to the searched range.
+    pub compatible: [f64; 2],
+    pub searched: [f64; 2],
+    pub log: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct TargetReport {
+    pub name: String,
+    pub observable: String,
+    pub goal: Goal,
+    pub value: Option<f64>,
+    pub error: Option<f64>,
+    pub phases: Vec<String>,
+    pub runs: usize,
+    pub z: f64,
+    pub met: bool,
+    /// Change of the predicted observable across each searched range, at the best point.
+    pub sensitivity: Vec<(String, Option<f64>)>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub name: String,
+    pub best_candidate: usize,
+    pub loss: f64,
+    pub all_met: bool,
+    pub parameters: Vec<ParamResult>,
+    pub targets: Vec<TargetReport>,
+    pub candidates: usize,
+    pub runs: usize,
+    pub cpu_s: f64,
+    pub plots: Vec<PathBuf>,
+}
+
+pub fn write(
+    spec: &CalSpec,
+    st: &State,
+    res: &[Vec<TargetResult>],
+    model: &Model,
+    out: &Path,
+) -> Result<Report> {
+    let b = crate::driver::best(spec, st, res)
+        .ok_or_else(|| CalError::dir(out, "no candidate was evaluated"))?;
+    let c = &st.candidates[b];
+    let dim = spec.params.len();
+    let width = search::trust_width(st.rounds + 1);
+    let region = search::compatible_region(model, &spec.targets, dim, &c.u, width);
+    let parameters: Vec<ParamResult> = spec
+        .params
+        .iter()
+        .zip(&region)
+        .zip(&c.values)
+        .map(|((p, (lo, hi)), &v)| ParamResult {
+            path: p.path.clone(),
+            value: v,
+            compatible: [search::tidy(p.value(*lo)), search::tidy(p.value(*hi))],
+            searched: [p.min, p.max],
+            log: p.log,
+        })
+        .collect();
+    let mut targets = Vec::new();
+    for (ti, t) in spec.targets.iter().enumerate() {
+        let r = &res[b][ti];
+        let sensitivity = spec
+            .params
+            .iter()
+            .enumerate()
+            .map(|(d, p)| {
+                let mut lo = c.u.clone();
+                let mut hi = c.u.clone();
+                lo[d] = (lo[d] - 0.1).max(0.0);
+                hi[d] = (hi[d] + 0.1).min(1.0);
+                let s = match (model.predict(ti, &lo), model.predict(ti, &hi)) {
+                    (Some(a), Some(z)) if hi[d] > lo[d] => Some((z.0 - a.0) / (hi[d] - lo[d])),
+                    _ => None,
+                };
+                (p.path.clone(), s)
+            })
+            .collect();
+        targets.push(TargetReport {
+            name: t.name.clone(),
+            observable: t.observable.describe(),
+            goal: t.goal.clone(),
+            value: r.value,
+            error: r.error,
+            phases: r.phases.clone(),
+            runs: r.runs,
+            z: r.z,
+            met: search::meets(r),
+            sensitivity,
+        });
+    }
+    let runs = st.candidates.iter().map(|c| c.seeds).sum::<usize>() * spec.targets.len();
+    let cpu_s = cpu_seconds(spec, out);
+    let plots = plots(spec, st, res, b, out)?;
+    let rep = Report {
+        name: spec.name.clone(),
+        best_candidate: c.id,
+        loss: search::loss(&spec.targets, &res[b]),
+        all_met: targets.iter().all(|t| t.met),
+        parameters,
+        targets,
+        candidates: st.candidates.len(),
+        runs,
+        cpu_s,
+        plots: plots.clone(),
+    };
+    let points: Vec<serde_json::Value> = st
+        .candidates
+        .iter()
+        .zip(res)
+        .map(|(c, r)| {
+            serde_json::json!({
+                "id": c.id, "round": c.round, "seeds": c.seeds,
+                "parameters": spec.params.iter().zip(&c.values).map(|(p, v)| (p.path.clone(), *v)).collect::<std::collections::BTreeMap<_, _>>(),
+                "loss": search::loss(&spec.targets, r),
+                "targets": spec.targets.iter().zip(r).map(|(t, x)| serde_json::json!({
+                    "name": t.name, "value": x.value, "error": x.error, "phases": x.phases,
+                    "z": x.z, "met": search::meets(x), "missing": x.missing,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let json = serde_json::json!({
+        "format": "colony-calibration/1",
+        "version": env!("CARGO_PKG_VERSION"),
+        "spec": spec.source,
+        "refine": spec.refine,
+        "result": rep,
+        "meaning": {
+            "z": "distance from the goal in tolerances (measurement error added in quadrature); a target is met when |z| <= 1",
+            "loss": "Σ weight·z² over the targets",
+            "compatible": "range of each parameter over which the surrogate predicts a loss within 1 of its minimum",
+            "sensitivity": "change of the predicted observable per full searched range of each parameter, at the best point",
+        },
+        "points": points,
+    });
+    let text =
+        serde_json::to_string_pretty(&json).map_err(|e| CalError::dir(out, e.to_string()))?;
+    colony_sweep::point::write_atomic(&out.join(RESULT), text.as_bytes())?;
+    colony_sweep::point::write_atomic(&out.join(POINTS), points_csv(spec, st, res).as_bytes())?;
+    Ok(rep)
+}
+
+fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
+    let mut s = String::from("id,round,seeds");
+    for p in &spec.params {
+        s.push_str(&format!(",{}", p.path));
+    }
+    for t in &spec.targets {
+        s.push_str(&format!(",{0}.value,{0}.error,{0}.z", t.name));
+    }
+    s.push_str(",loss\n");
+    let f = |x: Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
+    for (c, r) in st.candidates.iter().zip(res) {
+        s.push_str(&format!("{},{},{}", c.id, c.round, c.seeds));
+        for v in &c.values {
+            s.push_str(&format!(",{v}"));
+        }
+        for x in r {
+            let v = if x.phases.is_empty() {
+                f(x.value)
+            } else {
+                x.phases.join("/")
+            };
+            s.push_str(&format!(",{v},{},{}", f(x.error), x.z));
+        }
+        s.push_str(&format!(",{}\n", search::loss(&spec.targets, r)));
+    }
+    s
+}
+
+fn cpu_seconds(spec: &CalSpec, out: &Path) -> f64 {
+    let mut total = 0.0;
+    for t in &spec.targets {
+        let dir = out.join(crate::driver::TARGETS_DIR).join(&t.name);
+        if let Ok(tab) = colony_sweep::collect(&dir) {
+            for r in 0..tab.rows.len() {
+                total += tab.get_f64(r, "cpu_s").unwrap_or(0.0);
+            }
+        }
+    }
+    total
+}
+
+fn plots(
+    spec: &CalSpec,
+    st: &State,
+    res: &[Vec<TargetResult>],
+    best: usize,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let dir = out.join("plots");
+    std::fs::create_dir_all(&dir).map_err(|e| CalError::io(&dir, e))?;
+    let mut files = Vec::new();
+    for (ti, t) in spec.targets.iter().enumerate() {
+        for (d, p) in spec.params.iter().enumerate() {
+            let mut pts: Vec<(f64, f64, f64, bool)> = st
+                .candidates
+                .iter()
+                .zip(res)
+                .enumerate()
+                .filter_map(|(i, (c, r))| {
+                    let r = &r[ti];
+                    let y = match &t.goal {
+                        // Phases as their number, I = 1 ... IV = 4.
+                        Goal::Phase { .. } => r.phases.first().map(|s| phase_number(s))?,
+                        _ => r.value?,
+                    };
+                    Some((c.values[d], y, r.error.unwrap_or(0.0), i == best))
+                })
+                .collect();
+            if pts.is_empty() {
+                continue;
+            }
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let short = p.path.rsplit('.').next().unwrap_or(&p.path);
+            let mut plot = LinePlot::new(format!(
+                "{}: {} against {short}",
+                t.name,
+                t.observable.describe()
+            ))
+            .x_label(p.path.clone())
+            .y_label(match &t.goal {
+                Goal::Phase { .. } => "phase (1 = I ... 4 = IV)".to_string(),
+                _ => t.observable.describe(),
+            })
+            .log_x(p.log)
+            .legend(Legend::Hidden);
+            let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().map(|q| (q.0, q.1)).unzip();
+            plot = plot.series(
+                Series::new("evaluated points", x, y)
+                    .style(LineStyle::Points)
+                    .width(4)
+                    .color(Rgb(31, 119, 180)),
+            );
+            for q in &pts {
+                if q.2 > 0.0 {
+                    plot = plot.series(
+                        Series::new("", vec![q.0, q.0], vec![q.1 - q.2, q.1 + q.2])
+                            .color(Rgb(31, 119, 180))
+                            .width(1),
+                    );
+                }
+            }
+            if let Some(q) = pts.iter().find(|q| q.3) {
+                plot = plot.series(
+                    Series::new("best", vec![q.0], vec![q.1])
+                        .style(LineStyle::Points)
+                        .width(7)
+                        .color(Rgb(214, 39, 40)),
+                );
+            }
+            plot = match &t.goal {
+                Goal::Value { value, tolerance } => plot
+                    .hline(*value, None)
+                    .hline(value - tolerance, None)
+                    .hline(value + tolerance, None),
+                Goal::Factor { value, factor } => plot
+                    .hline(*value, None)
+                    .hline(value / factor, None)
+                    .hline(value * factor, None),
+                Goal::Range { lo, hi, .. } => {
+                    let span = pts.iter().map(|q| q.1.abs()).fold(0.0, f64::max).max(1.0) * 10.0;
+                    let mut p = plot;
+                    if lo.abs() < span {
+                        p = p.hline(*lo, None);
+                    }
+                    if hi.abs() < span {
+                        p = p.hline(*hi, None);
+                    }
+                    p
+                }
+                Goal::Phase { phases } => {
+                    let mut p = plot;
+                    for ph in phases {
+                        p = p.hline(phase_number(ph), None);
+                    }
+                    p
+                }
+            };
+            let f = dir.join(format!("{}__{}.png", t.name, short));
+            plot.save_png(&f)
+                .map_err(|e| CalError::Plot(e.to_string()))?;
+            files.push(f);
+        }
+    }
+    Ok(files)
+}
+
+fn phase_number(s: &str) -> f64 {
+    match s {
+        "I" => 1.0,
+        "II" => 2.0,
+        "III" => 3.0,
+        "IV" => 4.0,
+        _ => f64::NAN,
+    }
+}

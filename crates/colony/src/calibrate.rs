@@ -1,0 +1,122 @@
+//! `colony calibrate SPEC`: search unstated parameters against run and bulk targets (grid,
+//! then surrogate refinement, then replicas of the best point), through the sweep machinery.
+
+use anyhow::{Context, Result, bail};
+use colony_calibrate::{CalSpec, Outcome, Progress, Runner, calibrate};
+use colony_sweep::slurm::SlurmOptions;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct CalibrateArgs {
+    /// Calibration spec (TOML): [search], [set], [refine], [[target]] (see the README).
+    pub spec: PathBuf,
+    /// Output directory; calling again with the same spec continues where it stopped.
+    #[arg(long, default_value = "calibration")]
+    pub out: PathBuf,
+    /// Runs at once on this machine.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Submit each stage's runs as SLURM job arrays and return; call again when they finish.
+    #[arg(long)]
+    pub slurm: bool,
+    /// SLURM time limit per run (sbatch --time).
+    #[arg(long, requires = "slurm")]
+    pub time: Option<String>,
+    #[arg(long, requires = "slurm")]
+    pub partition: Option<String>,
+    #[arg(long, requires = "slurm")]
+    pub account: Option<String>,
+    /// Only write the SLURM scripts (with --slurm).
+    #[arg(long, requires = "slurm")]
+    pub dry_run: bool,
+    /// No per-run progress lines.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+pub fn run(a: CalibrateArgs) -> Result<()> {
+    if a.jobs == 0 || a.jobs > 1024 {
+        bail!("--jobs {}: must be in 1..=1024", a.jobs);
+    }
+    let spec = CalSpec::from_file(&a.spec)?;
+    let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
+    let runner = if a.slurm {
+        Runner::Slurm(Box::new(SlurmOptions {
+            time: a.time.clone(),
+            partition: a.partition.clone(),
+            account: a.account.clone(),
+            dry_run: a.dry_run,
+            exe,
+            ..Default::default()
+        }))
+    } else {
+        Runner::Local { jobs: a.jobs, exe }
+    };
+    let quiet = a.quiet;
+    let t0 = std::time::Instant::now();
+    let mut on = |p: Progress| match p {
+        Progress::Stage {
+            round,
+            new_points,
+            what,
+        } => eprintln!(
+            "[{:>6.0} s] round {round} ({what}): {new_points} new run(s) per target",
+            t0.elapsed().as_secs_f64()
+        ),
+        Progress::Point { target, event } if !quiet => {
+            eprintln!("[{:>6.0} s] {target}: {event}", t0.elapsed().as_secs_f64())
+        }
+        Progress::Point { .. } => {}
+    };
+    match calibrate(&spec, &a.out, &runner, &mut on)? {
+        Outcome::Waiting { pending, note } => {
+            println!(
+                "{pending} run(s) not finished yet{}; run the same command again when they are",
+                if note.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({note})")
+                }
+            );
+        }
+        Outcome::Done(r) => {
+            println!(
+                "calibration `{}`: best point c{:03} (loss {:.3}), {} candidates, {} runs, {:.0} CPU s",
+                r.name, r.best_candidate, r.loss, r.candidates, r.runs, r.cpu_s
+            );
+            for p in &r.parameters {
+                println!(
+                    "  {} = {}   (compatible {} .. {}, searched {} .. {})",
+                    p.path, p.value, p.compatible[0], p.compatible[1], p.searched[0], p.searched[1]
+                );
+            }
+            for t in &r.targets {
+                let v = if t.phases.is_empty() {
+                    match (t.value, t.error) {
+                        (Some(v), Some(e)) => format!("{v:.4} ± {e:.4}"),
+                        _ => "no value".into(),
+                    }
+                } else {
+                    t.phases.join(", ")
+                };
+                println!(
+                    "  target {}: {} = {v}  z = {:.2}  {}",
+                    t.name,
+                    t.observable,
+                    t.z,
+                    if t.met { "met" } else { "NOT met" }
+                );
+            }
+            println!(
+                "{}; results in {}/calibration.json, points.csv, plots/",
+                if r.all_met {
+                    "every target met"
+                } else {
+                    "not every target met"
+                },
+                a.out.display()
+            );
+        }
+    }
+    Ok(())
+}
