@@ -176,6 +176,30 @@ fn candidate(spec: &CalSpec, id: usize, round: usize, u: &[f64], seeds: usize) -
     }
 }
 
+/// Targets whose runs are the same config share one sweep directory (named after the
+/// first of them), so two observables of one run cost one run.
+pub fn run_dir_name(spec: &CalSpec, ti: usize) -> String {
+    let t = &spec.targets[ti];
+    spec.targets
+        .iter()
+        .find(|o| o.base == t.base)
+        .map(|o| o.name.clone())
+        .unwrap_or_else(|| t.name.clone())
+}
+
+/// The sweep directories, each with the targets it serves.
+fn groups(spec: &CalSpec) -> Vec<(String, Vec<usize>)> {
+    let mut g: Vec<(String, Vec<usize>)> = Vec::new();
+    for ti in 0..spec.targets.len() {
+        let n = run_dir_name(spec, ti);
+        match g.iter_mut().find(|x| x.0 == n) {
+            Some(x) => x.1.push(ti),
+            None => g.push((n, vec![ti])),
+        }
+    }
+    g
+}
+
 fn point_name(c: &Candidate, seed: usize) -> String {
     format!("c{:03}-s{seed}", c.id)
 }
@@ -188,7 +212,8 @@ fn base_seed(t: &crate::spec::Target) -> i64 {
 
 /// Writes (extends) every target's sweep directory with every candidate and seed.
 fn sync_plans(spec: &CalSpec, st: &State, out: &Path) -> Result<()> {
-    for t in &spec.targets {
+    for (gname, members) in groups(spec) {
+        let t = &spec.targets[members[0]];
         let mut points = Vec::new();
         for c in &st.candidates {
             for s in 0..c.seeds {
@@ -222,13 +247,23 @@ fn sync_plans(spec: &CalSpec, st: &State, out: &Path) -> Result<()> {
             label: "seed".into(),
             values: Vec::new(),
         });
-        let needs_analysis = !matches!(t.observable, crate::spec::Observable::Diffusion);
+        let needs_analysis = members.iter().any(|&i| {
+            !matches!(
+                spec.targets[i].observable,
+                crate::spec::Observable::Diffusion
+            )
+        });
         let sweep = Spec {
-            name: format!("{}-{}", spec.name, t.name),
+            name: format!("{}-{gname}", spec.name),
             source: spec.source.clone(),
             text: format!(
-                "# target `{}` of calibration spec {}; planned by `colony calibrate`\n",
-                t.name, spec.source
+                "# runs of target(s) {} of calibration spec {}; planned by `colony calibrate`\n",
+                members
+                    .iter()
+                    .map(|&i| spec.targets[i].name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                spec.source
             ),
             base: t.base.clone(),
             axes,
@@ -240,7 +275,7 @@ fn sync_plans(spec: &CalSpec, st: &State, out: &Path) -> Result<()> {
             threads: spec.threads,
             explicit: Some(points),
         };
-        plan(&sweep, &out.join(TARGETS_DIR).join(&t.name)).map_err(|e| match e {
+        plan(&sweep, &out.join(TARGETS_DIR).join(&gname)).map_err(|e| match e {
             colony_sweep::SweepError::Point { point, msg } => CalError::target(
                 &t.name,
                 format!("point {point}: {msg} (is the [search] range allowed for this parameter?)"),
@@ -260,8 +295,8 @@ fn run_pending(
 ) -> Result<(usize, String)> {
     let mut pending = 0;
     let mut notes = Vec::new();
-    for t in &spec.targets {
-        let dir = out.join(TARGETS_DIR).join(&t.name);
+    for (gname, _) in groups(spec) {
+        let dir = out.join(TARGETS_DIR).join(&gname);
         match runner {
             Runner::Local { jobs, exe } => {
                 let opts = LocalOptions {
@@ -270,7 +305,7 @@ fn run_pending(
                     retry_failed: false,
                     exe: exe.clone(),
                 };
-                let name = t.name.clone();
+                let name = gname.clone();
                 let mut cb = |e: &Event| {
                     let msg = match e {
                         Event::Started { name, .. } => format!("{name} started"),
@@ -296,8 +331,8 @@ fn run_pending(
                 pending += rep.to_run + rep.running + rep.queued;
                 for s in &rep.submissions {
                     notes.push(format!(
-                        "target {}: submitted {} point(s) as job {}",
-                        t.name,
+                        "runs {}: submitted {} point(s) as job {}",
+                        gname,
                         s.points.len(),
                         s.job_id.as_deref().unwrap_or("(dry run)")
                     ));
@@ -312,8 +347,8 @@ fn run_pending(
 /// Measures every candidate for every target from the finished points.
 pub fn evaluate(spec: &CalSpec, st: &State, out: &Path) -> Result<Vec<Vec<TargetResult>>> {
     let mut per_target = Vec::new();
-    for t in &spec.targets {
-        let dir = out.join(TARGETS_DIR).join(&t.name);
+    for (ti, t) in spec.targets.iter().enumerate() {
+        let dir = out.join(TARGETS_DIR).join(run_dir_name(spec, ti));
         let table = colony_sweep::collect(&dir)?;
         let plan = colony_sweep::Plan::load(&dir)?;
         let mut by_cand = Vec::new();
@@ -480,8 +515,8 @@ fn best_any(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> Option<usi
 
 fn unfinished_points(spec: &CalSpec, out: &Path) -> Result<usize> {
     let mut n = 0;
-    for t in &spec.targets {
-        let dir = out.join(TARGETS_DIR).join(&t.name);
+    for (gname, _) in groups(spec) {
+        let dir = out.join(TARGETS_DIR).join(&gname);
         let plan = colony_sweep::Plan::load(&dir)?;
         for p in &plan.points {
             match point::state(&plan.point_dir(&dir, p.index), &plan.analysis) {

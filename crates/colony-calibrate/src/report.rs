@@ -110,7 +110,11 @@ pub fn write(
             sensitivity,
         });
     }
-    let runs = st.candidates.iter().map(|c| c.seeds).sum::<usize>() * spec.targets.len();
+    let n_dirs = (0..spec.targets.len())
+        .map(|i| crate::driver::run_dir_name(spec, i))
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    let runs = st.candidates.iter().map(|c| c.seeds).sum::<usize>() * n_dirs;
     let cpu_s = cpu_seconds(spec, out);
     let plots = plots(spec, st, res, b, out)?;
     let rep = Report {
@@ -192,8 +196,11 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
 
 fn cpu_seconds(spec: &CalSpec, out: &Path) -> f64 {
     let mut total = 0.0;
-    for t in &spec.targets {
-        let dir = out.join(crate::driver::TARGETS_DIR).join(&t.name);
+    let dirs: std::collections::BTreeSet<String> = (0..spec.targets.len())
+        .map(|i| crate::driver::run_dir_name(spec, i))
+        .collect();
+    for name in dirs {
+        let dir = out.join(crate::driver::TARGETS_DIR).join(name);
         if let Ok(tab) = colony_sweep::collect(&dir) {
             for r in 0..tab.rows.len() {
                 total += tab.get_f64(r, "cpu_s").unwrap_or(0.0);

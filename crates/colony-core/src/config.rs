@@ -74,9 +74,35 @@ pub enum PolarityRule {
     Redraw,
 }
 
+/// A named set of model defaults. Keys a config gives override it; the ones it leaves out
+/// come from it, so that runs made with an older version's defaults can be repeated.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+pub enum Preset {
+    /// The first release's defaults (γ_b* = 0.01, ...): the paper's ε* = 2, G* = 16.4 point
+    /// is finite (phase I) with them.
+    #[serde(rename = "v0.1")]
+    V0_1,
+    /// Calibrated defaults (see the model document, "Calibration").
+    #[default]
+    #[serde(rename = "v0.2")]
+    V0_2,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 2] = [Preset::V0_1, Preset::V0_2];
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::V0_1 => "v0.1",
+            Preset::V0_2 => "v0.2",
+        }
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelConfig {
+    /// The set of defaults for the keys not given.
+    pub preset: Preset,
     /// Units of G, epsilon, v0, gamma_*, D_R below.
     pub units: Units,
     /// Growth force G.
@@ -113,7 +139,26 @@ pub struct ModelConfig {
 
 impl Default for ModelConfig {
     fn default() -> Self {
+        ModelConfig::preset(Preset::default())
+    }
+}
+
+impl ModelConfig {
+    /// Every default of a preset.
+    pub fn preset(p: Preset) -> Self {
+        let v01 = ModelConfig::v0_1();
+        match p {
+            Preset::V0_1 => v01,
+            Preset::V0_2 => ModelConfig {
+                preset: Preset::V0_2,
+                ..v01
+            },
+        }
+    }
+
+    fn v0_1() -> Self {
         ModelConfig {
+            preset: Preset::V0_1,
             units: Units::Reduced,
             g: 16.4,
             epsilon: 2.0,
@@ -288,9 +333,27 @@ fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
 }
 
 impl Config {
-    /// Parses TOML; unknown keys and wrong types are errors naming the key.
+    /// Parses TOML; unknown keys and wrong types are errors naming the key. Model keys that
+    /// are not given take the values of `model.preset`.
     pub fn from_toml_str(s: &str) -> Result<Self> {
-        toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))
+        let cfg: Config = toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))?;
+        if cfg.model.preset == Preset::default() {
+            return Ok(cfg);
+        }
+        // Another preset: its defaults under the keys the file gives.
+        let table: toml::Table =
+            toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))?;
+        let mut model: toml::Table = toml::Table::try_from(ModelConfig::preset(cfg.model.preset))
+            .map_err(|e| ColonyError::Config(e.to_string()))?;
+        if let Some(toml::Value::Table(given)) = table.get("model") {
+            for (k, v) in given {
+                model.insert(k.clone(), v.clone());
+            }
+        }
+        let model: ModelConfig = toml::Value::Table(model)
+            .try_into()
+            .map_err(|e: toml::de::Error| ColonyError::Config(format!("[model]: {e}")))?;
+        Ok(Config { model, ..cfg })
     }
 
     pub fn from_file(path: &std::path::Path) -> Result<Self> {

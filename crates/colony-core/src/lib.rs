@@ -15,7 +15,7 @@ pub mod run;
 pub mod simulation;
 pub mod state;
 
-pub use config::{Config, Params};
+pub use config::{Config, Params, Preset};
 pub use error::{ColonyError, Result};
 pub use simulation::Simulation;
 pub use state::State;

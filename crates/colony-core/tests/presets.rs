@@ -1,0 +1,48 @@
+//! Model presets: a config names the set of defaults its unset keys take, so runs made with an
+//! older version's defaults can be repeated, and what a run used is recorded in full.
+
+use colony_core::config::ModelConfig;
+use colony_core::{Config, Preset};
+
+#[test]
+fn the_old_preset_restores_the_first_defaults_and_given_keys_win() {
+    let old = Config::from_toml_str("[model]\npreset = \"v0.1\"\n").unwrap();
+    assert_eq!(old.model, ModelConfig::preset(Preset::V0_1));
+    assert_eq!(old.model.gamma_b, 0.01);
+    assert_eq!(old.model.kbt, 0.1);
+    assert_eq!(old.model.r_c, 1.27);
+
+    let mixed = Config::from_toml_str("[model]\npreset = \"v0.1\"\nG = 22.0\n").unwrap();
+    assert_eq!(mixed.model.g, 22.0);
+    assert_eq!(mixed.model.gamma_b, 0.01);
+
+    // No preset: today's defaults, which is what an empty config means.
+    let now = Config::from_toml_str("").unwrap();
+    assert_eq!(now.model.preset, Preset::default());
+    assert_eq!(now.model, ModelConfig::default());
+}
+
+#[test]
+fn a_written_config_reads_back_the_same_under_every_preset() {
+    for p in Preset::ALL {
+        let text = format!("[model]\npreset = \"{}\"\nv0 = 42.1\n", p.name());
+        let c = Config::from_toml_str(&text).unwrap();
+        let again = Config::from_toml_str(&c.to_toml_string()).unwrap();
+        assert_eq!(c, again, "preset {}", p.name());
+        assert!(
+            c.to_toml_string()
+                .contains(&format!("preset = \"{}\"", p.name()))
+        );
+    }
+}
+
+#[test]
+fn an_unknown_preset_is_refused_with_the_allowed_names() {
+    let e = Config::from_toml_str("[model]\npreset = \"v9\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("v9") && e.contains("v0.1") && e.contains("v0.2"),
+        "{e}"
+    );
+}
