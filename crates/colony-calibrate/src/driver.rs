@@ -33,7 +33,7 @@ const FORMAT: &str = "colony-calibrate/1";
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct State {
     pub format: String,
-    /// What the spec means (parameters, targets, refinement), to refuse another spec.
+    /// What the spec means (parameters, targets), to refuse another spec.
     pub fingerprint: String,
     pub candidates: Vec<Candidate>,
     /// Refinement rounds proposed so far.
@@ -88,8 +88,9 @@ fn fingerprint(spec: &CalSpec) -> String {
             })
         })
         .collect();
-    serde_json::json!({"params": spec.params, "targets": targets, "refine": spec.refine})
-        .to_string()
+    // [refine] is left out: more rounds or replicas extend a calibration, they do not
+    // change what its runs mean.
+    serde_json::json!({"params": spec.params, "targets": targets}).to_string()
 }
 
 impl State {
@@ -112,7 +113,7 @@ impl State {
             if st.fingerprint != fp {
                 return Err(CalError::dir(
                     out,
-                    "was started from another spec (parameters, targets or refinement differ); use a new --out",
+                    "was started from another spec (its searched parameters or targets differ); use a new --out",
                 ));
             }
             return Ok(st);
@@ -454,6 +455,8 @@ pub fn calibrate(
                 min_dist,
             );
             st.rounds += 1;
+            // A calibration extended by more rounds replicates its new best point too.
+            st.replicated = false;
             let n0 = st.candidates.len();
             for u in new {
                 let c = candidate(spec, st.candidates.len(), st.rounds, &u, 1);
