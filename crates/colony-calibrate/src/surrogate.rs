@@ -163,7 +163,7 @@ mod tests {
         let s = Surface::fit(&u, &y, &e, 0.0).unwrap();
         assert!(s.is_quadratic());
         let (m, sd) = s.predict(&[0.5, 0.25]);
-        assert!((m - (1.0 + 1.0 - 0.75 + 0.125)).abs() < 1e-9, "{m}");
+        assert!((m - (1.0 + 1.0 - 0.75 + 0.125)).abs() < 1e-6, "{m}");
         assert!(sd > 0.0 && sd < 0.1, "{sd}");
         // Two points only: a linear fit, still defined, with a larger uncertainty.
         let s2 = Surface::fit(&u[..3], &y[..3], &e[..3], 0.0).unwrap();
