@@ -28,7 +28,7 @@ use plotters::prelude::*;
 mod line;
 mod scatter;
 
-pub use line::{Legend, LinePlot, LineStyle, RefLine, Series, save_grid_png};
+pub use line::{Layout, Legend, LegendBox, LinePlot, LineStyle, RefLine, Series, save_grid_png};
 pub use scatter::{CategoricalPlot, Category, ColorMap, Marker, ScatterPlot};
 
 /// The embedded font; registered once under plotters' "sans-serif" family.
@@ -209,6 +209,146 @@ where
             Err(e)
         }
     }
+}
+
+/// Splits a title into lines that each fit `max_w` pixels, as measured by `width`.
+///
+/// Breaks go after ", " or "; " (between the clauses of a title) where possible, else between
+/// words; a single word wider than `max_w` stays whole on its own line. An empty title gives
+/// no lines.
+pub fn wrap_title(title: &str, max_w: u32, width: impl Fn(&str) -> u32) -> Vec<String> {
+    let title = title.trim();
+    if title.is_empty() {
+        return Vec::new();
+    }
+    if width(title) <= max_w {
+        return vec![title.to_string()];
+    }
+    // Clauses keep their trailing separator so a line ends in "," or ";".
+    let mut clauses: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    let mut it = title.chars().peekable();
+    while let Some(c) = it.next() {
+        cur.push(c);
+        if (c == ',' || c == ';') && it.peek() == Some(&' ') {
+            clauses.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.trim().is_empty() {
+        clauses.push(cur);
+    }
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    let push_piece = |line: &mut String, lines: &mut Vec<String>, piece: &str| {
+        let piece = piece.trim();
+        if piece.is_empty() {
+            return;
+        }
+        let joined = if line.is_empty() {
+            piece.to_string()
+        } else {
+            format!("{line} {piece}")
+        };
+        if line.is_empty() || width(&joined) <= max_w {
+            *line = joined;
+        } else {
+            lines.push(std::mem::take(line));
+            *line = piece.to_string();
+        }
+    };
+    for clause in &clauses {
+        let joined = if line.is_empty() {
+            clause.trim().to_string()
+        } else {
+            format!("{line} {}", clause.trim())
+        };
+        if width(&joined) <= max_w {
+            line = joined;
+            continue;
+        }
+        if width(clause.trim()) <= max_w {
+            if !line.is_empty() {
+                lines.push(std::mem::take(&mut line));
+            }
+            line = clause.trim().to_string();
+            continue;
+        }
+        // The clause alone is too wide: pack it word by word.
+        for word in clause.split_whitespace() {
+            push_piece(&mut line, &mut lines, word);
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+/// A font size of `base` pixels scaled to an image of `size` (as every figure scales its text).
+pub(crate) fn scaled_px(size: (u32, u32), base: f64) -> u32 {
+    let big = (size.0.min(size.1) as f64 / 600.0).clamp(0.6, 2.0);
+    (base * big).round() as u32
+}
+
+/// Width in pixels of `text` in the embedded font at `px` pixels.
+pub fn text_width(text: &str, px: u32) -> Result<u32, PlotError> {
+    ensure_font()?;
+    let font: FontDesc<'_> = (FONT, px as f64).into_font();
+    font.box_size(text)
+        .map(|(w, _)| w)
+        .map_err(|e| PlotError::Render(format!("{e:?}")))
+}
+
+/// A figure title laid out to fit its area: the lines and the height they take.
+pub(crate) struct Title {
+    pub lines: Vec<String>,
+    pub font_px: u32,
+    pub line_h: u32,
+    pub height: u32,
+}
+
+/// Lays a title out for an area `area_w` pixels wide: wrapped to the width less a margin on
+/// each side, so no line is clipped at either end.
+pub(crate) fn layout_title(title: &str, area_w: u32, font_px: u32) -> Title {
+    let margin = font_px;
+    let max_w = area_w.saturating_sub(2 * margin).max(1);
+    let lines = wrap_title(title, max_w, |s| text_width(s, font_px).unwrap_or(u32::MAX));
+    let line_h = (font_px as f64 * 1.25).round() as u32;
+    let pad = (font_px / 3).max(2);
+    let height = if lines.is_empty() {
+        pad
+    } else {
+        2 * pad + line_h * lines.len() as u32
+    };
+    Title {
+        lines,
+        font_px,
+        line_h,
+        height,
+    }
+}
+
+/// Draws a laid-out title centred at the top of `area` and returns the area below it.
+pub(crate) fn draw_title<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &Title,
+) -> Result<DrawingArea<DB, Shift>, PlotError> {
+    let (w, _) = area.dim_in_pixel();
+    let style = TextStyle::from((FONT, t.font_px as f64).into_font())
+        .pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Top,
+        ));
+    let pad = (t.font_px / 3).max(2) as i32;
+    for (k, line) in t.lines.iter().enumerate() {
+        area.draw_text(
+            line,
+            &style,
+            ((w / 2) as i32, pad + (k as u32 * t.line_h) as i32),
+        )
+        .map_err(render_err)?;
+    }
+    Ok(area.split_vertically(t.height).1)
 }
 
 /// Formats an axis tick compactly: plain for moderate magnitudes, scientific otherwise.

@@ -8,8 +8,8 @@ use plotters::prelude::*;
 
 use crate::line::Legend;
 use crate::{
-    Bounds, FONT, PlotError, RenderReport, Rgb, fmt_tick, padded_range, palette, render_err,
-    save_atomic,
+    Bounds, FONT, PlotError, RenderReport, Rgb, draw_title, fmt_tick, layout_title, padded_range,
+    palette, render_err, save_atomic, scaled_px,
 };
 
 /// Maps a scalar to a colour.
@@ -168,6 +168,11 @@ impl ScatterPlot {
         self
     }
 
+    /// The title as it will be drawn: wrapped into lines that fit the image width.
+    pub fn title_lines(&self) -> Vec<String> {
+        layout_title(&self.title, self.size.0, scaled_px(self.size, 22.0)).lines
+    }
+
     /// Renders and writes the PNG atomically.
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<RenderReport, PlotError> {
         if self.x.is_empty() {
@@ -233,9 +238,8 @@ impl ScatterPlot {
             let (w, _) = root.dim_in_pixel();
             let fs = font_scale(root);
             let bar_w = (fs(115.0) as u32).min(w / 3);
-            let area = root
-                .titled(&self.title, (FONT, fs(22.0)))
-                .map_err(render_err)?;
+            let title = layout_title(&self.title, w, fs(22.0) as u32);
+            let area = draw_title(root, &title)?;
             let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - bar_w);
             let mut chart = build_axes(&main, bounds, true, &self.x_label, &self.y_label)?;
             let r_px = radius_px(&chart, self.radius);
@@ -371,6 +375,11 @@ impl CategoricalPlot {
         self
     }
 
+    /// The title as it will be drawn: wrapped into lines that fit the image width.
+    pub fn title_lines(&self) -> Vec<String> {
+        layout_title(&self.title, self.size.0, scaled_px(self.size, 22.0)).lines
+    }
+
     /// Renders and writes the PNG atomically.
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<RenderReport, PlotError> {
         if self.cats.is_empty() {
@@ -438,9 +447,8 @@ impl CategoricalPlot {
         };
         save_atomic(path.as_ref(), self.size, |root| {
             let fs = font_scale(root);
-            let area = root
-                .titled(&self.title, (FONT, fs(22.0)))
-                .map_err(render_err)?;
+            let title = layout_title(&self.title, root.dim_in_pixel().0, fs(22.0) as u32);
+            let area = draw_title(root, &title)?;
             let mut chart = build_axes(
                 &area,
                 bounds,
@@ -461,7 +469,7 @@ impl CategoricalPlot {
                     .legend(move |(x, y)| Circle::new((x + 8, y), 5, col.filled()));
             }
             let pos = match self.legend {
-                Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
+                Legend::UpperRight | Legend::Best => Some(SeriesLabelPosition::UpperRight),
                 Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
                 Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
                 Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
