@@ -202,7 +202,7 @@ fn k_plot(p: &PointResult, path: &Path) -> Result<bool> {
     let mut plot = LinePlot::new(format!("net growth rate against pressure — {}", p.label))
         .x_label("P [ε/σ²] (measured mean virial pressure)")
         .y_label("k / k_a")
-        .legend(Legend::UpperRight)
+        .legend(Legend::Best)
         .size(1000, 700)
         .hline(0.0, None);
     let black = Rgb(20, 20, 20);
@@ -540,7 +540,7 @@ fn p_h_plot(points: &[PointResult], path: &Path) -> Result<bool> {
     let mut plot = LinePlot::new("homeostatic pressure (fixed-area runs)")
         .x_label(xl)
         .y_label("P_H [ε/σ²]")
-        .legend(Legend::UpperLeft)
+        .legend(Legend::Best)
         .size(1000, 700)
         .hline(0.0, None);
     for (i, (key, mut pts)) in groups.into_iter().enumerate() {

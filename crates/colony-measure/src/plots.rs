@@ -156,7 +156,7 @@ fn stress_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
         .x_label(coordinate(k).1)
         .y_label(format!("pressure [{}]", u.stress_label))
         .hline(0.0, None)
-        .legend(Legend::LowerLeft);
+        .legend(Legend::Best);
     for (i, (q, label)) in names.iter().enumerate() {
         let Some(rows) = p.quantities.get(*q) else {
             continue;
@@ -198,7 +198,7 @@ fn balance_plot(a: &Analysis, p: &Profile, b: &Balance, dir: &Path, out: &mut Ou
     .x_label(coordinate(k).1)
     .y_label(format!("{p1} [{}]", u.stress_label))
     .hline(0.0, None)
-    .legend(Legend::LowerLeft);
+    .legend(Legend::Best);
     let parts: [(&str, String, LineStyle, Rgb); 5] = [
         (
             "virial",
@@ -239,7 +239,10 @@ fn balance_plot(a: &Analysis, p: &Profile, b: &Balance, dir: &Path, out: &mut Ou
         }
         plot = plot.series(s);
     }
-    if let Some(t) = b.tension {
+    // The motility tension line only where there is motility (T = 0 otherwise).
+    if let Some(t) = b.tension
+        && t.0 != 0.0
+    {
         plot = plot.hline(-t.0, Some("−T"));
     }
     let path = dir.join(format!("traction_balance_{}.png", k.name()));
@@ -304,7 +307,7 @@ fn density_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
     let mut rates = LinePlot::new("division and apoptosis rates")
         .x_label(coordinate(k).1)
         .y_label(format!("rate per cell [{}]", u.rate_label))
-        .legend(Legend::UpperLeft);
+        .legend(Legend::Best);
     let mut any = false;
     for (i, (q, l)) in [
         ("division_rate", "divisions"),
@@ -384,7 +387,7 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
             .y_label("N (cells)")
             .log_x(true)
             .log_y(true)
-            .legend(Legend::UpperLeft)
+            .legend(Legend::Best)
             .series(Series::new("N(t)", t.clone(), n.clone()))
             .series(
                 Series::new("N ∝ t²", tg, guide)
@@ -395,7 +398,12 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
         out.record(path, r);
         let nb: Vec<f64> = rows.iter().map(|r| r.boundary_cells as f64).collect();
         let (nn, bl) = (n[n.len() - 1], nb[nb.len() - 1].max(1.0));
-        let guide: Vec<f64> = n.iter().map(|x| bl * (x / nn).sqrt()).collect();
+        // The guide is drawn along N in increasing order: N(t) is not monotonic (apoptosis), and
+        // a dashed line drawn back and forth in time order reads as solid.
+        let mut gn = n.clone();
+        gn.sort_by(f64::total_cmp);
+        gn.dedup();
+        let guide: Vec<f64> = gn.iter().map(|x| bl * (x / nn).sqrt()).collect();
         let all_b: Vec<f64> = nb.iter().chain(&guide).copied().collect();
         let path = dir.join("nb_vs_n.png");
         let plot = LinePlot::new(format!(
@@ -408,14 +416,14 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
         .y_label("N_b (boundary cells)")
         .log_x(true)
         .log_y(true)
-        .legend(Legend::UpperLeft)
+        .legend(Legend::Best)
         .series(
             Series::new("N_b(N)", n.clone(), nb)
                 .style(LineStyle::Points)
                 .width(3),
         )
         .series(
-            Series::new("N_b ∝ N^(1/2)", n.clone(), guide)
+            Series::new("N_b ∝ N^(1/2)", gn, guide)
                 .style(LineStyle::Dashed)
                 .color(BLACK),
         );
@@ -454,7 +462,7 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
     })
     .x_label(u.time_label.clone())
     .y_label(label)
-    .legend(Legend::UpperLeft)
+    .legend(Legend::Best)
     .series(Series::new("measured", t.clone(), x.clone()));
     let fw = [
         a.ctx.time_of(a.fit_window[0]),

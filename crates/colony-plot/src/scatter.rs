@@ -612,7 +612,9 @@ fn draw_colorbar<DB: DrawingBackend>(
         .disable_mesh()
         .disable_x_axis()
         .y_desc(label)
-        .y_label_formatter(&|v| fmt_tick(*v, hi - lo))
+        // Leading spaces keep the labels clear of the tick marks and the bar: plotters
+        // right-aligns labels of similar width by an estimate that runs a little short.
+        .y_label_formatter(&|v| format!("  {}", fmt_tick(*v, hi - lo)))
         .label_style((FONT, fs(14.0)))
         .axis_desc_style((FONT, fs(16.0)))
         .draw()

@@ -103,12 +103,12 @@ impl<'a> ComparisonFigure<'a> {
         let mut top = LinePlot::new(title)
             .x_label(&self.x_label)
             .y_label(&self.p_label)
-            .legend(colony_plot::Legend::LowerLeft)
+            .legend(colony_plot::Legend::Best)
             .hline(0.0, None);
         let mut bottom = LinePlot::new("velocity")
             .x_label(&self.x_label)
             .y_label(&self.v_label)
-            .legend(colony_plot::Legend::UpperLeft)
+            .legend(colony_plot::Legend::Best)
             .hline(0.0, None)
             .vline(0.0, None);
         for (i, c) in self.curves.iter().enumerate() {

@@ -1,13 +1,14 @@
 //! Plots every run writes next to its tables: N(t), pressure and temperature against
-//! t·k_a, and a snapshot of the last frame coloured by cell age.
+//! t·k_a (one panel each: they differ by two orders of magnitude), and a snapshot of the
+//! last frame coloured by cell age.
 
 use anyhow::{Context, Result};
 use colony_core::gsd_io::Trajectory;
 use colony_core::run::{TIMESERIES, TRAJECTORY};
-use colony_plot::{ColorMap, LinePlot, LineStyle, Rgb, ScatterPlot, Series};
+use colony_plot::{ColorMap, LinePlot, LineStyle, Rgb, ScatterPlot, Series, save_grid_png};
 use std::path::Path;
 
-pub fn write(out: &Path, k_a: f64, dt: f64) -> Result<()> {
+pub fn write(out: &Path, k_a: f64, dt: f64, target_kbt: f64) -> Result<()> {
     let dir = out.join("plots");
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let ts = std::fs::read_to_string(out.join(TIMESERIES))?;
@@ -32,28 +33,23 @@ pub fn write(out: &Path, k_a: f64, dt: f64) -> Result<()> {
             .filter(|(a, b)| **a > 0.0 && **b > 0.0)
             .map(|(a, b)| (*a, *b))
             .collect();
-        if let Some(&(tl, nl)) = pts.last() {
+        if !pts.is_empty() {
             let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
-            let guide: Vec<f64> = x.iter().map(|&a| nl * (a / tl).powi(2)).collect();
+            let (gx, gy) = t2_guide(&pts);
             LinePlot::new("cells N(t)")
                 .x_label("t·k_a")
                 .y_label("N (cells)")
                 .log_x(true)
                 .log_y(true)
-                .series(Series::new("N", x.clone(), y))
+                .series(Series::new("N", x, y))
                 .series(
-                    Series::new("∝ t²", x, guide)
+                    Series::new("∝ t²", gx, gy)
                         .style(LineStyle::Dashed)
                         .color(Rgb(120, 120, 120)),
                 )
                 .save_png(dir.join("cells.png"))?;
         }
-        LinePlot::new("virial pressure and kinetic temperature")
-            .x_label("t·k_a")
-            .y_label("P (ε/σ²), k_BT (ε)")
-            .series(Series::new("P (virial)", t.clone(), p.clone()))
-            .series(Series::new("k_BT (kinetic)", t.clone(), kbt.clone()).style(LineStyle::Dashed))
-            .save_png(dir.join("pressure.png"))?;
+        pressure_plot(t, p, kbt, target_kbt, &dir.join("pressure.png"))?;
     }
     let traj = Trajectory::open(&out.join(TRAJECTORY))?;
     let st = traj.read(-1)?;
@@ -81,4 +77,124 @@ pub fn write(out: &Path, k_a: f64, dt: f64) -> Result<()> {
     .value_label("cell age (t·k_a)")
     .save_png(dir.join("snapshot.png"))?;
     Ok(())
+}
+
+/// The N ∝ t² guide through the last point, kept where it lies within the data's range of N
+/// (a guide through 160 cells at t = 6 reaches 1e-4 cells at t = 0.005 otherwise).
+fn t2_guide(pts: &[(f64, f64)]) -> (Vec<f64>, Vec<f64>) {
+    let Some(&(tl, nl)) = pts.last() else {
+        return (Vec::new(), Vec::new());
+    };
+    let nmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+    pts.iter()
+        .map(|&(t, _)| (t, nl * (t / tl).powi(2)))
+        .filter(|&(_, g)| g >= nmin)
+        .unzip()
+}
+
+/// Centred running mean of `v` over `w` rows (fewer at the ends) and the standard error of
+/// each mean, taking the rows in a window as independent samples.
+fn running_mean(v: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
+    let h = w / 2;
+    (0..v.len())
+        .map(|i| {
+            let win: Vec<f64> = v[i.saturating_sub(h)..(i + h + 1).min(v.len())]
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .collect();
+            let n = win.len() as f64;
+            if win.is_empty() {
+                return (f64::NAN, f64::NAN);
+            }
+            let m = win.iter().sum::<f64>() / n;
+            let var = if win.len() > 1 {
+                win.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)
+            } else {
+                0.0
+            };
+            (m, (var / n).sqrt())
+        })
+        .unzip()
+}
+
+/// Rows in the running mean of the pressure: about a thirtieth of the run, odd, at least 5.
+fn mean_window(rows: usize) -> usize {
+    ((rows / 30).max(5)) | 1
+}
+
+/// The one-step virial pressure is noisy (tens of ε/σ² in a small colony): the top panel
+/// shows its running mean with the standard error as a band, the bottom panel the kinetic
+/// temperature on its own axis with the thermostat's k_BT.
+fn pressure_plot(t: &[f64], p: &[f64], kbt: &[f64], target: f64, path: &Path) -> Result<()> {
+    let w = mean_window(p.len());
+    let (m, e) = running_mean(p, w);
+    let span = if t.len() > 1 {
+        (t[t.len() - 1] - t[0]) * (w - 1) as f64 / (t.len() - 1) as f64
+    } else {
+        0.0
+    };
+    let finite: Vec<f64> = p.iter().copied().filter(|x| x.is_finite()).collect();
+    let sd = if finite.len() > 1 {
+        let mu = finite.iter().sum::<f64>() / finite.len() as f64;
+        (finite.iter().map(|x| (x - mu).powi(2)).sum::<f64>() / (finite.len() - 1) as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    let top = LinePlot::new(format!(
+        "virial pressure: running mean over {w} rows (Δt·k_a = {span:.2}); one-step values scatter by ±{sd:.2}"
+    ))
+    .x_label("t·k_a")
+    .y_label("P (ε/σ²)")
+    .hline(0.0, None)
+    .series(Series::new("running mean ± standard error", t.to_vec(), m).band(e));
+    let bottom = LinePlot::new("kinetic temperature")
+        .x_label("t·k_a")
+        .y_label("k_BT (ε)")
+        .series(Series::new("kinetic k_BT", t.to_vec(), kbt.to_vec()).color(Rgb(255, 127, 14)))
+        .ref_line(
+            colony_plot::RefLine {
+                value: target,
+                label: Some(format!("thermostat k_BT = {target}")),
+                color: Rgb(110, 110, 110),
+            },
+            true,
+        );
+    save_grid_png(path, &[top, bottom], 1, (900, 420))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn t2_guide_stays_within_the_data_range() {
+        // 1 cell until t = 0.1, then quadratic growth to 160 cells at t = 6.
+        let pts: Vec<(f64, f64)> = (1..=600)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                (t, (160.0 * (t / 6.0).powi(2)).max(1.0).round())
+            })
+            .collect();
+        let (gx, gy) = t2_guide(&pts);
+        assert!(!gx.is_empty());
+        let nmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        assert!(gy.iter().all(|&g| g >= nmin), "guide below the data range");
+        assert_eq!(*gy.last().unwrap(), 160.0, "guide passes through the last point");
+        assert!(gx[0] > 0.4, "guide starts where it reaches N = 1, got t = {}", gx[0]);
+    }
+
+    #[test]
+    fn running_mean_and_error() {
+        let v: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let (m, e) = running_mean(&v, 21);
+        assert_eq!(m.len(), 100);
+        assert!(m[50].abs() < 0.05 + 1e-12, "mean of ±1 alternation: {}", m[50]);
+        assert!((e[50] - (1.0f64 / 21.0).sqrt()).abs() < 0.02, "error: {}", e[50]);
+        assert_eq!(mean_window(1200), 41);
+        assert_eq!(mean_window(10), 5);
+        let (m, _) = running_mean(&[f64::NAN, 2.0, 4.0], 3);
+        assert_eq!(m, vec![2.0, 3.0, 3.0]);
+    }
 }
