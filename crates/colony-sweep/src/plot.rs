@@ -242,7 +242,7 @@ pub fn plot(dir: &Path, opts: &PlotOptions) -> Result<PlotReport> {
     let xs: Vec<f64> = pos.iter().map(|p| p.x).collect();
     let ys: Vec<f64> = pos.iter().map(|p| p.y).collect();
     let (xr, mut yr) = (padded(&xs), padded(&ys));
-    // Head room for the legend, which sits in the upper right corner.
+    // Head room for the legend, which goes to a corner the points leave free.
     yr.1 += 0.3 * (yr.1 - yr.0);
     let mut title = format!("{}: phases over ({x}, {y})", plan.name);
     if !opts.fixed.is_empty() {
@@ -257,7 +257,7 @@ pub fn plot(dir: &Path, opts: &PlotOptions) -> Result<PlotReport> {
         .y_label(y.clone())
         .x_range(xr.0, xr.1)
         .y_range(yr.0, yr.1)
-        .legend(Legend::UpperRight)
+        .legend(Legend::Best)
         .size(1000, 760);
     let mut counts = Vec::new();
     for (ph, (cx, cy, nprov, nunc)) in &cats {
