@@ -334,11 +334,12 @@ pub(crate) fn draw_title<DB: DrawingBackend>(
     t: &Title,
 ) -> Result<DrawingArea<DB, Shift>, PlotError> {
     let (w, _) = area.dim_in_pixel();
-    let style = TextStyle::from((FONT, t.font_px as f64).into_font())
-        .pos(plotters::style::text_anchor::Pos::new(
+    let style = TextStyle::from((FONT, t.font_px as f64).into_font()).pos(
+        plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Center,
             plotters::style::text_anchor::VPos::Top,
-        ));
+        ),
+    );
     let pad = (t.font_px / 3).max(2) as i32;
     for (k, line) in t.lines.iter().enumerate() {
         area.draw_text(

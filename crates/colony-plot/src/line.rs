@@ -11,8 +11,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::{
     Bounds, FONT, PlotError, RenderReport, Rgb, Title, check_size, draw_title, ensure_font,
-    fmt_tick, layout_title, padded_range, palette, render_err, save_atomic, scaled_px,
-    text_width,
+    fmt_tick, layout_title, padded_range, palette, render_err, save_atomic, scaled_px, text_width,
 };
 
 /// How a series is drawn. Matches the paper's convention: measured solid, theory dashed,
@@ -525,7 +524,14 @@ impl LinePlot {
         let plot_h = (pyr.end - pyr.start).max(1) as f64;
         let mut chosen = None;
         for attempt in 0..2 {
-            let m = Map::new(&pxr, &pyr, plan.x_range, plan.y_range, self.log_x, self.log_y);
+            let m = Map::new(
+                &pxr,
+                &pyr,
+                plan.x_range,
+                plan.y_range,
+                self.log_x,
+                self.log_y,
+            );
             let (data, refs) = self.obstacles(p, &m);
             let hits = |c: Legend, shapes: &[Shape]| {
                 let r = rect(c).grown(2.0);
@@ -725,15 +731,19 @@ fn draw_legend<DB: DrawingBackend>(
         RGBColor(160, 160, 160).stroke_width(1),
     ))
     .map_err(render_err)?;
-    let text = TextStyle::from((FONT, lg.font_px as f64).into_font()).pos(Pos::new(
-        HPos::Left,
-        VPos::Center,
-    ));
+    let text = TextStyle::from((FONT, lg.font_px as f64).into_font())
+        .pos(Pos::new(HPos::Left, VPos::Center));
     for (k, e) in lg.entries.iter().enumerate() {
         let y = y0 + lg.pad + k as i32 * lg.row_h + lg.row_h / 2;
         let style = e.color.to_plotters().stroke_width(e.width);
-        area.draw(&legend_glyph::<DB>(e.style, style, x0 + lg.pad, y, lg.glyph))
-            .map_err(render_err)?;
+        area.draw(&legend_glyph::<DB>(
+            e.style,
+            style,
+            x0 + lg.pad,
+            y,
+            lg.glyph,
+        ))
+        .map_err(render_err)?;
         area.draw_text(&e.label, &text, (x0 + lg.pad + lg.glyph + lg.gap, y))
             .map_err(render_err)?;
     }
@@ -876,10 +886,7 @@ impl Shape {
             Shape::Poly(pts) => {
                 let n = pts.len();
                 (0..n).any(|k| segment_hits(pts[k], pts[(k + 1) % n], r))
-                    || point_in_polygon(
-                        (0.5 * (r.x0 + r.x1), 0.5 * (r.y0 + r.y1)),
-                        pts,
-                    )
+                    || point_in_polygon((0.5 * (r.x0 + r.x1), 0.5 * (r.y0 + r.y1)), pts)
             }
         }
     }

@@ -61,7 +61,10 @@ fn legend_moves_to_a_free_corner() {
         .series(Series::new("guide", x.clone(), y.clone()).style(LineStyle::Dashed));
     let l = plot.layout().unwrap();
     let b = l.legend.unwrap();
-    assert!(matches!(b.corner, Legend::UpperLeft | Legend::LowerRight), "{b:?}");
+    assert!(
+        matches!(b.corner, Legend::UpperLeft | Legend::LowerRight),
+        "{b:?}"
+    );
     assert_off_data(&l, &samples(&x, &y, None, (false, false)));
     // The old fixed upper-right placement would have covered the curve.
     let fixed = plot.clone().legend(Legend::UpperRight).layout().unwrap();
@@ -78,7 +81,11 @@ fn legend_gets_headroom_when_every_corner_holds_data() {
     let e = vec![1.0; x.len()];
     let plot = LinePlot::new("zigzag")
         .series(Series::new("P", x.clone(), y.clone()).band(e.clone()))
-        .series(Series::new("P_x = −σ_xx", x.clone(), y.iter().map(|v| -v).collect::<Vec<_>>()))
+        .series(Series::new(
+            "P_x = −σ_xx",
+            x.clone(),
+            y.iter().map(|v| -v).collect::<Vec<_>>(),
+        ))
         .hline(0.0, None);
     let l = plot.layout().unwrap();
     assert!(l.y_range.1 > 4.0 * 1.05, "headroom added: {:?}", l.y_range);
@@ -116,9 +123,20 @@ fn a_fixed_y_range_is_kept_and_the_overlap_reported() {
 #[test]
 fn hidden_or_unlabelled_legends_are_not_drawn() {
     let s = Series::new("", vec![0.0, 1.0], vec![0.0, 1.0]);
-    assert!(LinePlot::new("a").series(s.clone()).layout().unwrap().legend.is_none());
+    assert!(
+        LinePlot::new("a")
+            .series(s.clone())
+            .layout()
+            .unwrap()
+            .legend
+            .is_none()
+    );
     let s = Series::new("a", vec![0.0, 1.0], vec![0.0, 1.0]);
-    let l = LinePlot::new("a").legend(Legend::Hidden).series(s).layout().unwrap();
+    let l = LinePlot::new("a")
+        .legend(Legend::Hidden)
+        .series(s)
+        .layout()
+        .unwrap();
     assert!(l.legend.is_none());
 }
 

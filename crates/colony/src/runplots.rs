@@ -26,30 +26,11 @@ pub fn write(out: &Path, k_a: f64, dt: f64, target_kbt: f64) -> Result<()> {
     }
     let (t, n, kbt, p) = (&cols[2], &cols[3], &cols[7], &cols[8]);
     if t.len() >= 2 {
-        // N(t) on log-log axes with an N ∝ t² guide through the last point.
-        let pts: Vec<(f64, f64)> = t
-            .iter()
-            .zip(n)
-            .filter(|(a, b)| **a > 0.0 && **b > 0.0)
-            .map(|(a, b)| (*a, *b))
-            .collect();
-        if !pts.is_empty() {
-            let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
-            let (gx, gy) = t2_guide(&pts);
-            LinePlot::new("cells N(t)")
-                .x_label("t·k_a")
-                .y_label("N (cells)")
-                .log_x(true)
-                .log_y(true)
-                .series(Series::new("N", x, y))
-                .series(
-                    Series::new("∝ t²", gx, gy)
-                        .style(LineStyle::Dashed)
-                        .color(Rgb(120, 120, 120)),
-                )
-                .save_png(dir.join("cells.png"))?;
+        if let Some(plot) = cells_plot(t, n) {
+            plot.save_png(dir.join("cells.png"))?;
         }
-        pressure_plot(t, p, kbt, target_kbt, &dir.join("pressure.png"))?;
+        let panels = pressure_panels(t, p, kbt, target_kbt);
+        save_grid_png(dir.join("pressure.png"), &panels, 1, (900, 420))?;
     }
     let traj = Trajectory::open(&out.join(TRAJECTORY))?;
     let st = traj.read(-1)?;
@@ -77,6 +58,35 @@ pub fn write(out: &Path, k_a: f64, dt: f64, target_kbt: f64) -> Result<()> {
     .value_label("cell age (t·k_a)")
     .save_png(dir.join("snapshot.png"))?;
     Ok(())
+}
+
+/// N(t) on log-log axes with an N ∝ t² guide through the last point; `None` without a
+/// positive point.
+fn cells_plot(t: &[f64], n: &[f64]) -> Option<LinePlot> {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(n)
+        .filter(|(a, b)| **a > 0.0 && **b > 0.0)
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    if pts.is_empty() {
+        return None;
+    }
+    let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+    let (gx, gy) = t2_guide(&pts);
+    Some(
+        LinePlot::new("cells N(t)")
+            .x_label("t·k_a")
+            .y_label("N (cells)")
+            .log_x(true)
+            .log_y(true)
+            .series(Series::new("N", x, y))
+            .series(
+                Series::new("∝ t²", gx, gy)
+                    .style(LineStyle::Dashed)
+                    .color(Rgb(120, 120, 120)),
+            ),
+    )
 }
 
 /// The N ∝ t² guide through the last point, kept where it lies within the data's range of N
@@ -126,7 +136,7 @@ fn mean_window(rows: usize) -> usize {
 /// The one-step virial pressure is noisy (tens of ε/σ² in a small colony): the top panel
 /// shows its running mean with the standard error as a band, the bottom panel the kinetic
 /// temperature on its own axis with the thermostat's k_BT.
-fn pressure_plot(t: &[f64], p: &[f64], kbt: &[f64], target: f64, path: &Path) -> Result<()> {
+fn pressure_panels(t: &[f64], p: &[f64], kbt: &[f64], target: f64) -> [LinePlot; 2] {
     let w = mean_window(p.len());
     let (m, e) = running_mean(p, w);
     let span = if t.len() > 1 {
@@ -160,8 +170,7 @@ fn pressure_plot(t: &[f64], p: &[f64], kbt: &[f64], target: f64, path: &Path) ->
             },
             true,
         );
-    save_grid_png(path, &[top, bottom], 1, (900, 420))?;
-    Ok(())
+    [top, bottom]
 }
 
 #[cfg(test)]
@@ -181,17 +190,79 @@ mod tests {
         assert!(!gx.is_empty());
         let nmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
         assert!(gy.iter().all(|&g| g >= nmin), "guide below the data range");
-        assert_eq!(*gy.last().unwrap(), 160.0, "guide passes through the last point");
-        assert!(gx[0] > 0.4, "guide starts where it reaches N = 1, got t = {}", gx[0]);
+        assert_eq!(
+            *gy.last().unwrap(),
+            160.0,
+            "guide passes through the last point"
+        );
+        assert!(
+            gx[0] > 0.4,
+            "guide starts where it reaches N = 1, got t = {}",
+            gx[0]
+        );
+    }
+
+    /// A small colony's time series: k_BT ≈ 0.1 beside a one-step virial of ±40.
+    fn noisy_series() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (1..=1200).map(|i| i as f64 * 0.005).collect();
+        let n: Vec<f64> = t
+            .iter()
+            .map(|&x| (160.0 * (x / 6.0).powi(2)).max(1.0).round())
+            .collect();
+        let p: Vec<f64> = (0..1200)
+            .map(|i| 40.0 * ((i as f64 * 12.9898).sin() * 43758.5453).fract())
+            .collect();
+        let kbt: Vec<f64> = (0..1200)
+            .map(|i| 0.1 + 0.01 * ((i as f64 * 78.233).sin() * 12345.678).fract())
+            .collect();
+        (t, n, p, kbt)
+    }
+
+    #[test]
+    fn temperature_has_its_own_axis_and_the_pressure_its_running_mean() {
+        let (t, _, p, kbt) = noisy_series();
+        let [top, bottom] = pressure_panels(&t, &p, &kbt, 0.1);
+        let lt = bottom.layout().unwrap();
+        // The temperature axis spans the temperature, not the ±40 of the pressure.
+        assert!(
+            lt.y_range.0 > 0.05 && lt.y_range.1 < 0.2,
+            "{:?}",
+            lt.y_range
+        );
+        let lp = top.layout().unwrap();
+        // The running mean of ±40 noise over 41 rows stays well inside ±40.
+        assert!(lp.y_range.1 - lp.y_range.0 < 40.0, "{:?}", lp.y_range);
+        for l in [lt, lp] {
+            assert!(!l.legend.unwrap().covers_data);
+        }
+    }
+
+    #[test]
+    fn cells_axis_stays_near_the_data() {
+        let (t, n, _, _) = noisy_series();
+        let l = cells_plot(&t, &n).unwrap().layout().unwrap();
+        // N ≥ 1: the axis may pad a little below, not reach down to 1e-4 for the guide.
+        assert!(l.y_range.0 > 0.5, "{:?}", l.y_range);
+        assert!(!l.legend.unwrap().covers_data);
     }
 
     #[test]
     fn running_mean_and_error() {
-        let v: Vec<f64> = (0..100).map(|i| if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let v: Vec<f64> = (0..100)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         let (m, e) = running_mean(&v, 21);
         assert_eq!(m.len(), 100);
-        assert!(m[50].abs() < 0.05 + 1e-12, "mean of ±1 alternation: {}", m[50]);
-        assert!((e[50] - (1.0f64 / 21.0).sqrt()).abs() < 0.02, "error: {}", e[50]);
+        assert!(
+            m[50].abs() < 0.05 + 1e-12,
+            "mean of ±1 alternation: {}",
+            m[50]
+        );
+        assert!(
+            (e[50] - (1.0f64 / 21.0).sqrt()).abs() < 0.02,
+            "error: {}",
+            e[50]
+        );
         assert_eq!(mean_window(1200), 41);
         assert_eq!(mean_window(10), 5);
         let (m, _) = running_mean(&[f64::NAN, 2.0, 4.0], 3);
