@@ -3,7 +3,8 @@
 //! Every figure the project makes goes through three builders:
 //!
 //! - [`LinePlot`]: profiles and time series; several [`Series`] with a line style, an optional
-//!   symmetric error band, reference lines, log axes and a legend. [`save_grid_png`] stacks
+//!   symmetric error band, reference lines, log axes and a legend placed where it covers no
+//!   data ([`Legend::Best`]; [`LinePlot::layout`] tells where it went, for tests). [`save_grid_png`] stacks
 //!   several line plots into one PNG (e.g. pressure above velocity).
 //! - [`ScatterPlot`]: colony snapshots; points coloured by a scalar through a [`ColorMap`] with a
 //!   colour bar, equal aspect ratio, marker radius in data units.
@@ -14,6 +15,8 @@
 //!   rendering needs no system fonts (CI machines have none).
 //! - PNGs are written atomically (temp file in the same directory, then `rename`), so an
 //!   interrupted run never leaves a truncated figure that looks valid.
+//! - Titles wrap at clause or word breaks to fit the image instead of running off both
+//!   edges.
 //! - Bad data never panics: an empty plot or one with no finite point is an error; non-finite
 //!   points (and non-positive ones on a log axis) are skipped and counted in the returned
 //!   [`RenderReport`], so callers can tell the user.
