@@ -248,12 +248,15 @@ fn sync_plans(spec: &CalSpec, st: &State, out: &Path) -> Result<()> {
             label: "seed".into(),
             values: Vec::new(),
         });
-        let needs_analysis = members.iter().any(|&i| {
-            !matches!(
-                spec.targets[i].observable,
-                crate::spec::Observable::Diffusion
-            )
-        });
+        // A run with a [measure] table measures itself (every sample, not just the frames);
+        // only runs without one need `colony analyze` for their observables.
+        let needs_analysis = t.base.get("measure").is_none()
+            && members.iter().any(|&i| {
+                !matches!(
+                    spec.targets[i].observable,
+                    crate::spec::Observable::Diffusion
+                )
+            });
         let sweep = Spec {
             name: format!("{}-{gname}", spec.name),
             source: spec.source.clone(),
