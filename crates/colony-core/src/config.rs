@@ -149,8 +149,11 @@ impl ModelConfig {
         let v01 = ModelConfig::v0_1();
         match p {
             Preset::V0_1 => v01,
+            // Calibrated so that the paper's ε* = 2, G* = 16.4 point is phase II (a 40σ
+            // strip expands under tension; see the model document, "Calibration").
             Preset::V0_2 => ModelConfig {
                 preset: Preset::V0_2,
+                gamma_b: 0.2236,
                 ..v01
             },
         }

@@ -16,10 +16,23 @@ fn the_old_preset_restores_the_first_defaults_and_given_keys_win() {
     assert_eq!(mixed.model.g, 22.0);
     assert_eq!(mixed.model.gamma_b, 0.01);
 
-    // No preset: today's defaults, which is what an empty config means.
+    // No preset: today's defaults, which is what an empty config means; they differ from
+    // v0.1 in the calibrated substrate friction only.
     let now = Config::from_toml_str("").unwrap();
-    assert_eq!(now.model.preset, Preset::default());
+    assert_eq!(now.model.preset, Preset::V0_2);
     assert_eq!(now.model, ModelConfig::default());
+    assert_eq!(now.model.gamma_b, 0.2236);
+    assert_eq!(
+        ModelConfig {
+            preset: Preset::V0_1,
+            gamma_b: 0.01,
+            ..now.model.clone()
+        },
+        old.model
+    );
+    // D_R follows the friction through the Einstein relation D_R = 3 k_BT/(γ_b σ²).
+    let p = now.params().unwrap();
+    assert!((p.d_r - 3.0 * 0.1 / (0.2236 / 0.01)).abs() < 1e-12, "{}", p.d_r);
 }
 
 #[test]
