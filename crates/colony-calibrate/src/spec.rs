@@ -134,7 +134,14 @@ pub enum Observable {
 impl Observable {
     pub fn describe(&self) -> String {
         match self {
-            Observable::Column { value, .. } => value.clone(),
+            Observable::Column { value, .. } => match value.as_str() {
+                "phases.speed.value.value" => "expansion speed (σ·k_a)".into(),
+                "phases.retrograde.value.value" => "largest retrograde flow (σ·k_a)".into(),
+                "phases.bulk_pressure.value" => "bulk pressure (ε/σ²)".into(),
+                "phases.growth.value.value" => "dN/dt (cells per t·k_a)".into(),
+                "phases.alpha.value.value" => "exponent α of N ∝ t^α".into(),
+                other => other.to_string(),
+            },
             Observable::Phase => "phase".into(),
             Observable::Diffusion => "cell diffusion constant D (σ²/τ)".into(),
             Observable::Profile { profile, .. } => {
