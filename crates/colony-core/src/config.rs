@@ -252,6 +252,13 @@ fn one() -> f64 {
     1.0
 }
 
+/// Run length when neither run.steps nor run.duration is given, in t·k_a (the
+/// built-in default run, `colony run` without a config, uses the same).
+pub const DEFAULT_DURATION: f64 = 6.0;
+
+/// Longest run accepted, in steps: far beyond any feasible run, so larger values are typos.
+pub const MAX_STEPS: u64 = 1_000_000_000_000;
+
 /// Validated parameters in simulation units; names follow MODEL.md.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Params {
@@ -309,12 +316,32 @@ impl Config {
             (Some(_), Some(_)) => Err(ColonyError::Config(
                 "give either run.steps or run.duration (t·k_a), not both".into(),
             )),
-            (Some(n), None) => Ok(n),
-            (None, Some(d)) => {
-                check("run.duration", d, d >= 0.0, "a duration in t·k_a >= 0")?;
-                Ok((d / (self.model.k_a * r.dt)).round() as u64)
+            (Some(n), None) => {
+                if n == 0 || n > MAX_STEPS {
+                    return Err(ColonyError::range(
+                        "run.steps",
+                        n,
+                        format!("1 <= steps <= {MAX_STEPS:e} (a run of at least one step)"),
+                    ));
+                }
+                Ok(n)
             }
-            (None, None) => Ok((10.0 / (self.model.k_a * r.dt)).round() as u64),
+            (None, d) => {
+                let d = d.unwrap_or(DEFAULT_DURATION);
+                check("run.duration", d, d > 0.0, "a duration in t·k_a > 0")?;
+                let n = (d / (self.model.k_a * r.dt)).round();
+                if !(n >= 1.0 && n <= MAX_STEPS as f64) {
+                    return Err(ColonyError::range(
+                        "run.duration",
+                        d,
+                        format!(
+                            "a duration of 1 to {MAX_STEPS:e} steps of Δt = {} at k_a = {} (here {n:e} steps)",
+                            r.dt, self.model.k_a
+                        ),
+                    ));
+                }
+                Ok(n as u64)
+            }
         }
     }
 
@@ -393,6 +420,9 @@ impl Config {
             None if gamma_b > 0.0 => 3.0 * m.kbt / gamma_b,
             None => 0.0,
         };
+        // Without motility the polarity is never used nor diffused (every cell keeps its
+        // θ), so the record says D_R = 0 rather than a rate that does not act.
+        let d_r = if m.v0 == 0.0 { 0.0 } else { d_r };
         let p = Params {
             dt: r.dt,
             mass: m.mass,
@@ -474,6 +504,13 @@ impl Config {
             (InitKind::Disk, _) => check("init.radius", i.radius, i.radius > 0.0, "radius > 0")?,
             (InitKind::Band, _) => check("init.width", i.width, i.width > 0.0, "width > 0")?,
             _ => {}
+        }
+        if self.output.timeseries_every == 0 {
+            return Err(ColonyError::range(
+                "output.timeseries_every",
+                0,
+                "timeseries_every >= 1 (steps between timeseries rows)",
+            ));
         }
         self.total_steps()?;
         Ok(p)

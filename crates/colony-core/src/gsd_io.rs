@@ -35,6 +35,8 @@ impl TrajectoryWriter {
 
     /// Opens an existing trajectory to append frames.
     pub fn append(path: &Path) -> Result<Self> {
+        // A damaged tail (killed run, full disk) would make hoomd-gsd panic: drop it.
+        repair_for_append(path)?;
         let file = GsdFile::open(path, Mode::Write).map_err(|e| werr(path, e))?;
         let frames = file.n_frames();
         Ok(TrajectoryWriter {
@@ -171,10 +173,288 @@ impl TrajectoryWriter {
     }
 }
 
-/// Read access to a trajectory written by [`TrajectoryWriter`].
+/// Chunks every colony frame carries; a frame lacking one was cut short.
+const REQUIRED: [&str; 13] = [
+    "configuration/step",
+    "log/particles/id",
+    "log/particles/cell_id",
+    "log/particles/position_f64",
+    "log/particles/velocity_f64",
+    "log/cells/id",
+    "log/cells/theta",
+    "log/cells/birth_step",
+    "log/cells/parent",
+    "log/cells/generation",
+    "log/colony/counters",
+    "log/colony/box",
+    "log/colony/periodic",
+];
+
+const HEADER: u64 = 256;
+const ENTRY: u64 = 32;
+const NAME: u64 = 64;
+const MAGIC: u64 = 0x65df_65df_65df_65df;
+
+/// Where a damaged file stops being usable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Damage {
+    /// Frames 0..complete_frames are intact.
+    pub complete_frames: u64,
+    pub reason: String,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    frame: u64,
+    n: u64,
+    location: u64,
+    m: u32,
+    id: u16,
+    data_type: u8,
+}
+
+fn type_size(t: u8) -> Option<u64> {
+    Some(match t {
+        1 | 5 | 11 => 1,
+        2 | 6 => 2,
+        3 | 7 | 9 => 4,
+        4 | 8 | 10 => 8,
+        _ => return None,
+    })
+}
+
+fn u64_at(b: &[u8], at: usize) -> u64 {
+    u64::from_ne_bytes(b[at..at + 8].try_into().unwrap_or([0; 8]))
+}
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_ne_bytes(b[at..at + 4].try_into().unwrap_or([0; 4]))
+}
+
+fn cstr(b: &[u8]) -> String {
+    let end = b.iter().position(|&c| c == 0).unwrap_or(b.len());
+    String::from_utf8_lossy(&b[..end]).into_owned()
+}
+
+/// The layout of a GSD file, checked entry by entry. `hoomd-gsd` asserts (panics) on an
+/// index entry pointing past the end of the file, which is what a truncated tail
+/// leaves, so every file is checked here before (or instead of) handing it to it.
+struct Layout {
+    schema: String,
+    index_location: u64,
+    index_allocated: u64,
+    namelist_end: u64,
+    /// Index entries in file order, all valid, up to the first invalid one.
+    entries: Vec<Entry>,
+    names: Vec<String>,
+    /// Frames in the kept entries, and the reason the rest was dropped.
+    frames: u64,
+    damage: Option<String>,
+}
+
+fn scan(path: &Path, file: &mut std::fs::File) -> Result<Layout> {
+    use std::io::{Read, Seek, SeekFrom};
+    let io = |e| ColonyError::io(path, e);
+    let len = file.seek(SeekFrom::End(0)).map_err(io)?;
+    if len < HEADER {
+        return Err(ColonyError::traj(
+            path,
+            format!(
+                "not a GSD file: {len} bytes, shorter than the 256-byte GSD header (empty or cut off at the start)"
+            ),
+        ));
+    }
+    let mut h = [0u8; 256];
+    file.seek(SeekFrom::Start(0)).map_err(io)?;
+    file.read_exact(&mut h).map_err(io)?;
+    if u64_at(&h, 0) != MAGIC {
+        return Err(ColonyError::traj(
+            path,
+            "not a GSD file (no GSD magic number at its start)",
+        ));
+    }
+    let version = u32_at(&h, 44);
+    if version >> 16 != 2 {
+        return Err(ColonyError::traj(
+            path,
+            format!(
+                "GSD file format {}.{} is not supported (only 2.x; convert it with the gsd package)",
+                version >> 16,
+                version & 0xffff
+            ),
+        ));
+    }
+    let schema = cstr(&h[112..176]);
+    let index_location = u64_at(&h, 8);
+    let index_allocated = u64_at(&h, 16);
+    let namelist_location = u64_at(&h, 24);
+    let namelist_allocated = u64_at(&h, 32);
+    let sane = |loc: u64, n: u64, size: u64| {
+        loc >= HEADER
+            && n > 0
+            && n.checked_mul(size)
+                .and_then(|b| b.checked_add(loc))
+                .is_some()
+    };
+    if !sane(index_location, index_allocated, ENTRY)
+        || !sane(namelist_location, namelist_allocated, NAME)
+    {
+        return Err(ColonyError::traj(
+            path,
+            "damaged GSD header: its index or name list location is impossible",
+        ));
+    }
+    let read_span = |file: &mut std::fs::File, loc: u64, n: u64| -> Result<Vec<u8>> {
+        let avail = len.saturating_sub(loc).min(n);
+        let mut b = vec![0u8; avail as usize];
+        file.seek(SeekFrom::Start(loc)).map_err(io)?;
+        file.read_exact(&mut b).map_err(io)?;
+        Ok(b)
+    };
+    let namelist_end = namelist_location + namelist_allocated * NAME;
+    let nl = read_span(file, namelist_location, namelist_allocated * NAME)?;
+    let mut names = Vec::new();
+    let mut rest = &nl[..];
+    while let Some(end) = rest.iter().position(|&c| c == 0) {
+        if end == 0 {
+            break;
+        }
+        match std::str::from_utf8(&rest[..end]) {
+            Ok(n) => names.push(n.to_string()),
+            Err(_) => break,
+        }
+        rest = &rest[end + 1..];
+    }
+    let idx = read_span(file, index_location, index_allocated * ENTRY)?;
+    let mut entries: Vec<Entry> = Vec::new();
+    let mut damage = None;
+    let mut ended = false;
+    for raw in idx.chunks_exact(ENTRY as usize) {
+        let e = Entry {
+            frame: u64_at(raw, 0),
+            n: u64_at(raw, 8),
+            location: u64_at(raw, 16),
+            m: u32_at(raw, 24),
+            id: u16::from_ne_bytes([raw[28], raw[29]]),
+            data_type: raw[30],
+        };
+        if e.location == 0 {
+            ended = true;
+            break;
+        }
+        let prev = entries.last().map_or(0, |p| p.frame);
+        let bytes =
+            type_size(e.data_type).and_then(|s| e.n.checked_mul(u64::from(e.m))?.checked_mul(s));
+        let why = if e.frame < prev {
+            Some(format!(
+                "index entry {} goes back to frame {}",
+                entries.len(),
+                e.frame
+            ))
+        } else if bytes.is_none() || raw[31] != 0 || usize::from(e.id) >= names.len() {
+            Some(format!(
+                "index entry {} of frame {} is corrupt",
+                entries.len(),
+                e.frame
+            ))
+        } else if e.location < HEADER
+            || bytes
+                .and_then(|b| b.checked_add(e.location))
+                .is_none_or(|end| end > len)
+        {
+            Some(format!(
+                "frame {}: a data chunk ends past the end of the file ({len} bytes): the file is cut off",
+                e.frame
+            ))
+        } else {
+            None
+        };
+        if let Some(w) = why {
+            // The frame of a bad entry, and every later one, is incomplete.
+            let bad = e.frame.max(prev);
+            entries.retain(|x| x.frame < bad);
+            damage = Some(w);
+            break;
+        }
+        entries.push(e);
+    }
+    if damage.is_none() && !ended && (idx.len() as u64) < index_allocated * ENTRY {
+        // The index itself is cut: its last frame may miss entries.
+        let last = entries.last().map_or(0, |e| e.frame);
+        entries.retain(|x| x.frame < last);
+        damage = Some(format!(
+            "the chunk index is cut off at byte {len}: the file is truncated"
+        ));
+    }
+    if damage.is_none() && (index_location + index_allocated * ENTRY > len || namelist_end > len) {
+        // Only unused space is missing, but hoomd-gsd refuses such a file.
+        damage = Some(format!(
+            "the file is cut off at byte {len}, inside its chunk index or name list (all {} frame(s) before it are intact)",
+            entries.last().map_or(0, |e| e.frame + 1)
+        ));
+    }
+    let frames = entries.last().map_or(0, |e| e.frame + 1);
+    Ok(Layout {
+        schema,
+        index_location,
+        index_allocated,
+        namelist_end,
+        entries,
+        names,
+        frames,
+        damage,
+    })
+}
+
+/// Makes a damaged trajectory appendable again: index entries of incomplete frames are
+/// zeroed (GSD ends its index at the first zero entry) and a cut-off index or name list
+/// is padded with zeros. Returns the damage found, `None` for an intact file.
+pub fn repair_for_append(path: &Path) -> Result<Option<Damage>> {
+    use std::io::{Seek, SeekFrom, Write};
+    let t = Trajectory::open(path)?;
+    let Some(mut d) = t.damage.clone() else {
+        return Ok(None);
+    };
+    d.complete_frames = t.frames;
+    if d.complete_frames == 0 {
+        return Err(ColonyError::traj(
+            path,
+            format!("holds no complete frame ({})", d.reason),
+        ));
+    }
+    let l = &t.layout;
+    let first = l.index_location + t.complete_entries * ENTRY;
+    let idx_end = l.index_location + l.index_allocated * ENTRY;
+    let pad_to = idx_end.max(l.namelist_end);
+    drop(t);
+    let io = |e| ColonyError::io(path, e);
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(io)?;
+    let len = f.seek(SeekFrom::End(0)).map_err(io)?;
+    if pad_to > len {
+        f.set_len(pad_to).map_err(io)?;
+    }
+    f.seek(SeekFrom::Start(first)).map_err(io)?;
+    f.write_all(&vec![0u8; (idx_end - first) as usize])
+        .map_err(io)?;
+    f.sync_all().map_err(io)?;
+    Ok(Some(d))
+}
+
+/// Read access to a GSD trajectory, ours or another HOOMD-schema program's. Chunks
+/// are read through the checked index of [`scan`], never past the end of the file.
 pub struct Trajectory {
-    file: GsdFile,
+    file: std::sync::Mutex<std::fs::File>,
     path: PathBuf,
+    layout: Layout,
+    chunks: HashMap<(u64, String), Entry>,
+    damage: Option<Damage>,
+    /// Index entries belonging to the complete frames.
+    complete_entries: u64,
+    frames: u64,
+    ours: bool,
 }
 
 impl Trajectory {
@@ -182,16 +462,68 @@ impl Trajectory {
         if !path.exists() {
             return Err(ColonyError::traj(path, "file not found"));
         }
-        let file = GsdFile::open(path, Mode::Read)
-            .map_err(|e| ColonyError::traj(path, format!("not a readable GSD file ({e})")))?;
+        if path.is_dir() {
+            return Err(ColonyError::traj(path, "is a directory, not a GSD file"));
+        }
+        let mut file = std::fs::File::open(path).map_err(|e| ColonyError::io(path, e))?;
+        let layout = scan(path, &mut file)?;
+        let mut chunks = HashMap::new();
+        for e in &layout.entries {
+            chunks.insert((e.frame, layout.names[e.id as usize].clone()), *e);
+        }
+        let ours = chunks.contains_key(&(0, "log/particles/position_f64".to_string()));
+        let mut frames = layout.frames;
+        let mut reason = layout.damage.clone();
+        if ours {
+            // A run killed while writing the index can leave a frame with some chunks.
+            if let Some(f) = (0..frames).find(|&f| {
+                REQUIRED
+                    .iter()
+                    .any(|n| !chunks.contains_key(&(f, n.to_string())))
+            }) {
+                let miss = REQUIRED
+                    .iter()
+                    .find(|n| !chunks.contains_key(&(f, n.to_string())))
+                    .copied()
+                    .unwrap_or_default();
+                reason = Some(format!("frame {f} is incomplete (no chunk {miss})"));
+                frames = f;
+            }
+        }
+        let complete_entries = layout.entries.iter().filter(|e| e.frame < frames).count() as u64;
+        let damage = reason.map(|r| Damage {
+            complete_frames: frames,
+            reason: r,
+        });
         Ok(Trajectory {
-            file,
+            file: std::sync::Mutex::new(file),
             path: path.to_path_buf(),
+            layout,
+            chunks,
+            damage,
+            complete_entries,
+            frames,
+            ours,
         })
     }
 
+    /// Number of complete frames.
     pub fn n_frames(&self) -> u64 {
-        self.file.n_frames()
+        self.frames
+    }
+
+    /// Why the file stops early, if it is damaged.
+    pub fn damage(&self) -> Option<&Damage> {
+        self.damage.as_ref()
+    }
+
+    /// Whether the file was written by colony (it carries the exact state).
+    pub fn is_colony(&self) -> bool {
+        self.ours
+    }
+
+    pub fn schema(&self) -> &str {
+        &self.layout.schema
     }
 
     /// Resolves a possibly negative frame index.
@@ -199,13 +531,23 @@ impl Trajectory {
         let n = self.n_frames() as i64;
         let f = if frame < 0 { n + frame } else { frame };
         if n == 0 {
-            return Err(ColonyError::traj(&self.path, "holds no complete frame"));
+            return Err(ColonyError::traj(
+                &self.path,
+                match &self.damage {
+                    Some(d) => format!("holds no complete frame: {}", d.reason),
+                    None => "holds no complete frame".to_string(),
+                },
+            ));
         }
         if f < 0 || f >= n {
+            let tail = match &self.damage {
+                Some(d) => format!(" (the rest is damaged: {})", d.reason),
+                None => String::new(),
+            };
             return Err(ColonyError::traj(
                 &self.path,
                 format!(
-                    "frame {frame} out of range: the file has {n} frames (0..{n}, or -1 for the last)"
+                    "frame {frame} out of range: the file has {n} complete frames (0..{n}, or -1 for the last){tail}"
                 ),
             ));
         }
@@ -214,44 +556,99 @@ impl Trajectory {
 
     /// The configuration stored with the run, if any.
     pub fn config(&self) -> Option<String> {
-        self.file.read_string(0, CONFIG_CHUNK).ok()
+        let b = self.raw(0, CONFIG_CHUNK, 11, 1).ok()?;
+        String::from_utf8(b).ok()
     }
 
-    fn scalars<T: hoomd_gsd::file_layer::Type>(&self, frame: u64, name: &str) -> Result<Vec<T>> {
-        self.file
-            .iter_scalars::<T>(frame, name)
-            .map(|it| it.collect())
-            .map_err(|e| {
-                ColonyError::traj(
-                    &self.path,
-                    format!("frame {frame}: missing or bad chunk {name} ({e})"),
-                )
-            })
+    /// Whether `frame` holds chunk `name`.
+    pub fn has(&self, frame: u64, name: &str) -> bool {
+        self.chunks.contains_key(&(frame, name.to_string()))
     }
 
-    fn arrays<T: hoomd_gsd::file_layer::Type, const M: usize>(
+    /// The bytes of a chunk, checked for type and columns.
+    fn raw(&self, frame: u64, name: &str, data_type: u8, m: u32) -> Result<Vec<u8>> {
+        use std::io::{Read, Seek, SeekFrom};
+        let bad = |m: String| ColonyError::traj(&self.path, format!("frame {frame}: {m}"));
+        let e = self
+            .chunks
+            .get(&(frame, name.to_string()))
+            .ok_or_else(|| bad(format!("missing chunk {name}")))?;
+        if e.data_type != data_type || e.m != m {
+            return Err(bad(format!(
+                "chunk {name} has type {} with {} column(s), expected type {data_type} with {m}",
+                e.data_type, e.m
+            )));
+        }
+        let size = type_size(e.data_type).unwrap_or(1);
+        let n = e.n * u64::from(e.m) * size;
+        let mut b = vec![0u8; n as usize];
+        let mut f = self
+            .file
+            .lock()
+            .map_err(|_| bad("file lock poisoned".into()))?;
+        f.seek(SeekFrom::Start(e.location))
+            .and_then(|_| f.read_exact(&mut b))
+            .map_err(|x| ColonyError::io(&self.path, x))?;
+        Ok(b)
+    }
+
+    /// A chunk as scalars (one column).
+    pub fn scalars<T: hoomd_gsd::file_layer::Type>(
+        &self,
+        frame: u64,
+        name: &str,
+    ) -> Result<Vec<T>> {
+        let size = std::mem::size_of::<T>();
+        let b = self.raw(frame, name, T::gsd_data_type(), 1)?;
+        Ok(b.chunks_exact(size).map(T::from_ne_byte_slice).collect())
+    }
+
+    /// A chunk as rows of `M` columns.
+    pub fn arrays<T: hoomd_gsd::file_layer::Type, const M: usize>(
         &self,
         frame: u64,
         name: &str,
     ) -> Result<Vec<[T; M]>> {
-        self.file
-            .iter_arrays::<T, M>(frame, name)
-            .map(|it| it.collect())
-            .map_err(|e| {
-                ColonyError::traj(
-                    &self.path,
-                    format!("frame {frame}: missing or bad chunk {name} ({e})"),
-                )
+        let size = std::mem::size_of::<T>();
+        let b = self.raw(frame, name, T::gsd_data_type(), M as u32)?;
+        Ok(b.chunks_exact(size * M)
+            .map(|row| {
+                std::array::from_fn(|k| T::from_ne_byte_slice(&row[k * size..(k + 1) * size]))
             })
+            .collect())
     }
 
+    /// The step of a frame. HOOMD leaves out a chunk equal to its default, so a
+    /// foreign frame without one takes frame 0's, else step 0.
     pub fn step(&self, frame: u64) -> Result<u64> {
-        Ok(self.scalars::<u64>(frame, "configuration/step")?[0])
+        let name = "configuration/step";
+        let f = if self.has(frame, name) || self.ours {
+            frame
+        } else if self.has(0, name) {
+            0
+        } else {
+            return Ok(0);
+        };
+        self.scalars::<u64>(f, name)?
+            .first()
+            .copied()
+            .ok_or_else(|| {
+                ColonyError::traj(&self.path, format!("frame {frame}: empty chunk {name}"))
+            })
     }
 
     /// The full state of a frame.
     pub fn read(&self, frame: i64) -> Result<State> {
         let f = self.index(frame)?;
+        if !self.ours {
+            return Err(ColonyError::traj(
+                &self.path,
+                format!(
+                    "frame {f} holds no colony state (log/particles/position_f64): a GSD file from another program (schema `{}`) can only start a run through init.kind = \"frame\"",
+                    self.layout.schema
+                ),
+            ));
+        }
         let step = self.step(f)?;
         let pid = self.scalars::<u64>(f, "log/particles/id")?;
         let pcell = self.scalars::<u64>(f, "log/particles/cell_id")?;
@@ -280,11 +677,12 @@ impl Trajectory {
         {
             return bad("cell or counter arrays have inconsistent lengths");
         }
-        let index: HashMap<u64, u32> = cid
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| (c, k as u32))
-            .collect();
+        let mut index: HashMap<u64, u32> = HashMap::with_capacity(nc);
+        for (k, &c) in cid.iter().enumerate() {
+            if index.insert(c, k as u32).is_some() {
+                return bad(&format!("cell id {c} appears twice in log/cells/id"));
+            }
+        }
         let mut a = vec![u32::MAX; nc];
         let mut b = vec![u32::MAX; nc];
         let mut cell = Vec::with_capacity(n);
@@ -336,7 +734,114 @@ impl Trajectory {
             n_divisions: counters[2],
             n_apoptoses: counters[3],
         };
-        st.check_consistency()?;
+        st.validate()
+            .map_err(|m| ColonyError::traj(&self.path, format!("frame {f}: {m}")))?;
+        Ok(st)
+    }
+
+    /// The frame's chunk `name`, or frame 0's when the frame leaves it out (HOOMD).
+    fn foreign_frame(&self, f: u64, name: &str) -> Option<u64> {
+        if self.has(f, name) {
+            Some(f)
+        } else if self.has(0, name) {
+            Some(0)
+        } else {
+            None
+        }
+    }
+
+    /// A frame of any HOOMD-schema file as two-particle cells: particles sharing a
+    /// `particles/body` id (each body exactly two particles) form a cell, else
+    /// consecutive particles (0,1), (2,3), ... do. Polarities are 0, the step is the
+    /// frame's `configuration/step` (0 when absent, as in HOOMD).
+    pub fn read_foreign(&self, frame: i64) -> Result<State> {
+        if self.ours {
+            return self.read(frame);
+        }
+        let f = self.index(frame)?;
+        let bad = |m: String| ColonyError::traj(&self.path, format!("frame {f}: {m}"));
+        let pos_f = self
+            .foreign_frame(f, "particles/position")
+            .ok_or_else(|| bad("no particles/position chunk: nothing to start from".into()))?;
+        let pos3 = self.arrays::<f32, 3>(pos_f, "particles/position")?;
+        let n = pos3.len();
+        if let Some(nf) = self.foreign_frame(f, "particles/N") {
+            let nn = self.scalars::<u32>(nf, "particles/N")?;
+            if nn.first().is_some_and(|&x| x as usize != n) {
+                return Err(bad(format!(
+                    "particles/N = {} but particles/position has {n} rows",
+                    nn[0]
+                )));
+            }
+        }
+        if n == 0 {
+            return Err(bad("holds no particles".into()));
+        }
+        let vel3 = match self.foreign_frame(f, "particles/velocity") {
+            Some(vf) => self.arrays::<f32, 3>(vf, "particles/velocity")?,
+            None => vec![[0.0; 3]; n],
+        };
+        if vel3.len() != n {
+            return Err(bad(
+                "particles/velocity and particles/position differ in length".into(),
+            ));
+        }
+        let body = match self.foreign_frame(f, "particles/body") {
+            Some(bf) => Some(self.scalars::<i32>(bf, "particles/body")?),
+            None => None,
+        };
+        let pairs: Vec<[usize; 2]> = match &body {
+            Some(b) if b.len() == n && b.iter().any(|&x| x >= 0) => {
+                let mut by: std::collections::BTreeMap<i32, Vec<usize>> = Default::default();
+                for (i, &x) in b.iter().enumerate() {
+                    by.entry(x).or_default().push(i);
+                }
+                if let Some((id, m)) = by.iter().find(|(id, m)| **id < 0 || m.len() != 2) {
+                    return Err(bad(format!(
+                        "cannot form two-particle cells: particles/body {id} has {} particle(s), every body must have exactly 2 (and no particle may be free, body -1)",
+                        m.len()
+                    )));
+                }
+                by.values().map(|m| [m[0], m[1]]).collect()
+            }
+            _ if n % 2 == 0 => (0..n / 2).map(|k| [2 * k, 2 * k + 1]).collect(),
+            _ => {
+                return Err(bad(format!(
+                    "cannot form two-particle cells: no particles/body chunk to pair particles by, and N = {n} is odd, so consecutive pairs do not work either"
+                )));
+            }
+        };
+        let box6 = match self.foreign_frame(f, "configuration/box") {
+            Some(bf) => self.scalars::<f32>(bf, "configuration/box")?,
+            None => vec![],
+        };
+        let l = |k: usize| {
+            box6.get(k)
+                .map(|&x| f64::from(x))
+                .filter(|x| x.is_finite() && *x > 0.0)
+        };
+        let mut st = State::new(SimBox { l: [l(0), l(1)] });
+        for p in &pairs {
+            let get = |i: usize| {
+                (
+                    [f64::from(pos3[i][0]), f64::from(pos3[i][1])],
+                    [f64::from(vel3[i][0]), f64::from(vel3[i][1])],
+                )
+            };
+            let (pa, va) = get(p[0]);
+            let (pb, vb) = get(p[1]);
+            st.add_cell(crate::state::NewCell {
+                pos_a: pa,
+                pos_b: pb,
+                vel_a: va,
+                vel_b: vb,
+                theta: 0.0,
+                parent: crate::state::NO_PARENT,
+                generation: 0,
+            })?;
+        }
+        st.step = self.step(f)?;
+        st.validate().map_err(bad)?;
         Ok(st)
     }
 }

@@ -44,7 +44,28 @@ pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
         }
         InitKind::Frame => {
             let file = i.file.as_deref().unwrap_or_default();
-            let mut st = crate::gsd_io::read_state(std::path::Path::new(file), i.frame)?;
+            let t = crate::gsd_io::Trajectory::open(std::path::Path::new(file))?;
+            if let Some(d) = t.damage() {
+                log::warn!(
+                    "{file} is damaged ({}); init.frame counts over its {} complete frame(s)",
+                    d.reason,
+                    d.complete_frames
+                );
+            }
+            let mut st = t.read_foreign(i.frame)?;
+            if !t.is_colony() {
+                // Another program's file carries no polarity: draw one per cell.
+                for (k, th) in st.cells.theta.iter_mut().enumerate() {
+                    let mut r = rng::stream(p.seed, 0, Purpose::Init, k as u64);
+                    *th = TAU * rng::uniform(&mut r);
+                }
+                log::info!(
+                    "{file}: a {} file from another program; {} cells formed from {} particles",
+                    t.schema(),
+                    st.cells.len(),
+                    st.particles.len()
+                );
+            }
             st.sim_box = match (bx.l, st.sim_box.l) {
                 // A frame keeps its own box where the new geometry is periodic too.
                 ([Some(_), Some(_)], [Some(_), Some(_)]) => st.sim_box,

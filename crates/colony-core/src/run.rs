@@ -76,11 +76,19 @@ pub struct RunSummary {
 /// Writes `data` to `path` through a temporary file and a rename.
 pub fn write_atomic(path: &Path, data: &[u8]) -> Result<()> {
     let tmp = path.with_extension("tmp");
-    let mut f = std::fs::File::create(&tmp).map_err(|e| ColonyError::io(&tmp, e))?;
-    f.write_all(data)
-        .and_then(|_| f.sync_all())
-        .map_err(|e| ColonyError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| ColonyError::io(path, e))
+    let res = std::fs::File::create(&tmp).and_then(|mut f| {
+        f.write_all(data)?;
+        f.sync_all()
+    });
+    if let Err(e) = res {
+        // Leave neither a 0-byte temporary nor a half-written file behind (disk full).
+        let _ = std::fs::remove_file(&tmp);
+        return Err(ColonyError::io(path, e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        ColonyError::io(path, e)
+    })
 }
 
 fn units_doc() -> serde_json::Value {
@@ -114,6 +122,16 @@ pub fn run(
     let ts_path = out.join(TIMESERIES);
     let start_step = sim.state.step;
     let mut traj = if resume {
+        // Record what runs now; a different earlier config is kept beside it.
+        let cfg_path = out.join(CONFIG);
+        let old = std::fs::read_to_string(&cfg_path).unwrap_or_default();
+        if old != cfg_text {
+            if !old.is_empty() {
+                let keep = out.join(format!("config.until-step-{start_step}.toml"));
+                std::fs::rename(&cfg_path, &keep).map_err(|e| ColonyError::io(&keep, e))?;
+            }
+            write_atomic(&cfg_path, cfg_text.as_bytes())?;
+        }
         TrajectoryWriter::append(&traj_path)?
     } else {
         write_atomic(&out.join(CONFIG), cfg_text.as_bytes())?;
@@ -125,6 +143,10 @@ pub fn run(
     let max_cells = cfg.run.max_cells as usize;
     let p = sim.params.clone();
     let mut last_frame = if resume { Some(start_step) } else { None };
+    // The last frame written that passed the sanity check: after a blow-up the last
+    // frame written may already be far from equilibrium.
+    let mut last_good = if resume { Some(start_step) } else { None };
+    let t_max = frame_temperature_bound(&p);
     let t0 = Instant::now();
     let mut particle_steps = 0.0;
     let mut last_progress = Instant::now();
@@ -138,6 +160,9 @@ pub fn run(
         sim.invalidate_forces();
         sim.prepare()?;
         last_frame = Some(sim.state.step);
+        if frame_is_sane(&sim.state, p.mass, t_max) {
+            last_good = last_frame;
+        }
         sim.virial = Some(observe::virial(sim));
         write_row(&mut ts, &ts_path, sim)?;
     }
@@ -161,9 +186,12 @@ pub fn run(
             {
                 traj.write(&sim.state, None)?;
                 // Rebuild and recompute now, exactly as a restart from this frame will.
+                last_frame = Some(s);
+                if frame_is_sane(&sim.state, p.mass, t_max) {
+                    last_good = last_frame;
+                }
                 sim.invalidate_forces();
                 sim.prepare()?;
-                last_frame = Some(s);
             }
             if extinct {
                 status = "extinct".into();
@@ -203,12 +231,20 @@ pub fn run(
             "failed"
         }
         .into();
-        message = Some(match last_frame {
-            Some(f) => format!(
-                "{e}; the last good frame (step {f}) is in {}",
+        message = Some(match (last_good, last_frame) {
+            (Some(g), Some(f)) if g == f => format!(
+                "{e}; the last good frame (step {g}: finite, k_BT within {t_max:.3}) is in {}",
                 traj_path.display()
             ),
-            None => e.to_string(),
+            (Some(g), Some(f)) => format!(
+                "{e}; the last good frame (step {g}: finite, k_BT within {t_max:.3}) is in {}; later frames up to step {f} failed that check",
+                traj_path.display()
+            ),
+            (None, Some(f)) => format!(
+                "{e}; no frame in {} passed the check (finite, k_BT within {t_max:.3}); the last one written is step {f}",
+                traj_path.display()
+            ),
+            _ => e.to_string(),
         });
     }
     let wall = t0.elapsed().as_secs_f64();
@@ -238,7 +274,13 @@ pub fn run(
         units: units_doc(),
     };
     let json = serde_json::to_vec_pretty(&summary).unwrap_or_default();
-    write_atomic(&out.join(SUMMARY), &json)?;
+    let written = write_atomic(&out.join(SUMMARY), &json);
+    match (&result, written) {
+        // The first failure is the one to report (a full disk fails the frame first).
+        (Err(_), Err(w)) => log::warn!("{w}"),
+        (Ok(()), Err(w)) => return Err(w),
+        _ => {}
+    }
     match result {
         Ok(()) => Ok(summary),
         Err(e) => Err(match e {
@@ -249,6 +291,24 @@ pub fn run(
             other => other,
         }),
     }
+}
+
+/// Kinetic temperature above which a frame no longer counts as a good one.
+fn frame_temperature_bound(p: &crate::config::Params) -> f64 {
+    (100.0 * p.kbt)
+        .max(10.0 * p.epsilon)
+        .max(10.0 * p.v0 * p.v0 * p.mass)
+}
+
+fn frame_is_sane(st: &crate::state::State, mass: f64, t_max: f64) -> bool {
+    let t = observe::kinetic_temperature(st, mass);
+    t.is_finite()
+        && t <= t_max
+        && st
+            .particles
+            .pos
+            .iter()
+            .all(|r| r[0].is_finite() && r[1].is_finite())
 }
 
 struct Ts {

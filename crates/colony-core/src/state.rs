@@ -290,4 +290,64 @@ impl State {
         }
         Ok(())
     }
+
+    /// Checks a loaded state as strictly as a config: finite values, a usable box,
+    /// unique ids and id counters above every id in use (new ids must be fresh).
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        if self.cells.is_empty() {
+            return Err("holds no cell".into());
+        }
+        for (k, l) in self.sim_box.l.iter().enumerate() {
+            if let Some(l) = l
+                && !(l.is_finite() && *l > 0.0)
+            {
+                return Err(format!(
+                    "box length {l} along {} is not a positive number",
+                    ["x", "y"][k]
+                ));
+            }
+        }
+        let p = &self.particles;
+        for i in 0..p.len() {
+            if !p.pos[i]
+                .iter()
+                .chain(p.vel[i].iter())
+                .all(|x| x.is_finite())
+            {
+                return Err(format!(
+                    "particle {} has a non-finite position or velocity ({:?}, {:?})",
+                    p.id[i], p.pos[i], p.vel[i]
+                ));
+            }
+        }
+        if let Some(c) = self.cells.theta.iter().position(|t| !t.is_finite()) {
+            return Err(format!(
+                "cell {} has a non-finite polarity",
+                self.cells.id[c]
+            ));
+        }
+        let mut seen = std::collections::HashSet::with_capacity(p.len());
+        if let Some(d) = p.id.iter().find(|&&i| !seen.insert(i)) {
+            return Err(format!("particle id {d} appears twice"));
+        }
+        let mut seen = std::collections::HashSet::with_capacity(self.cells.len());
+        if let Some(d) = self.cells.id.iter().find(|&&i| !seen.insert(i)) {
+            return Err(format!("cell id {d} appears twice"));
+        }
+        let max_p = p.id.iter().copied().max().unwrap_or(0);
+        if self.next_particle_id <= max_p {
+            return Err(format!(
+                "id counter next_particle_id = {} must exceed the largest particle id {max_p}",
+                self.next_particle_id
+            ));
+        }
+        let max_c = self.cells.id.iter().copied().max().unwrap_or(0);
+        if self.next_cell_id <= max_c {
+            return Err(format!(
+                "id counter next_cell_id = {} must exceed the largest cell id {max_c}",
+                self.next_cell_id
+            ));
+        }
+        self.check_consistency().map_err(|e| e.to_string())
+    }
 }

@@ -178,6 +178,8 @@ pub struct Analyzer {
     snap_sum: HashMap<u64, (f64, u32)>,
     snap_samples: usize,
     pub source: String,
+    /// Said in the analysis' warnings (e.g. a window shrunk to a run stopped early).
+    notes: Vec<String>,
 }
 
 /// Everything an analysis produces.
@@ -288,7 +290,52 @@ impl Analyzer {
             snap_sum: HashMap::new(),
             snap_samples: 0,
             source: source.into(),
+            notes: Vec::new(),
         })
+    }
+
+    /// The run stopped at `step`, before the end of the windows (run.max_cells): the
+    /// windows shrink to what ran, and profiles without two samples are left out, so the
+    /// time series, fits and snapshot are kept. Returns what was said.
+    pub fn stopped_at(&mut self, step: u64, first_step: u64) -> Vec<String> {
+        let tl = self.ctx.units.time_label.clone();
+        let t = |s: u64| self.ctx.time_of(s);
+        let mut said = Vec::new();
+        if self.window[1] > step {
+            let w = self.window;
+            self.window[1] = step.max(w[0]);
+            said.push(format!(
+                "the run stopped at {tl} = {:.4}, inside or before the profile window {tl} = {:.4}..{:.4}: the window shrinks to {:.4}..{:.4}",
+                t(step),
+                t(w[0]),
+                t(w[1]),
+                t(self.window[0]),
+                t(self.window[1])
+            ));
+            let before = self.accs.len();
+            self.accs.retain(|a| a.total_samples() >= 2.0);
+            if self.accs.len() < before {
+                said.push(format!(
+                    "{} profile(s) left out: fewer than 2 samples before the run stopped",
+                    before - self.accs.len()
+                ));
+            }
+        }
+        if self.fit_window[1] > step {
+            let f0 = if self.fit_window[0] >= step {
+                first_step
+            } else {
+                self.fit_window[0]
+            };
+            self.fit_window = [f0, step];
+            said.push(format!(
+                "the fit window shrinks to {tl} = {:.4}..{:.4}",
+                t(f0),
+                t(step)
+            ));
+        }
+        self.notes.extend(said.iter().cloned());
+        said
     }
 
     pub fn in_window(&self, step: u64) -> bool {
@@ -427,7 +474,7 @@ impl Analyzer {
     }
 
     pub fn finish(self) -> Result<Analysis> {
-        let mut warnings = Vec::new();
+        let mut warnings = self.notes.clone();
         let mut profiles = Vec::new();
         for acc in &self.accs {
             let samples = acc.total_samples();

@@ -26,6 +26,7 @@ pub struct MeasureObserver {
     series_samples: u64,
     /// The first error while measuring; measuring stops, the run goes on.
     failed: Option<MeasureError>,
+    first_step: u64,
 }
 
 /// What a profile sample needs under these options.
@@ -104,6 +105,7 @@ impl MeasureObserver {
             profile_samples: 0,
             series_samples: 0,
             failed: None,
+            first_step: start_step,
         })
     }
 
@@ -140,6 +142,11 @@ impl MeasureObserver {
                 "the measurement was already finished".into(),
             ));
         };
+        if sim.state.step < an.window[1].max(an.fit_window[1]) {
+            for m in an.stopped_at(sim.state.step, self.first_step) {
+                log::warn!("{m}");
+            }
+        }
         if sim.state.cells.is_empty() {
             log::warn!("the tissue died out: no final snapshot");
         } else {

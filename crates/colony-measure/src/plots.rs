@@ -266,7 +266,10 @@ fn motion_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
                 .series(series_of(k, vl, rows).style(LineStyle::Dotted).width(2)),
         );
     }
-    if let Some(rows) = p.quantities.get("polarization") {
+    // Without motility the polarity does nothing: no polarization panel.
+    if a.ctx.params.v0 > 0.0
+        && let Some(rows) = p.quantities.get("polarization")
+    {
         panels.push(
             LinePlot::new(format!("polarization, {} profile", k.name()))
                 .x_label(coordinate(k).1)

@@ -65,6 +65,16 @@ pub fn analyze_trajectory(input: &Path, req: &TrajectoryRequest) -> Result<Analy
     let (dir, path) = locate(input)?;
     let traj = Trajectory::open(&path)?;
     let n = traj.n_frames();
+    if let Some(d) = traj.damage()
+        && n > 0
+    {
+        log::warn!(
+            "{} is damaged ({}): analysing its {n} complete frame(s), the last is frame {}",
+            path.display(),
+            d.reason,
+            n - 1
+        );
+    }
     if n == 0 {
         return Err(MeasureError::Input(format!(
             "{} holds no complete frame (an empty or truncated trajectory)",
@@ -78,7 +88,7 @@ pub fn analyze_trajectory(input: &Path, req: &TrajectoryRequest) -> Result<Analy
             Some(t) => Config::from_toml_str(&t)?,
             None => {
                 return Err(MeasureError::Input(format!(
-                    "{} stores no config and {} has no {CONFIG}: give one with --config",
+                    "{} stores no config and {} has no {CONFIG}: put the run's config.toml beside it",
                     path.display(),
                     dir.display()
                 )));

@@ -62,8 +62,18 @@ fn main() -> ExitCode {
         1 => "info",
         _ => "debug",
     };
+    // Plain sentences ("warning: ..."), no timestamps: these lines are read by people.
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level))
-        .format_timestamp_secs()
+        .format(|f, r| {
+            use std::io::Write;
+            let l = match r.level() {
+                log::Level::Error => "error",
+                log::Level::Warn => "warning",
+                log::Level::Info => "info",
+                _ => "debug",
+            };
+            writeln!(f, "{l}: {}", r.args())
+        })
         .init();
     let res = match cli.cmd {
         Cmd::Run(a) => runcmd::run(a),

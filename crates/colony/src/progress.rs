@@ -11,13 +11,16 @@ pub struct ProgressReporter {
 }
 
 impl ProgressReporter {
-    pub fn new(total: u64) -> Self {
+    pub fn new(total: u64, start: u64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let b = ProgressBar::new(total);
+            // The message first and the bar filling the rest of the line, so the line never
+            // wraps on an 80-column terminal; one text holds all numbers, so they agree.
             b.set_style(
-                ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {msg}")
+                ProgressStyle::with_template("{msg} {wide_bar}")
                     .unwrap_or_else(|_| ProgressStyle::default_bar()),
             );
+            b.set_position(start);
             b
         });
         ProgressReporter {
@@ -27,7 +30,7 @@ impl ProgressReporter {
     }
     pub fn finish(&self) {
         if let Some(b) = &self.bar {
-            b.finish();
+            b.finish_and_clear();
         }
     }
 }
@@ -40,24 +43,35 @@ fn fmt_eta(s: f64) -> String {
     format!("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60)
 }
 
+/// One progress line of at most about 60 characters.
+pub fn line(p: &Progress) -> String {
+    let t_total = if p.step > 0 {
+        p.t_ka / p.step as f64 * p.total_steps as f64
+    } else {
+        0.0
+    };
+    format!(
+        "t·k_a {:.3}/{:.3}  {} cells  {:.1e} p-steps/s  left {}",
+        p.t_ka,
+        t_total,
+        p.cells,
+        p.particle_steps_per_s,
+        fmt_eta(p.eta_s)
+    )
+}
+
 impl Observer for ProgressReporter {
     fn progress(&mut self, p: &Progress) {
-        let msg = format!(
-            "t·k_a {:.3}  cells {}  {:.2e} particle-steps/s  left {}",
-            p.t_ka,
-            p.cells,
-            p.particle_steps_per_s,
-            fmt_eta(p.eta_s)
-        );
         match &self.bar {
             Some(b) => {
+                // The message holds the numbers; the bar lagging by one update is invisible.
+                b.set_message(line(p));
                 b.set_position(p.step);
-                b.set_message(msg);
             }
             None => {
                 if self.last_log.elapsed().as_secs_f64() > 10.0 || p.step == p.total_steps {
                     self.last_log = Instant::now();
-                    eprintln!("step {}/{}  {msg}", p.step, p.total_steps);
+                    eprintln!("step {}/{}  {}", p.step, p.total_steps, line(p));
                 }
             }
         }

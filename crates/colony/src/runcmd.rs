@@ -11,22 +11,37 @@ use std::path::{Path, PathBuf};
 pub struct RunArgs {
     /// Config file (TOML); without it, the built-in default colony runs.
     pub config: Option<PathBuf>,
-    /// Output directory.
-    #[arg(long, default_value = "colony-out")]
-    pub out: PathBuf,
-    /// Worker threads (results are identical for any number).
+    /// Output directory [default: colony-out; with --restart DIR: DIR itself]. One that
+    /// already holds a run is refused unless --force.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace the run already in --out (its trajectory, series, summary, analysis and plots).
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads (results are identical for any number; 0: one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Random seed (overrides run.seed).
+    /// Random seed (overrides run.seed; recorded in config.toml and summary.json).
     #[arg(long)]
     pub seed: Option<u32>,
-    /// Override the run length in steps.
+    /// Override the run length in steps (counted from step 0, also on a restart).
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Continue the run in this directory (or from the last frame of this GSD file).
+    /// Continue the run in this directory (or start from the last complete frame of
+    /// this GSD file). With --out X, DIR is left as it is and the continued run goes to X.
     #[arg(long)]
     pub restart: Option<PathBuf>,
 }
+
+/// Files and folders a run writes into its directory.
+const RUN_FILES: [&str; 6] = [
+    TRAJECTORY,
+    colony_core::run::TIMESERIES,
+    colony_core::run::SUMMARY,
+    CONFIG,
+    colony_measure::observer::ANALYSIS_DIR,
+    "plots",
+];
 
 pub fn threads_or_default(t: usize) -> usize {
     if t == 0 {
@@ -36,12 +51,83 @@ pub fn threads_or_default(t: usize) -> usize {
     }
 }
 
+/// Refuses `--threads` far above the machine's cores (a typo, or oversubscription).
+pub fn check_threads(t: usize) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if t > 4 * cores.max(16) {
+        bail!(
+            "--threads = {t}: at most {} (four times the {cores} cores, or 64); 0 uses one per core",
+            4 * cores.max(16)
+        );
+    }
+    if t > cores {
+        log::warn!("--threads {t} is more than the {cores} cores here: threads will share cores");
+    }
+    Ok(())
+}
+
 pub fn run(a: RunArgs) -> Result<()> {
+    check_threads(a.threads)?;
     let threads = threads_or_default(a.threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     pool.install(|| run_in_pool(a, threads))
+}
+
+/// Whether `dir` holds (part of) a run.
+fn holds_run(dir: &Path) -> Option<&'static str> {
+    RUN_FILES.into_iter().find(|f| dir.join(f).exists())
+}
+
+/// Makes `out` ready for a new run: refused when it holds one, unless `force`.
+fn claim_out(out: &Path, force: bool) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        bail!("--out {}: exists and is not a directory", out.display());
+    }
+    if let Some(f) = holds_run(out) {
+        if !force {
+            bail!(
+                "--out {} already holds a run ({f}): give another --out, --force to replace it, or --restart {} to continue it",
+                out.display(),
+                out.display()
+            );
+        }
+        for f in RUN_FILES {
+            let p = out.join(f);
+            let r = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else if p.exists() {
+                std::fs::remove_file(&p)
+            } else {
+                Ok(())
+            };
+            r.with_context(|| format!("--force: removing {}", p.display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Opens a trajectory to restart from, saying which frame is used when its tail is damaged.
+fn open_restart(path: &Path) -> Result<Trajectory> {
+    let t = Trajectory::open(path)?;
+    if let Some(d) = t.damage() {
+        if d.complete_frames == 0 {
+            bail!(
+                "trajectory {}: damaged and holds no complete frame ({}): nothing to restart from",
+                path.display(),
+                d.reason
+            );
+        }
+        let step = t.step(d.complete_frames - 1)?;
+        log::warn!(
+            "{} is damaged ({}): restarting from its last complete frame, {} (step {step})",
+            path.display(),
+            d.reason,
+            d.complete_frames - 1
+        );
+    }
+    Ok(t)
 }
 
 fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
@@ -55,7 +141,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
                     r.clone(),
                 )
             };
-            let t = Trajectory::open(&traj)?;
+            let t = open_restart(&traj)?;
             let cfg = match &a.config {
                 Some(p) => Config::from_file(p)?,
                 None if dir.join(CONFIG).exists() => Config::from_file(&dir.join(CONFIG))?,
@@ -65,17 +151,24 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
                 )?,
             };
             let state = t.read(-1)?;
-            let resume = r.is_dir();
-            (
-                cfg,
-                Some(state),
-                if resume { dir } else { a.out.clone() },
-                resume,
-            )
+            drop(t);
+            // Continue in place unless another --out is named.
+            let resume = r.is_dir() && a.out.as_ref().is_none_or(|o| same_dir(o, r));
+            let out = if resume {
+                r.clone()
+            } else {
+                a.out.clone().unwrap_or_else(|| PathBuf::from("colony-out"))
+            };
+            (cfg, Some(state), out, resume)
         }
         None => {
             let cfg = crate::load_config(a.config.as_ref())?;
-            (cfg, None, a.out.clone(), false)
+            (
+                cfg,
+                None,
+                a.out.clone().unwrap_or_else(|| PathBuf::from("colony-out")),
+                false,
+            )
         }
     };
     if let Some(s) = a.seed {
@@ -91,15 +184,46 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
         Some(s) => s,
         None => init::initial_state(&cfg, &params)?,
     };
-    if resume && state.step >= total {
+    if state.step >= total {
+        let src = a.restart.as_deref().unwrap_or(Path::new("?"));
         bail!(
-            "the run in {} is already at step {} of {total}; give --steps to extend it",
-            out.display(),
+            "--restart {}: its frame is at step {}, and the run length is {total} steps (counted from step 0), so nothing is left to run; give --steps N with N > {} to go on",
+            src.display(),
+            state.step,
             state.step
         );
     }
+    if cfg.output.trajectory_every == 0 {
+        log::warn!("output.trajectory_every = 0: only the first and the last frame are written");
+    }
+    if !resume {
+        claim_out(&out, a.force)?;
+    } else if cfg.measure.is_some() {
+        // The resumed part is measured alone: keep the earlier measurement beside it.
+        let dir = out.join(colony_measure::observer::ANALYSIS_DIR);
+        if dir.exists() {
+            let keep = out.join(format!(
+                "{}.until-step-{}",
+                colony_measure::observer::ANALYSIS_DIR,
+                state.step
+            ));
+            if keep.exists() {
+                std::fs::remove_dir_all(&keep)
+                    .with_context(|| format!("removing {}", keep.display()))?;
+            }
+            std::fs::rename(&dir, &keep)
+                .with_context(|| format!("keeping {} as {}", dir.display(), keep.display()))?;
+            log::warn!(
+                "the earlier measurement (up to step {}) is kept in {}; {} will cover steps {}..{total} only",
+                state.step,
+                keep.display(),
+                dir.display(),
+                state.step
+            );
+        }
+    }
     let mut sim = Simulation::new(params, state)?;
-    let mut prog = ProgressReporter::new(total);
+    let mut prog = ProgressReporter::new(total, sim.state.step);
     // In-run measurements when the config has a [measure] section; checked before the run.
     let mut measure = match cfg.measure {
         Some(_) => Some(colony_measure::MeasureObserver::new(
@@ -126,13 +250,13 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
         log::warn!("plots not written: {e:#}");
     }
     eprintln!(
-        "{}: {} steps to t·k_a = {:.3}, {} cells, {:.2e} particle-steps/s on {} threads, {:.1} s; outputs in {}",
+        "{}: {} steps to t·k_a = {:.3}, {} cells, {:.2e} particle-steps/s on {threads} thread{}, {:.1} s; outputs in {}",
         s.status,
         s.final_step - s.start_step,
         s.t_ka_final,
         s.cells,
         s.particle_steps_per_s,
-        threads,
+        if threads == 1 { "" } else { "s" },
         s.wall_time_s,
         out.display()
     );
@@ -150,4 +274,11 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
         eprintln!("measurements: {} files in {}", files.len(), dir.display());
     }
     Ok(())
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
 }
