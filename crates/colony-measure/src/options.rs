@@ -193,6 +193,9 @@ fn check_window(field: &str, w: Option<[f64; 2]>) -> Result<()> {
     Ok(())
 }
 
+/// Widest profile bin accepted, in σ.
+pub const MAX_BIN_WIDTH: f64 = 100.0;
+
 impl MeasureOptions {
     /// Parses the `[measure]` table; unknown keys are errors naming the key.
     pub fn from_table(t: &toml::Table) -> Result<Self> {
@@ -213,6 +216,15 @@ impl MeasureOptions {
 
     pub fn validate(&self) -> Result<()> {
         positive("bin_width", self.bin_width)?;
+        if self.bin_width > MAX_BIN_WIDTH {
+            return Err(MeasureError::option(
+                "bin_width",
+                format!(
+                    "{} σ: 0 < bin_width <= {MAX_BIN_WIDTH} σ (a profile needs several bins across the tissue)",
+                    self.bin_width
+                ),
+            ));
+        }
         if self.every == 0 {
             return Err(MeasureError::option("every", "must be >= 1 step"));
         }

@@ -4,7 +4,7 @@
 
 use crate::analysis::{Analysis, Analyzer, Context};
 use crate::error::{MeasureError, Result};
-use crate::observer::{ANALYSIS_DIR, profile_needs};
+use crate::observer::profile_needs;
 use crate::options::MeasureOptions;
 use crate::sample::{Needs, Sample};
 use colony_core::gsd_io::Trajectory;
@@ -51,9 +51,19 @@ pub fn locate(input: &Path) -> Result<(PathBuf, PathBuf)> {
     }
 }
 
+/// Where `colony analyze` writes by default inside a run directory: beside the
+/// in-run `analysis/`, never over it (the two sample the run differently).
+pub const FRAMES_ANALYSIS_DIR: &str = "analysis-frames";
+
 /// The default output directory of an analysis of `input`.
 pub fn default_out(input: &Path) -> Result<PathBuf> {
-    Ok(locate(input)?.0.join(ANALYSIS_DIR))
+    Ok(locate(input)?.0.join(FRAMES_ANALYSIS_DIR))
+}
+
+/// Whether `dir` holds an in-run measurement (its phases.json has the in-run record).
+pub fn holds_in_run_analysis(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join(crate::output::PHASES))
+        .is_ok_and(|t| t.contains("\"in_run\""))
 }
 
 fn frame_err(f: u64, e: colony_core::ColonyError) -> MeasureError {

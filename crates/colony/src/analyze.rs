@@ -1,5 +1,5 @@
 //! `colony analyze`: the measurements of a saved run (MODEL.md section 8), written to
-//! DIR/analysis/.
+//! DIR/analysis-frames/ (beside the in-run DIR/analysis/, never over it).
 
 use anyhow::{Context, Result};
 use colony_measure::options::{KineticReference, ProfileKind, StressAssignment};
@@ -10,16 +10,20 @@ use std::path::PathBuf;
 pub struct AnalyzeArgs {
     /// Run directory (with trajectory.gsd and config.toml) or a GSD file.
     pub input: PathBuf,
-    /// Output directory (default: DIR/analysis).
+    /// Output directory (default: DIR/analysis-frames, beside the in-run DIR/analysis).
+    /// A directory holding an in-run measurement is refused unless --force.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write into --out even when it holds an in-run measurement (it is replaced).
+    #[arg(long)]
+    pub force: bool,
     /// First frame (negative counts from the end).
     #[arg(long, allow_hyphen_values = true)]
     pub from: Option<i64>,
     /// Last frame (negative counts from the end).
     #[arg(long, allow_hyphen_values = true)]
     pub to: Option<i64>,
-    /// Use every n-th frame.
+    /// Use every n-th frame (at least 1).
     #[arg(long, default_value_t = 1)]
     pub stride: usize,
     /// A TOML file whose [measure] table replaces the run's.
@@ -78,7 +82,21 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
 }
 
 fn run_in_pool(a: AnalyzeArgs) -> Result<()> {
+    if a.stride == 0 {
+        anyhow::bail!("--stride = 0: at least 1 (1 analyses every frame, n every n-th)");
+    }
     let (dir, _) = colony_measure::trajectory::locate(&a.input)?;
+    let out = match &a.out {
+        Some(o) => o.clone(),
+        None => colony_measure::trajectory::default_out(&a.input)?,
+    };
+    if colony_measure::trajectory::holds_in_run_analysis(&out) && !a.force {
+        anyhow::bail!(
+            "--out {} holds the run's in-run measurement: give another --out (the default is {}), or --force to replace it",
+            out.display(),
+            colony_measure::trajectory::FRAMES_ANALYSIS_DIR
+        );
+    }
     // Options: --measure file, else the run's [measure], then command-line overrides.
     let base = match &a.measure {
         Some(p) => {
@@ -150,12 +168,8 @@ fn run_in_pool(a: AnalyzeArgs) -> Result<()> {
         config: None,
     };
     let t0 = std::time::Instant::now();
-    let (an, files) = colony_measure::analyze_and_write(&a.input, &req, a.out.as_deref())
+    let (an, files) = colony_measure::analyze_and_write(&a.input, &req, Some(&out))
         .with_context(|| format!("analysing {}", a.input.display()))?;
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| dir.join(colony_measure::observer::ANALYSIS_DIR));
     let u = &an.ctx.units;
     eprintln!(
         "analysed {} frame(s) in {:.1} s: phase {} ({}); {} files in {}",

@@ -9,10 +9,10 @@ pub struct BenchArgs {
     /// Particle counts to time.
     #[arg(long, value_delimiter = ',', default_values_t = [20_000usize, 200_000])]
     pub particles: Vec<usize>,
-    /// Thread counts to time.
+    /// Thread counts to time (each at least 1).
     #[arg(long, value_delimiter = ',', default_values_t = [1usize, 2])]
     pub threads: Vec<usize>,
-    /// Timed steps per measurement.
+    /// Timed steps per measurement (at least 1).
     #[arg(long, default_value_t = 300)]
     pub steps: u64,
     /// Untimed warm-up steps.
@@ -52,7 +52,31 @@ pub fn bench_config(n_particles: usize, density: f64) -> Config {
     cfg
 }
 
+/// Refuses what would time nothing or print NaN, naming the option and its range.
+fn check(a: &BenchArgs) -> Result<()> {
+    if a.steps == 0 {
+        anyhow::bail!("--steps = 0: at least 1 timed step per measurement");
+    }
+    if let Some(&t) = a.threads.iter().find(|&&t| t == 0) {
+        anyhow::bail!("--threads = {t}: each thread count is at least 1 (a number of worker threads)");
+    }
+    for &t in &a.threads {
+        crate::runcmd::check_threads(t)?;
+    }
+    if let Some(&n) = a.particles.iter().find(|&&n| n < 2) {
+        anyhow::bail!("--particles = {n}: at least 2 particles (one cell)");
+    }
+    if !(a.density.is_finite() && a.density > 0.0 && a.density <= 1.2) {
+        anyhow::bail!(
+            "--density = {}: 0 < density <= 1.2 cells/σ² (the bulk tissue of the benchmark)",
+            a.density
+        );
+    }
+    Ok(())
+}
+
 pub fn run(a: BenchArgs) -> Result<()> {
+    check(&a)?;
     println!(
         "# colony {} bench: bulk tissue at {} cells/σ², growth+ELJ+DPD+substrate+motility+events, Δt = 1e-3",
         colony_core::VERSION,
@@ -75,7 +99,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
         if let Some(skin) = a.skin {
             cfg.run.skin = skin;
         }
-        let params = cfg.params()?;
+        // Errors name the benchmark's options, not the config fields they set.
+        let params = cfg.params().map_err(|e| {
+            anyhow::anyhow!(
+                "--particles {n} at --density {}{}: {e}",
+                a.density,
+                a.skin.map_or(String::new(), |s| format!(" and --skin {s}"))
+            )
+        })?;
         let state0 = init::initial_state(&cfg, &params)?;
         for &t in &a.threads {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;

@@ -64,8 +64,22 @@ pub struct BulkArgs {
     pub quiet: bool,
 }
 
+/// Refuses a value given twice in a list: both points would run into one folder.
+fn no_repeats(name: &str, v: &[f64]) -> Result<()> {
+    for (i, x) in v.iter().enumerate() {
+        if v[..i].contains(x) {
+            bail!("--{name} lists {x} twice: each value is one point (and one output folder), give it once");
+        }
+    }
+    Ok(())
+}
+
 pub fn run(a: BulkArgs) -> Result<()> {
     let t0 = Instant::now();
+    no_repeats("G", &a.g)?;
+    no_repeats("epsilon", &a.epsilon)?;
+    no_repeats("v0", &a.v0)?;
+    crate::runcmd::check_threads(a.threads)?;
     let mut input = BulkInput::from_file(&a.config)?;
     if let Some(s) = a.seed {
         input.config.run.seed = s;

@@ -38,7 +38,7 @@ enum Cmd {
     },
     /// Throughput benchmark on bulk tissue (particle-steps per second).
     Bench(bench::BenchArgs),
-    /// Measure a saved run: profiles, traction balance, fronts, exponents, phase; writes DIR/analysis/.
+    /// Measure a saved run: profiles, traction balance, fronts, exponents, phase; writes DIR/analysis-frames/.
     Analyze(analyze::AnalyzeArgs),
     /// Parameter sweeps: plan, run locally or through SLURM, status, collect, plot.
     Sweep(sweep::SweepArgs),

@@ -16,6 +16,9 @@ use colony_theory::{
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
+/// Largest measured speed accepted, σ·k_a: colonies expand at a few σ·k_a.
+const MAX_SPEED: f64 = 1e4;
+
 #[derive(clap::Args)]
 pub struct TheoryArgs {
     /// bulk.json written by `colony bulk` (or a hand-written one with a `theory_input`
@@ -92,10 +95,31 @@ fn read_bulk(path: &Path) -> Result<Bulk> {
         .filter(|s| !s.is_empty());
     let ti = v.get("theory_input");
     // Either the theory_input table, or the full measurement's fields.
+    // With a theory_input table every value comes from it: a value missing or not a
+    // number there is an error, never silently replaced by one from elsewhere.
+    let from_ti = |name: &str| -> Result<Option<f64>> {
+        let Some(t) = ti else { return Ok(None) };
+        match t.get(name) {
+            None => Ok(None),
+            Some(x) => match x.as_f64() {
+                Some(f) if f.is_finite() => Ok(Some(f)),
+                _ => Err(anyhow!(
+                    "{}: `theory_input.{name}` = {x} is not a finite number",
+                    path.display()
+                )),
+            },
+        }
+    };
     let field = |name: &str, alt: &[&str]| -> Result<f64> {
-        ti.and_then(|t| t.get(name))
-            .and_then(Value::as_f64)
-            .or_else(|| num(&v, alt))
+        if ti.is_some() {
+            return from_ti(name)?.ok_or_else(|| {
+                anyhow!(
+                    "{}: missing `theory_input.{name}` (a number; the theory_input table must give it)",
+                    path.display()
+                )
+            });
+        }
+        num(&v, alt)
             .ok_or_else(|| {
                 anyhow!(
                     "{}: missing `theory_input.{name}` (or `{}`){}",
@@ -108,21 +132,21 @@ fn read_bulk(path: &Path) -> Result<Bulk> {
                 )
             })
     };
-    let opt = |name: &str, alt: &[&str]| -> f64 {
-        ti.and_then(|t| t.get(name))
-            .and_then(Value::as_f64)
-            .or_else(|| num(&v, alt))
-            .unwrap_or(0.0)
+    let opt = |name: &str, alt: &[&str]| -> Result<f64> {
+        if ti.is_some() {
+            return Ok(from_ti(name)?.unwrap_or(0.0));
+        }
+        Ok(num(&v, alt).unwrap_or(0.0))
     };
     let b = Bulk {
         p_h: field("p_h", &["homeostatic", "p_h", "value"])?,
-        p_h_err: opt("p_h_error", &["homeostatic", "p_h", "error"]),
+        p_h_err: opt("p_h_error", &["homeostatic", "p_h", "error"])?,
         rho: field("rho", &["homeostatic", "rho_h", "value"])?,
-        rho_err: opt("rho_error", &["homeostatic", "rho_h", "error"]),
+        rho_err: opt("rho_error", &["homeostatic", "rho_h", "error"])?,
         kappa: field("kappa", &["fit", "kappa", "value"])?,
-        kappa_err: opt("kappa_error", &["fit", "kappa", "error"]),
+        kappa_err: opt("kappa_error", &["fit", "kappa", "error"])?,
         gamma: field("gamma", &["params_simulation_units", "gamma_b"])?,
-        v0: opt("v0", &["params_simulation_units", "v0"]),
+        v0: opt("v0", &["params_simulation_units", "v0"])?,
         k_a: field("k_a", &["params_simulation_units", "k_a"])?,
         label: v
             .get("label")
@@ -469,6 +493,9 @@ pub fn run(a: TheoryArgs) -> Result<()> {
     }
     let radial = measured.as_ref().is_some_and(|m| m.geometry == "colony");
     // Measured speed: --speed (reduced) over the analysis (already in σ/τ).
+    if let Some(&x) = a.speed.iter().find(|x| !(x.is_finite() && x.abs() <= MAX_SPEED)) {
+        bail!("--speed = {x}: a speed V (and error) with |V| <= {MAX_SPEED:e} σ·k_a");
+    }
     let speed: Option<(f64, f64)> = match a.speed.as_slice() {
         [] => measured.as_ref().and_then(|m| m.speed),
         [v] => Some((v * ka, 0.0)),
