@@ -286,6 +286,25 @@ pub struct Params {
     pub barostat: Option<BarostatConfig>,
 }
 
+/// A TOML error as one line naming the line and the problem (toml's own text puts the
+/// problem several lines below "TOML parse error at ...").
+fn one_line(src: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(sp) => {
+            let b = src.as_bytes();
+            let line = b[..sp.start.min(b.len())]
+                .iter()
+                .filter(|&&c| c == b'\n')
+                .count()
+                + 1;
+            let text = src.lines().nth(line - 1).unwrap_or("").trim();
+            format!("line {line} (`{text}`): {msg}")
+        }
+        None => msg,
+    }
+}
+
 fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
     if v.is_finite() && ok {
         Ok(())
@@ -297,12 +316,13 @@ fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
 impl Config {
     /// Parses TOML; unknown keys and wrong types are errors naming the key.
     pub fn from_toml_str(s: &str) -> Result<Self> {
-        toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))
+        toml::from_str(s).map_err(|e| ColonyError::Config(one_line(s, &e)))
     }
 
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let s = std::fs::read_to_string(path).map_err(|e| ColonyError::io(path, e))?;
-        Self::from_toml_str(&s).map_err(|e| ColonyError::Config(format!("{}: {e}", path.display())))
+        toml::from_str(&s)
+            .map_err(|e| ColonyError::Config(format!("{}: {}", path.display(), one_line(&s, &e))))
     }
 
     pub fn to_toml_string(&self) -> String {

@@ -194,6 +194,9 @@ const HEADER: u64 = 256;
 const ENTRY: u64 = 32;
 const NAME: u64 = 64;
 const MAGIC: u64 = 0x65df_65df_65df_65df;
+/// Sizes of a new file's index (entries) and name list (names), right after the header.
+const FIRST_INDEX: u64 = 128;
+const FIRST_NAMES: u64 = 16;
 
 /// Where a damaged file stops being usable.
 #[derive(Clone, Debug, PartialEq)]
@@ -241,6 +244,9 @@ fn cstr(b: &[u8]) -> String {
 /// leaves, so every file is checked here before (or instead of) handing it to it.
 struct Layout {
     schema: String,
+    /// Index and name-list places used, and those the header names.
+    place: [u64; 4],
+    header_place: [u64; 4],
     index_location: u64,
     index_allocated: u64,
     namelist_end: u64,
@@ -252,58 +258,22 @@ struct Layout {
     damage: Option<String>,
 }
 
-fn scan(path: &Path, file: &mut std::fs::File) -> Result<Layout> {
+type Found = (Vec<Entry>, Vec<String>, Option<String>);
+
+/// The names and the valid index entries at the given index and name-list places.
+fn read_index(
+    file: &mut std::fs::File,
+    path: &Path,
+    len: u64,
+    [
+        index_location,
+        index_allocated,
+        namelist_location,
+        namelist_allocated,
+    ]: [u64; 4],
+) -> Result<Found> {
     use std::io::{Read, Seek, SeekFrom};
     let io = |e| ColonyError::io(path, e);
-    let len = file.seek(SeekFrom::End(0)).map_err(io)?;
-    if len < HEADER {
-        return Err(ColonyError::traj(
-            path,
-            format!(
-                "not a GSD file: {len} bytes, shorter than the 256-byte GSD header (empty or cut off at the start)"
-            ),
-        ));
-    }
-    let mut h = [0u8; 256];
-    file.seek(SeekFrom::Start(0)).map_err(io)?;
-    file.read_exact(&mut h).map_err(io)?;
-    if u64_at(&h, 0) != MAGIC {
-        return Err(ColonyError::traj(
-            path,
-            "not a GSD file (no GSD magic number at its start)",
-        ));
-    }
-    let version = u32_at(&h, 44);
-    if version >> 16 != 2 {
-        return Err(ColonyError::traj(
-            path,
-            format!(
-                "GSD file format {}.{} is not supported (only 2.x; convert it with the gsd package)",
-                version >> 16,
-                version & 0xffff
-            ),
-        ));
-    }
-    let schema = cstr(&h[112..176]);
-    let index_location = u64_at(&h, 8);
-    let index_allocated = u64_at(&h, 16);
-    let namelist_location = u64_at(&h, 24);
-    let namelist_allocated = u64_at(&h, 32);
-    let sane = |loc: u64, n: u64, size: u64| {
-        loc >= HEADER
-            && n > 0
-            && n.checked_mul(size)
-                .and_then(|b| b.checked_add(loc))
-                .is_some()
-    };
-    if !sane(index_location, index_allocated, ENTRY)
-        || !sane(namelist_location, namelist_allocated, NAME)
-    {
-        return Err(ColonyError::traj(
-            path,
-            "damaged GSD header: its index or name list location is impossible",
-        ));
-    }
     let read_span = |file: &mut std::fs::File, loc: u64, n: u64| -> Result<Vec<u8>> {
         let avail = len.saturating_sub(loc).min(n);
         let mut b = vec![0u8; avail as usize];
@@ -393,12 +363,107 @@ fn scan(path: &Path, file: &mut std::fs::File) -> Result<Layout> {
             entries.last().map_or(0, |e| e.frame + 1)
         ));
     }
+    Ok((entries, names, damage))
+}
+
+fn scan(path: &Path, file: &mut std::fs::File) -> Result<Layout> {
+    use std::io::{Read, Seek, SeekFrom};
+    let io = |e| ColonyError::io(path, e);
+    let len = file.seek(SeekFrom::End(0)).map_err(io)?;
+    if len < HEADER {
+        return Err(ColonyError::traj(
+            path,
+            format!(
+                "not a GSD file: {len} bytes, shorter than the 256-byte GSD header (empty or cut off at the start)"
+            ),
+        ));
+    }
+    let mut h = [0u8; 256];
+    file.seek(SeekFrom::Start(0)).map_err(io)?;
+    file.read_exact(&mut h).map_err(io)?;
+    if u64_at(&h, 0) != MAGIC {
+        return Err(ColonyError::traj(
+            path,
+            "not a GSD file (no GSD magic number at its start)",
+        ));
+    }
+    let version = u32_at(&h, 44);
+    if version >> 16 != 2 {
+        return Err(ColonyError::traj(
+            path,
+            format!(
+                "GSD file format {}.{} is not supported (only 2.x; convert it with the gsd package)",
+                version >> 16,
+                version & 0xffff
+            ),
+        ));
+    }
+    let schema = cstr(&h[112..176]);
+    let index_location = u64_at(&h, 8);
+    let index_allocated = u64_at(&h, 16);
+    let namelist_location = u64_at(&h, 24);
+    let namelist_allocated = u64_at(&h, 32);
+    let sane = |loc: u64, n: u64, size: u64| {
+        loc >= HEADER
+            && n > 0
+            && n.checked_mul(size)
+                .and_then(|b| b.checked_add(loc))
+                .is_some()
+    };
+    if !sane(index_location, index_allocated, ENTRY)
+        || !sane(namelist_location, namelist_allocated, NAME)
+    {
+        return Err(ColonyError::traj(
+            path,
+            "damaged GSD header: its index or name list location is impossible",
+        ));
+    }
+    let mut place = [
+        index_location,
+        index_allocated,
+        namelist_location,
+        namelist_allocated,
+    ];
+    let (mut entries, mut names, mut damage) = read_index(file, path, len, place)?;
+    // A cut through an index moved to the end of the file: the file's first index still
+    // holds the frames written before it moved.
+    let first = [
+        HEADER,
+        FIRST_INDEX,
+        HEADER + FIRST_INDEX * ENTRY,
+        FIRST_NAMES,
+    ];
+    if entries.is_empty() && damage.is_some() && index_location != HEADER {
+        let mut alt = first;
+        if namelist_location + namelist_allocated * NAME <= len {
+            alt[2] = namelist_location;
+            alt[3] = namelist_allocated;
+        }
+        let (e2, n2, d2) = read_index(file, path, len, alt)?;
+        if !e2.is_empty() {
+            let k = e2.last().map_or(0, |e| e.frame + 1);
+            damage = Some(format!(
+                "the file is cut off at byte {len}, through its chunk index; frames 0..{k} are read from its first index{}",
+                d2.map(|d| format!(" ({d})")).unwrap_or_default()
+            ));
+            entries = e2;
+            names = n2;
+            place = alt;
+        }
+    }
     let frames = entries.last().map_or(0, |e| e.frame + 1);
     Ok(Layout {
         schema,
-        index_location,
-        index_allocated,
-        namelist_end,
+        index_location: place[0],
+        index_allocated: place[1],
+        namelist_end: place[2] + place[3] * NAME,
+        place,
+        header_place: [
+            index_location,
+            index_allocated,
+            namelist_location,
+            namelist_allocated,
+        ],
         entries,
         names,
         frames,
@@ -426,6 +491,7 @@ pub fn repair_for_append(path: &Path) -> Result<Option<Damage>> {
     let first = l.index_location + t.complete_entries * ENTRY;
     let idx_end = l.index_location + l.index_allocated * ENTRY;
     let pad_to = idx_end.max(l.namelist_end);
+    let (place, header_place) = (l.place, l.header_place);
     drop(t);
     let io = |e| ColonyError::io(path, e);
     let mut f = std::fs::OpenOptions::new()
@@ -435,6 +501,14 @@ pub fn repair_for_append(path: &Path) -> Result<Option<Damage>> {
     let len = f.seek(SeekFrom::End(0)).map_err(io)?;
     if pad_to > len {
         f.set_len(pad_to).map_err(io)?;
+    }
+    if place != header_place {
+        let mut h = [0u8; 32];
+        for (k, v) in place.iter().enumerate() {
+            h[8 * k..8 * k + 8].copy_from_slice(&v.to_ne_bytes());
+        }
+        f.seek(SeekFrom::Start(8)).map_err(io)?;
+        f.write_all(&h).map_err(io)?;
     }
     f.seek(SeekFrom::Start(first)).map_err(io)?;
     f.write_all(&vec![0u8; (idx_end - first) as usize])

@@ -62,8 +62,7 @@ pub fn default_out(input: &Path) -> Result<PathBuf> {
 
 /// Whether `dir` holds an in-run measurement (its phases.json has the in-run record).
 pub fn holds_in_run_analysis(dir: &Path) -> bool {
-    std::fs::read_to_string(dir.join(crate::output::PHASES))
-        .is_ok_and(|t| t.contains("\"in_run\""))
+    std::fs::read_to_string(dir.join(crate::output::PHASES)).is_ok_and(|t| t.contains("\"in_run\""))
 }
 
 fn frame_err(f: u64, e: colony_core::ColonyError) -> MeasureError {
@@ -89,6 +88,13 @@ pub fn analyze_trajectory(input: &Path, req: &TrajectoryRequest) -> Result<Analy
         return Err(MeasureError::Input(format!(
             "{} holds no complete frame (an empty or truncated trajectory)",
             path.display()
+        )));
+    }
+    if !traj.is_colony() {
+        return Err(MeasureError::Input(format!(
+            "{} holds no colony state (log/particles/position_f64): a GSD file from another program (schema `{}`) can only start a run, through init.kind = \"frame\"",
+            path.display(),
+            traj.schema()
         )));
     }
     let cfg = match &req.config {

@@ -173,12 +173,9 @@ impl Spec {
         }
         for a in &analysis {
             let sub = a.split_whitespace().next().unwrap_or("");
-            if sub.is_empty()
-                || matches!(sub, "run" | "sweep" | "example" | "bench")
-                || !sub.chars().all(|c| c.is_ascii_lowercase() || c == '-')
-            {
+            if !matches!(sub, "analyze" | "bulk" | "theory") {
                 return Err(err(format!(
-                    "analysis `{a}`: give a `colony` subcommand that takes a run directory, e.g. \"analyze\""
+                    "analysis `{a}`: give a `colony` subcommand that takes a run directory: analyze, bulk or theory"
                 )));
             }
         }

@@ -36,7 +36,7 @@ pub struct AnalyzeArgs {
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub fit_window: Option<Vec<f64>>,
     /// Bin width in σ.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub bin_width: Option<f64>,
     /// Blocks for the error bars.
     #[arg(long)]

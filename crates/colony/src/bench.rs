@@ -58,7 +58,9 @@ fn check(a: &BenchArgs) -> Result<()> {
         anyhow::bail!("--steps = 0: at least 1 timed step per measurement");
     }
     if let Some(&t) = a.threads.iter().find(|&&t| t == 0) {
-        anyhow::bail!("--threads = {t}: each thread count is at least 1 (a number of worker threads)");
+        anyhow::bail!(
+            "--threads = {t}: each thread count is at least 1 (a number of worker threads)"
+        );
     }
     for &t in &a.threads {
         crate::runcmd::check_threads(t)?;

@@ -27,28 +27,28 @@ pub struct BulkArgs {
     #[arg(long)]
     pub seed: Option<u32>,
     /// G values, one point each (in model.units of the file, reduced by default).
-    #[arg(long = "G", value_delimiter = ',')]
+    #[arg(long = "G", value_delimiter = ',', allow_hyphen_values = true)]
     pub g: Vec<f64>,
     /// ε values, combined with every G and v0.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub epsilon: Vec<f64>,
     /// Motility v0 values, combined with every G and ε.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub v0: Vec<f64>,
     /// Box side in σ, or Lx,Ly (overrides bulk.box).
-    #[arg(long = "box", value_delimiter = ',')]
+    #[arg(long = "box", value_delimiter = ',', allow_hyphen_values = true)]
     pub box_size: Vec<f64>,
     /// Averaging window of the fixed-area run in t·k_a (bulk.measure).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub measure: Option<f64>,
     /// Longest relaxation allowed in t·k_a (bulk.relax_max).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub relax_max: Option<f64>,
     /// Counting window of each barostat run in t·k_a (bulk.baro_measure).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub baro_measure: Option<f64>,
     /// Relaxation of each barostat run in t·k_a (bulk.baro_relax).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub baro_relax: Option<f64>,
     /// Imposed pressures as offsets from P_H, ε/σ² (bulk.offsets).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
@@ -68,7 +68,9 @@ pub struct BulkArgs {
 fn no_repeats(name: &str, v: &[f64]) -> Result<()> {
     for (i, x) in v.iter().enumerate() {
         if v[..i].contains(x) {
-            bail!("--{name} lists {x} twice: each value is one point (and one output folder), give it once");
+            bail!(
+                "--{name} lists {x} twice: each value is one point (and one output folder), give it once"
+            );
         }
     }
     Ok(())

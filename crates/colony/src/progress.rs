@@ -69,7 +69,8 @@ impl Observer for ProgressReporter {
                 b.set_position(p.step);
             }
             None => {
-                if self.last_log.elapsed().as_secs_f64() > 10.0 || p.step == p.total_steps {
+                // Every 10 s; the run's own summary line says the end.
+                if self.last_log.elapsed().as_secs_f64() > 10.0 && p.step < p.total_steps {
                     self.last_log = Instant::now();
                     eprintln!("step {}/{}  {}", p.step, p.total_steps, line(p));
                 }

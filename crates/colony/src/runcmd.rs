@@ -19,13 +19,13 @@ pub struct RunArgs {
     #[arg(long)]
     pub force: bool,
     /// Worker threads (results are identical for any number; 0: one per core).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub threads: usize,
     /// Random seed (overrides run.seed; recorded in config.toml and summary.json).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<u32>,
     /// Override the run length in steps (counted from step 0, also on a restart).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub steps: Option<u64>,
     /// Continue the run in this directory (or start from the last complete frame of
     /// this GSD file). With --out X, DIR is left as it is and the continued run goes to X.
@@ -142,6 +142,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
                 )
             };
             let t = open_restart(&traj)?;
+            let state = t.read(-1)?;
             let cfg = match &a.config {
                 Some(p) => Config::from_file(p)?,
                 None if dir.join(CONFIG).exists() => Config::from_file(&dir.join(CONFIG))?,
@@ -150,7 +151,6 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
                         .context("the trajectory holds no config; give one")?,
                 )?,
             };
-            let state = t.read(-1)?;
             drop(t);
             // Continue in place unless another --out is named.
             let resume = r.is_dir() && a.out.as_ref().is_none_or(|o| same_dir(o, r));

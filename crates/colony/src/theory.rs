@@ -32,7 +32,7 @@ pub struct TheoryArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Growth-layer width Δx in σ for Δk (the paper's estimate is 0.7).
-    #[arg(long, default_value_t = DEFAULT_DX)]
+    #[arg(long, default_value_t = DEFAULT_DX, allow_hyphen_values = true)]
     pub dx: f64,
     /// Measured expansion speed in σ·k_a, as V or V,ERR (overrides the analysis).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
@@ -42,10 +42,10 @@ pub struct TheoryArgs {
     pub dk_dx: Option<f64>,
     /// Strip half-width x0 (or colony radius) in σ; default: from the analysis, else a
     /// large colony (x0 ≫ λ).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub x0: Option<f64>,
     /// How deep into the colony to tabulate, σ (default: the measured extent, at least 6λ).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub depth: Option<f64>,
     /// Points of the predicted profiles.
     #[arg(long, default_value_t = 401)]
@@ -119,18 +119,17 @@ fn read_bulk(path: &Path) -> Result<Bulk> {
                 )
             });
         }
-        num(&v, alt)
-            .ok_or_else(|| {
-                anyhow!(
-                    "{}: missing `theory_input.{name}` (or `{}`){}",
-                    path.display(),
-                    alt.join("."),
-                    problems
-                        .as_ref()
-                        .map(|p| format!("; the bulk measurement reported: {p}"))
-                        .unwrap_or_default()
-                )
-            })
+        num(&v, alt).ok_or_else(|| {
+            anyhow!(
+                "{}: missing `theory_input.{name}` (or `{}`){}",
+                path.display(),
+                alt.join("."),
+                problems
+                    .as_ref()
+                    .map(|p| format!("; the bulk measurement reported: {p}"))
+                    .unwrap_or_default()
+            )
+        })
     };
     let opt = |name: &str, alt: &[&str]| -> Result<f64> {
         if ti.is_some() {
@@ -493,8 +492,12 @@ pub fn run(a: TheoryArgs) -> Result<()> {
     }
     let radial = measured.as_ref().is_some_and(|m| m.geometry == "colony");
     // Measured speed: --speed (reduced) over the analysis (already in σ/τ).
-    if let Some(&x) = a.speed.iter().find(|x| !(x.is_finite() && x.abs() <= MAX_SPEED)) {
-        bail!("--speed = {x}: a speed V (and error) with |V| <= {MAX_SPEED:e} σ·k_a");
+    if let Some(&x) = a
+        .speed
+        .iter()
+        .find(|x| !(x.is_finite() && x.abs() <= MAX_SPEED))
+    {
+        bail!("--speed = {x:e}: a speed V (and error) with |V| <= {MAX_SPEED:e} σ·k_a");
     }
     let speed: Option<(f64, f64)> = match a.speed.as_slice() {
         [] => measured.as_ref().and_then(|m| m.speed),
