@@ -475,8 +475,22 @@ fn scan(path: &Path, file: &mut std::fs::File) -> Result<Layout> {
 /// zeroed (GSD ends its index at the first zero entry) and a cut-off index or name list
 /// is padded with zeros. Returns the damage found, `None` for an intact file.
 pub fn repair_for_append(path: &Path) -> Result<Option<Damage>> {
+    keep_frames(path, None)
+}
+
+/// Like [`repair_for_append`], and also drops frames `keep..` (e.g. a last frame whose
+/// contents are unreadable) so a continued run appends after frame `keep - 1`.
+pub fn keep_frames(path: &Path, keep: Option<u64>) -> Result<Option<Damage>> {
     use std::io::{Seek, SeekFrom, Write};
-    let t = Trajectory::open(path)?;
+    let mut t = Trajectory::open(path)?;
+    if let Some(k) = keep.filter(|&k| k < t.frames) {
+        t.frames = k;
+        t.complete_entries = t.layout.entries.iter().filter(|e| e.frame < k).count() as u64;
+        t.damage.get_or_insert(Damage {
+            complete_frames: k,
+            reason: format!("frames from {k} on are dropped"),
+        });
+    }
     let Some(mut d) = t.damage.clone() else {
         return Ok(None);
     };

@@ -363,3 +363,40 @@ fn write_row(ts: &mut Ts, path: &PathBuf, sim: &Simulation) -> Result<()> {
         .and_then(|_| ts.w.flush())
         .map_err(|e| ColonyError::io(path, e))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_atomic_write_leaves_no_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        // The target is a directory: the rename fails after the temporary was written.
+        let target = dir.path().join("summary.json");
+        std::fs::create_dir(&target).unwrap();
+        std::fs::write(target.join("x"), "x").unwrap();
+        let e = write_atomic(&target, b"{}").unwrap_err();
+        assert!(e.to_string().contains("summary.json"), "{e}");
+        assert!(!dir.path().join("summary.tmp").exists());
+        // And into a missing directory: the error names the file, nothing is created.
+        let e = write_atomic(&dir.path().join("nope/summary.json"), b"{}").unwrap_err();
+        assert!(e.to_string().contains("nope/summary.json"), "{e}");
+    }
+
+    #[test]
+    fn frames_far_from_equilibrium_do_not_count_as_good() {
+        let cfg = Config::default();
+        let p = cfg.params().unwrap();
+        let mut st = crate::init::initial_state(&cfg, &p).unwrap();
+        let t_max = frame_temperature_bound(&p);
+        assert!(frame_is_sane(&st, p.mass, t_max));
+        // k_BT ≈ 2867 against 0.1, as after the blow-up in issue 15.
+        st.particles.vel[0] = [75.0, 0.0];
+        st.particles.vel[1] = [-75.0, 0.0];
+        assert!(!frame_is_sane(&st, p.mass, t_max));
+        st.particles.vel[0] = [0.0, 0.0];
+        st.particles.vel[1] = [0.0, 0.0];
+        st.particles.pos[0][0] = f64::NAN;
+        assert!(!frame_is_sane(&st, p.mass, t_max));
+    }
+}

@@ -130,6 +130,33 @@ fn open_restart(path: &Path) -> Result<Trajectory> {
     Ok(t)
 }
 
+fn t_frames(path: &Path) -> Result<u64> {
+    Ok(Trajectory::open(path)?.n_frames())
+}
+
+/// The last frame whose state reads and validates, saying so when it is not the last.
+fn last_readable(t: &Trajectory, path: &Path) -> Result<(colony_core::State, u64)> {
+    let n = t.n_frames();
+    let first_err = match t.read(-1) {
+        Ok(s) => return Ok((s, n.saturating_sub(1))),
+        Err(e) => e,
+    };
+    if !t.is_colony() || n < 2 {
+        return Err(first_err.into());
+    }
+    for f in (0..n - 1).rev() {
+        if let Ok(s) = t.read(f as i64) {
+            log::warn!(
+                "{}: the last frame is unreadable ({first_err}); restarting from frame {f} (step {}), later frames are dropped",
+                path.display(),
+                s.step
+            );
+            return Ok((s, f));
+        }
+    }
+    Err(first_err.into())
+}
+
 fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     let (mut cfg, state, out, resume) = match &a.restart {
         Some(r) => {
@@ -142,7 +169,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
                 )
             };
             let t = open_restart(&traj)?;
-            let state = t.read(-1)?;
+            let (state, last) = last_readable(&t, &traj)?;
             let cfg = match &a.config {
                 Some(p) => Config::from_file(p)?,
                 None if dir.join(CONFIG).exists() => Config::from_file(&dir.join(CONFIG))?,
@@ -159,6 +186,9 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
             } else {
                 a.out.clone().unwrap_or_else(|| PathBuf::from("colony-out"))
             };
+            if resume && last + 1 < t_frames(&traj)? {
+                colony_core::gsd_io::keep_frames(&traj, Some(last + 1))?;
+            }
             (cfg, Some(state), out, resume)
         }
         None => {

@@ -53,7 +53,7 @@ steps = 1500
 kind = "disk"
 radius = 3.0
 [output]
-trajectory_every = 250
+trajectory_every = 150
 timeseries_every = 250
 [measure]
 every = 50
@@ -348,6 +348,9 @@ fn bad_input_corpus() {
             "hang"
         } else if code == 0 && c.code != 0 {
             "silently accepted"
+        } else if c.code == 0 && code != 0 {
+            // Refuses what should work (e.g. a file whose earlier frames are intact).
+            "misleading"
         } else if c.code == 0 && !c.first.is_empty() && !first.contains(&c.first) {
             // Expected a warning on a run that goes on.
             "silently accepted"
