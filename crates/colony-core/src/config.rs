@@ -300,6 +300,13 @@ fn one() -> f64 {
     1.0
 }
 
+/// Run length when neither run.steps nor run.duration is given, in t·k_a (the
+/// built-in default run, `colony run` without a config, uses the same).
+pub const DEFAULT_DURATION: f64 = 6.0;
+
+/// Longest run accepted, in steps: far beyond any feasible run, so larger values are typos.
+pub const MAX_STEPS: u64 = 1_000_000_000_000;
+
 /// Validated parameters in simulation units; names follow MODEL.md.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct Params {
@@ -327,6 +334,25 @@ pub struct Params {
     pub barostat: Option<BarostatConfig>,
 }
 
+/// A TOML error as one line naming the line and the problem (toml's own text puts the
+/// problem several lines below "TOML parse error at ...").
+fn one_line(src: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(sp) => {
+            let b = src.as_bytes();
+            let line = b[..sp.start.min(b.len())]
+                .iter()
+                .filter(|&&c| c == b'\n')
+                .count()
+                + 1;
+            let text = src.lines().nth(line - 1).unwrap_or("").trim();
+            format!("line {line} (`{text}`): {msg}")
+        }
+        None => msg,
+    }
+}
+
 fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
     if v.is_finite() && ok {
         Ok(())
@@ -339,13 +365,13 @@ impl Config {
     /// Parses TOML; unknown keys and wrong types are errors naming the key. Model keys that
     /// are not given take the values of `model.preset`.
     pub fn from_toml_str(s: &str) -> Result<Self> {
-        let cfg: Config = toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))?;
+        let cfg: Config = toml::from_str(s).map_err(|e| ColonyError::Config(one_line(s, &e)))?;
         if cfg.model.preset == Preset::default() {
             return Ok(cfg);
         }
         // Another preset: its defaults under the keys the file gives.
         let table: toml::Table =
-            toml::from_str(s).map_err(|e| ColonyError::Config(e.to_string()))?;
+            toml::from_str(s).map_err(|e| ColonyError::Config(one_line(s, &e)))?;
         let mut model: toml::Table = toml::Table::try_from(ModelConfig::preset(cfg.model.preset))
             .map_err(|e| ColonyError::Config(e.to_string()))?;
         if let Some(toml::Value::Table(given)) = table.get("model") {
@@ -361,7 +387,8 @@ impl Config {
 
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let s = std::fs::read_to_string(path).map_err(|e| ColonyError::io(path, e))?;
-        Self::from_toml_str(&s).map_err(|e| ColonyError::Config(format!("{}: {e}", path.display())))
+        toml::from_str(&s)
+            .map_err(|e| ColonyError::Config(format!("{}: {}", path.display(), one_line(&s, &e))))
     }
 
     pub fn to_toml_string(&self) -> String {
@@ -375,12 +402,32 @@ impl Config {
             (Some(_), Some(_)) => Err(ColonyError::Config(
                 "give either run.steps or run.duration (t·k_a), not both".into(),
             )),
-            (Some(n), None) => Ok(n),
-            (None, Some(d)) => {
-                check("run.duration", d, d >= 0.0, "a duration in t·k_a >= 0")?;
-                Ok((d / (self.model.k_a * r.dt)).round() as u64)
+            (Some(n), None) => {
+                if n == 0 || n > MAX_STEPS {
+                    return Err(ColonyError::range(
+                        "run.steps",
+                        n,
+                        format!("1 <= steps <= {MAX_STEPS:e} (a run of at least one step)"),
+                    ));
+                }
+                Ok(n)
             }
-            (None, None) => Ok((10.0 / (self.model.k_a * r.dt)).round() as u64),
+            (None, d) => {
+                let d = d.unwrap_or(DEFAULT_DURATION);
+                check("run.duration", d, d > 0.0, "a duration in t·k_a > 0")?;
+                let n = (d / (self.model.k_a * r.dt)).round();
+                if !(n >= 1.0 && n <= MAX_STEPS as f64) {
+                    return Err(ColonyError::range(
+                        "run.duration",
+                        d,
+                        format!(
+                            "a duration of 1 to {MAX_STEPS:e} steps of Δt = {} at k_a = {} (here {n:e} steps)",
+                            r.dt, self.model.k_a
+                        ),
+                    ));
+                }
+                Ok(n as u64)
+            }
         }
     }
 
@@ -459,6 +506,9 @@ impl Config {
             None if gamma_b > 0.0 => 3.0 * m.kbt / gamma_b,
             None => 0.0,
         };
+        // Without motility the polarity is never used nor diffused (every cell keeps its
+        // θ), so the record says D_R = 0 rather than a rate that does not act.
+        let d_r = if m.v0 == 0.0 { 0.0 } else { d_r };
         let p = Params {
             dt: r.dt,
             mass: m.mass,
@@ -540,6 +590,13 @@ impl Config {
             (InitKind::Disk, _) => check("init.radius", i.radius, i.radius > 0.0, "radius > 0")?,
             (InitKind::Band, _) => check("init.width", i.width, i.width > 0.0, "width > 0")?,
             _ => {}
+        }
+        if self.output.timeseries_every == 0 {
+            return Err(ColonyError::range(
+                "output.timeseries_every",
+                0,
+                "timeseries_every >= 1 (steps between timeseries rows)",
+            ));
         }
         self.total_steps()?;
         Ok(p)

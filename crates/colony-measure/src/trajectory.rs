@@ -4,7 +4,7 @@
 
 use crate::analysis::{Analysis, Analyzer, Context};
 use crate::error::{MeasureError, Result};
-use crate::observer::{ANALYSIS_DIR, profile_needs};
+use crate::observer::profile_needs;
 use crate::options::MeasureOptions;
 use crate::sample::{Needs, Sample};
 use colony_core::gsd_io::Trajectory;
@@ -51,9 +51,18 @@ pub fn locate(input: &Path) -> Result<(PathBuf, PathBuf)> {
     }
 }
 
+/// Where `colony analyze` writes by default inside a run directory: beside the
+/// in-run `analysis/`, never over it (the two sample the run differently).
+pub const FRAMES_ANALYSIS_DIR: &str = "analysis-frames";
+
 /// The default output directory of an analysis of `input`.
 pub fn default_out(input: &Path) -> Result<PathBuf> {
-    Ok(locate(input)?.0.join(ANALYSIS_DIR))
+    Ok(locate(input)?.0.join(FRAMES_ANALYSIS_DIR))
+}
+
+/// Whether `dir` holds an in-run measurement (its phases.json has the in-run record).
+pub fn holds_in_run_analysis(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join(crate::output::PHASES)).is_ok_and(|t| t.contains("\"in_run\""))
 }
 
 fn frame_err(f: u64, e: colony_core::ColonyError) -> MeasureError {
@@ -65,10 +74,27 @@ pub fn analyze_trajectory(input: &Path, req: &TrajectoryRequest) -> Result<Analy
     let (dir, path) = locate(input)?;
     let traj = Trajectory::open(&path)?;
     let n = traj.n_frames();
+    if let Some(d) = traj.damage()
+        && n > 0
+    {
+        log::warn!(
+            "{} is damaged ({}): analysing its {n} complete frame(s), the last is frame {}",
+            path.display(),
+            d.reason,
+            n - 1
+        );
+    }
     if n == 0 {
         return Err(MeasureError::Input(format!(
             "{} holds no complete frame (an empty or truncated trajectory)",
             path.display()
+        )));
+    }
+    if !traj.is_colony() {
+        return Err(MeasureError::Input(format!(
+            "{} holds no colony state (log/particles/position_f64): a GSD file from another program (schema `{}`) can only start a run, through init.kind = \"frame\"",
+            path.display(),
+            traj.schema()
         )));
     }
     let cfg = match &req.config {
@@ -78,7 +104,7 @@ pub fn analyze_trajectory(input: &Path, req: &TrajectoryRequest) -> Result<Analy
             Some(t) => Config::from_toml_str(&t)?,
             None => {
                 return Err(MeasureError::Input(format!(
-                    "{} stores no config and {} has no {CONFIG}: give one with --config",
+                    "{} stores no config and {} has no {CONFIG}: put the run's config.toml beside it",
                     path.display(),
                     dir.display()
                 )));
