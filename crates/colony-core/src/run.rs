@@ -137,7 +137,7 @@ pub fn run(
         write_atomic(&out.join(CONFIG), cfg_text.as_bytes())?;
         TrajectoryWriter::create(&traj_path)?
     };
-    let mut ts = open_timeseries(&ts_path, resume, start_step)?;
+    let (mut ts, has_start_row) = open_timeseries(&ts_path, resume, start_step)?;
     let every_frame = cfg.output.trajectory_every;
     let every_ts = cfg.output.timeseries_every.max(1);
     let max_cells = cfg.run.max_cells as usize;
@@ -163,6 +163,11 @@ pub fn run(
         if frame_is_sane(&sim.state, p.mass, t_max) {
             last_good = last_frame;
         }
+        sim.virial = Some(observe::virial(sim));
+        write_row(&mut ts, &ts_path, sim)?;
+    } else if start_step == 0 && !has_start_row {
+        // Killed between its first frame and its first row: the row of step 0 is
+        // computed as the first run would have (the frame rebuilt, forces recomputed).
         sim.virial = Some(observe::virial(sim));
         write_row(&mut ts, &ts_path, sim)?;
     }
@@ -284,9 +289,12 @@ pub fn run(
     match result {
         Ok(()) => Ok(summary),
         Err(e) => Err(match e {
+            // The message starts with this error's own text; keep it once.
             ColonyError::BlowUp { step, reason } => ColonyError::BlowUp {
                 step,
-                reason: message.unwrap_or(reason),
+                reason: message
+                    .map(|m| m.replacen(&format!("simulation blew up at step {step}: "), "", 1))
+                    .unwrap_or(reason),
             },
             other => other,
         }),
@@ -315,9 +323,12 @@ struct Ts {
     w: std::io::BufWriter<std::fs::File>,
 }
 
-fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<Ts> {
+/// Opens the time series for appending; on a resume, keeps the rows up to the restart step
+/// and says whether the restart step's own row is among them.
+fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<(Ts, bool)> {
     let mut kept = String::from(TS_HEADER);
     kept.push('\n');
+    let mut has_start_row = false;
     if resume {
         // Keep rows up to the restart step; later rows belong to the part being redone.
         let old = std::fs::read_to_string(path).map_err(|e| ColonyError::io(path, e))?;
@@ -328,6 +339,7 @@ fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<Ts> {
             if step <= start_step && line.split(',').count() == TS_HEADER.split(',').count() {
                 kept.push_str(line);
                 kept.push('\n');
+                has_start_row |= step == start_step;
             }
         }
     }
@@ -336,9 +348,12 @@ fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<Ts> {
         .append(true)
         .open(path)
         .map_err(|e| ColonyError::io(path, e))?;
-    Ok(Ts {
-        w: std::io::BufWriter::new(f),
-    })
+    Ok((
+        Ts {
+            w: std::io::BufWriter::new(f),
+        },
+        has_start_row,
+    ))
 }
 
 fn write_row(ts: &mut Ts, path: &PathBuf, sim: &Simulation) -> Result<()> {

@@ -30,9 +30,17 @@ fn the_old_preset_restores_the_first_defaults_and_given_keys_win() {
         },
         old.model
     );
-    // D_R follows the friction through the Einstein relation D_R = 3 k_BT/(γ_b σ²).
-    let p = now.params().unwrap();
-    assert!((p.d_r - 3.0 * 0.1 / (0.2236 / 0.01)).abs() < 1e-12, "{}", p.d_r);
+    // D_R follows the friction through the Einstein relation D_R = 3 k_BT/(γ_b σ²) (where
+    // there is motility for it to act on).
+    let p = Config::from_toml_str("[model]\nv0 = 1.0\n")
+        .unwrap()
+        .params()
+        .unwrap();
+    assert!(
+        (p.d_r - 3.0 * 0.1 / (0.2236 / 0.01)).abs() < 1e-12,
+        "{}",
+        p.d_r
+    );
 }
 
 #[test]
