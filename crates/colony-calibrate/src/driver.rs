@@ -437,15 +437,7 @@ pub fn calibrate(
         // A best point well inside every goal needs no more refinement, only replicas.
         let settled = b.is_some_and(|i| res[i].iter().all(|r| r.z.abs() <= 0.5));
         if st.rounds < spec.refine.rounds && !settled {
-            let centre = b.map(|i| st.candidates[i].u.clone());
-            let width = search::trust_width(st.rounds + 1);
-            let model = Model::fit(
-                &spec.targets,
-                &st.candidates,
-                &res,
-                centre.as_deref(),
-                width,
-            );
+            let (model, centre, width) = model_about(spec, &st, &res, b);
             let gmax = spec.params.iter().map(|p| p.grid).max().unwrap_or(3).max(2);
             let min_dist = (0.25 / (gmax - 1) as f64).min(0.15 * width);
             let new = search::propose(
@@ -496,18 +488,23 @@ pub fn calibrate(
             continue;
         }
         st.save(out)?;
-        let centre = best(spec, &st, &res).map(|i| st.candidates[i].u.clone());
-        let width = search::trust_width(st.rounds + 1);
-        let model = Model::fit(
-            &spec.targets,
-            &st.candidates,
-            &res,
-            centre.as_deref(),
-            width,
-        );
+        let (model, _, _) = model_about(spec, &st, &res, best(spec, &st, &res));
         let rep = crate::report::write(spec, &st, &res, &model, out)?;
         return Ok(Outcome::Done(Box::new(rep)));
     }
+}
+
+/// The surrogate in the trust region of the next round about candidate `centre`.
+fn model_about(
+    spec: &CalSpec,
+    st: &State,
+    res: &[Vec<TargetResult>],
+    centre: Option<usize>,
+) -> (Model, Option<Vec<f64>>, f64) {
+    let c = centre.map(|i| st.candidates[i].u.clone());
+    let width = search::trust_width(st.rounds + 1);
+    let model = Model::fit(&spec.targets, &st.candidates, res, c.as_deref(), width);
+    (model, c, width)
 }
 
 /// The candidate with the least loss regardless of seeds.

@@ -35,7 +35,7 @@
 
 use crate::error::{CalError, Result};
 use colony_core::Config;
-use colony_sweep::spec::{get_path, set_path};
+use colony_sweep::spec::{get_path, resolve, set_path};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -310,21 +310,8 @@ fn table(raw: &toml::Table, key: &str) -> std::result::Result<toml::Table, Strin
 
 /// `[set]` tables may be written nested (`[set.model]`) or dotted (`"model.kBT"`).
 fn flat(t: &toml::Table) -> Vec<(String, toml::Value)> {
-    fn go(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
-        for (k, v) in t {
-            let p = if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
-            };
-            match v {
-                toml::Value::Table(s) => go(s, &p, out),
-                _ => out.push((p, v.clone())),
-            }
-        }
-    }
     let mut out = Vec::new();
-    go(t, "", &mut out);
+    colony_sweep::spec::flatten_set(t, "", &mut out);
     out
 }
 
@@ -695,15 +682,6 @@ fn target(
         goal,
         weight,
     })
-}
-
-fn resolve(dir: &Path, p: &str) -> PathBuf {
-    let p = Path::new(p);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        dir.join(p)
-    }
 }
 
 fn last_line(s: &str) -> String {

@@ -268,7 +268,8 @@ fn last_line(s: &str) -> String {
     }
 }
 
-fn resolve(dir: &Path, p: &str) -> PathBuf {
+/// A path relative to `dir` unless absolute.
+pub fn resolve(dir: &Path, p: &str) -> PathBuf {
     let p = Path::new(p);
     if p.is_absolute() {
         p.to_path_buf()
@@ -277,7 +278,8 @@ fn resolve(dir: &Path, p: &str) -> PathBuf {
     }
 }
 
-fn flatten_set(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
+/// Flattens nested tables into (dotted path, value) pairs.
+pub fn flatten_set(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
     for (k, v) in t {
         let path = if prefix.is_empty() {
             k.clone()
