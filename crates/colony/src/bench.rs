@@ -128,7 +128,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                     }
                     let tm = sim.timers;
                     eprintln!(
-                        "#   {np} particles, {t} threads: forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
+                        "#   {np} particles, {t} thread(s): forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
                         100.0 * tm.forces_all / tm.total(),
                         100.0 * tm.forces_dissipative / tm.total(),
                         100.0 * tm.neighbor / tm.total(),

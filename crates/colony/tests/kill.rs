@@ -58,11 +58,22 @@ fn frames(path: &Path) -> Vec<(u64, Vec<u64>)> {
     (0..t.n_frames())
         .map(|f| {
             let s = t.read(f as i64).unwrap();
-            let mut bits: Vec<u64> = s.particles.pos.iter().flatten().map(|x| x.to_bits()).collect();
+            let mut bits: Vec<u64> = s
+                .particles
+                .pos
+                .iter()
+                .flatten()
+                .map(|x| x.to_bits())
+                .collect();
             bits.extend(s.particles.vel.iter().flatten().map(|x| x.to_bits()));
             bits.extend(s.cells.theta.iter().map(|x| x.to_bits()));
             bits.extend(s.particles.id.iter().copied());
-            bits.extend([s.next_particle_id, s.next_cell_id, s.n_divisions, s.n_apoptoses]);
+            bits.extend([
+                s.next_particle_id,
+                s.next_cell_id,
+                s.n_divisions,
+                s.n_apoptoses,
+            ]);
             (s.step, bits)
         })
         .collect()
@@ -91,7 +102,13 @@ fn analysis(dir: &Path) -> Vec<(String, String)> {
 }
 
 /// Restarts `dir` in place and checks it against the uninterrupted `reference`.
-fn continue_and_compare(dir: &Path, reference: &Path, ref_frames: &[(u64, Vec<u64>)], ref_an: &[(String, String)], what: &str) {
+fn continue_and_compare(
+    dir: &Path,
+    reference: &Path,
+    ref_frames: &[(u64, Vec<u64>)],
+    ref_an: &[(String, String)],
+    what: &str,
+) {
     let o = colony()
         .args(["run", "--threads", "1", "--restart"])
         .arg(dir)
@@ -102,12 +119,18 @@ fn continue_and_compare(dir: &Path, reference: &Path, ref_frames: &[(u64, Vec<u6
     if !o.status.success() {
         // Only a file without any complete frame may refuse, and it must say so.
         assert!(
-            err.contains("no complete frame") || err.contains("not a GSD file") || err.contains("nothing is left to run"),
+            err.contains("no complete frame")
+                || err.contains("not a GSD file")
+                || err.contains("nothing is left to run"),
             "{what}: refused:\n{err}"
         );
         return;
     }
-    assert_eq!(frames(&dir.join("trajectory.gsd")), ref_frames, "{what}: trajectory differs");
+    assert_eq!(
+        frames(&dir.join("trajectory.gsd")),
+        ref_frames,
+        "{what}: trajectory differs"
+    );
     assert_eq!(
         std::fs::read_to_string(dir.join("timeseries.csv")).unwrap(),
         std::fs::read_to_string(reference.join("timeseries.csv")).unwrap(),
@@ -122,7 +145,10 @@ fn killed_runs_restart_bit_identically() {
     let root = tmp.path();
     std::fs::write(root.join("c.toml"), CFG).unwrap();
     let reference = root.join("ref");
-    ok(colony().args(["run", "--threads", "1", "--out"]).arg(&reference).arg(root.join("c.toml")));
+    ok(colony()
+        .args(["run", "--threads", "1", "--out"])
+        .arg(&reference)
+        .arg(root.join("c.toml")));
     let ref_frames = frames(&reference.join("trajectory.gsd"));
     assert_eq!(ref_frames.len(), 13);
     let ref_an = analysis(&reference);
@@ -143,7 +169,10 @@ fn killed_runs_restart_bit_identically() {
             Ok(t) => {
                 let n = t.n_frames() as usize;
                 for f in 0..n {
-                    assert!(t.read(f as i64).is_ok(), "{what}: frame {f} of {n} unreadable");
+                    assert!(
+                        t.read(f as i64).is_ok(),
+                        "{what}: frame {f} of {n} unreadable"
+                    );
                 }
                 if n > 0 {
                     assert!(t.damage().is_some(), "{what}: damage not reported");
@@ -157,7 +186,11 @@ fn killed_runs_restart_bit_identically() {
         }
         continue_and_compare(&d, &reference, &ref_frames, &ref_an, &what);
     }
-    assert!(restarted >= 15, "only {restarted} of {} cuts kept a frame", cuts.len());
+    assert!(
+        restarted >= 15,
+        "only {restarted} of {} cuts kept a frame",
+        cuts.len()
+    );
 
     // Real kills of a running `colony run`, at random moments.
     let mut killed = 0;

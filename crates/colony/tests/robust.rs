@@ -37,7 +37,10 @@ every = 50
 fn small_run(root: &Path) -> std::path::PathBuf {
     std::fs::write(root.join("c.toml"), SMALL).unwrap();
     let out = root.join("run");
-    ok(colony().args(["run", "--threads", "1", "--out"]).arg(&out).arg(root.join("c.toml")));
+    ok(colony()
+        .args(["run", "--threads", "1", "--out"])
+        .arg(&out)
+        .arg(root.join("c.toml")));
     out
 }
 
@@ -48,15 +51,27 @@ fn restart_records_the_new_seed_and_keeps_the_earlier_measurement() {
     let err = ok(colony()
         .args(["run", "--steps", "900", "--seed", "77", "--restart"])
         .arg(&run));
-    assert!(err.contains("the earlier measurement (up to step 600) is kept"), "{err}");
+    assert!(
+        err.contains("the earlier measurement (up to step 600) is kept"),
+        "{err}"
+    );
     let now = std::fs::read_to_string(run.join("config.toml")).unwrap();
     let before = std::fs::read_to_string(run.join("config.until-step-600.toml")).unwrap();
-    assert!(now.contains("seed = 77") && now.contains("steps = 900"), "{now}");
-    assert!(before.contains("seed = 1") && before.contains("steps = 600"), "{before}");
+    assert!(
+        now.contains("seed = 77") && now.contains("steps = 900"),
+        "{now}"
+    );
+    assert!(
+        before.contains("seed = 1") && before.contains("steps = 600"),
+        "{before}"
+    );
     let s = json(&run.join("summary.json"));
     assert_eq!(s["seed"], 77);
     assert_eq!(s["config"]["run"]["seed"], 77);
-    assert_eq!((s["start_step"].as_u64(), s["final_step"].as_u64()), (Some(600), Some(900)));
+    assert_eq!(
+        (s["start_step"].as_u64(), s["final_step"].as_u64()),
+        (Some(600), Some(900))
+    );
     // Both measurements are there, each saying its window.
     let old = json(&run.join("analysis.until-step-600/phases.json"));
     let new = json(&run.join("analysis/phases.json"));
@@ -75,9 +90,16 @@ fn restart_with_out_leaves_the_run_as_it_was() {
         .arg(&run)
         .arg("--out")
         .arg(&x));
-    assert_eq!(std::fs::read(run.join("trajectory.gsd")).unwrap(), traj, "the run was changed");
+    assert_eq!(
+        std::fs::read(run.join("trajectory.gsd")).unwrap(),
+        traj,
+        "the run was changed"
+    );
     let s = json(&x.join("summary.json"));
-    assert_eq!((s["start_step"].as_u64(), s["final_step"].as_u64()), (Some(600), Some(800)));
+    assert_eq!(
+        (s["start_step"].as_u64(), s["final_step"].as_u64()),
+        (Some(600), Some(800))
+    );
     let t = colony_core::gsd_io::Trajectory::open(&x.join("trajectory.gsd")).unwrap();
     assert_eq!(t.step(0).unwrap(), 600);
     // A second time into the same --out is refused: it holds a run now.
@@ -97,7 +119,10 @@ fn force_replaces_the_whole_run() {
     let tmp = tempfile::tempdir().unwrap();
     let run = small_run(tmp.path());
     std::fs::write(tmp.path().join("n.toml"), "[run]\nsteps = 30\n").unwrap();
-    ok(colony().args(["run", "--force", "--out"]).arg(&run).arg(tmp.path().join("n.toml")));
+    ok(colony()
+        .args(["run", "--force", "--out"])
+        .arg(&run)
+        .arg(tmp.path().join("n.toml")));
     // No stale measurement of the earlier run beside the new one.
     assert!(!run.join("analysis").exists());
     assert_eq!(json(&run.join("summary.json"))["final_step"], 30);
@@ -109,13 +134,19 @@ fn analyze_never_overwrites_the_in_run_measurement() {
     let run = small_run(tmp.path());
     let inrun = std::fs::read(run.join("analysis/phases.json")).unwrap();
     ok(colony().args(["analyze", "--no-plots"]).arg(&run));
-    assert_eq!(std::fs::read(run.join("analysis/phases.json")).unwrap(), inrun);
+    assert_eq!(
+        std::fs::read(run.join("analysis/phases.json")).unwrap(),
+        inrun
+    );
     assert!(run.join("analysis-frames/phases.json").exists());
     ok(colony()
         .args(["analyze", "--no-plots", "--force", "--out"])
         .arg(run.join("analysis"))
         .arg(&run));
-    assert_ne!(std::fs::read(run.join("analysis/phases.json")).unwrap(), inrun);
+    assert_ne!(
+        std::fs::read(run.join("analysis/phases.json")).unwrap(),
+        inrun
+    );
 }
 
 #[test]
@@ -124,22 +155,32 @@ fn a_run_stopped_by_max_cells_keeps_its_measurements() {
     let cfg = SMALL.replace("steps = 600", "steps = 4000\nmax_cells = 40");
     std::fs::write(tmp.path().join("m.toml"), cfg).unwrap();
     let out = tmp.path().join("m");
-    let err = ok(colony().args(["run", "--threads", "1", "--out"]).arg(&out).arg(tmp.path().join("m.toml")));
+    let err = ok(colony()
+        .args(["run", "--threads", "1", "--out"])
+        .arg(&out)
+        .arg(tmp.path().join("m.toml")));
     let s = json(&out.join("summary.json"));
     assert_eq!(s["status"], "max_cells");
     let stop = s["final_step"].as_u64().unwrap();
-    assert!(stop < 2000, "stopped at step {stop}, before the default window");
+    assert!(
+        stop < 2000,
+        "stopped at step {stop}, before the default window"
+    );
     assert!(err.contains("the window shrinks"), "{err}");
     let ph = json(&out.join("analysis/phases.json"));
     let text = ph.to_string();
-    assert!(text.contains("the window shrinks"), "warning not recorded: {text}");
+    assert!(
+        text.contains("the window shrinks"),
+        "warning not recorded: {text}"
+    );
     assert!(out.join("analysis/series.csv").exists());
 }
 
 #[test]
 fn no_config_and_an_empty_config_share_one_set_of_defaults() {
     let o = colony().args(["example", "colony"]).output().unwrap();
-    let example = colony_core::Config::from_toml_str(&String::from_utf8(o.stdout).unwrap()).unwrap();
+    let example =
+        colony_core::Config::from_toml_str(&String::from_utf8(o.stdout).unwrap()).unwrap();
     let empty = colony_core::Config::from_toml_str("").unwrap();
     assert_eq!(example.run, empty.run);
     assert_eq!(example.model, empty.model);
@@ -153,9 +194,19 @@ fn no_config_and_an_empty_config_share_one_set_of_defaults() {
 
 #[test]
 fn rotational_diffusion_is_recorded_only_where_it_acts() {
-    let still = colony_core::Config::from_toml_str("").unwrap().params().unwrap();
+    let still = colony_core::Config::from_toml_str("")
+        .unwrap()
+        .params()
+        .unwrap();
     assert_eq!(still.v0, 0.0);
     assert_eq!(still.d_r, 0.0, "no motility: the polarity never diffuses");
-    let motile = colony_core::Config::from_toml_str("[model]\nv0 = 1.0").unwrap().params().unwrap();
-    assert!((motile.d_r - 3.0 * 0.1 / 1.0).abs() < 1e-12, "D_R = 3 k_BT/γ_b: {}", motile.d_r);
+    let motile = colony_core::Config::from_toml_str("[model]\nv0 = 1.0")
+        .unwrap()
+        .params()
+        .unwrap();
+    assert!(
+        (motile.d_r - 3.0 * 0.1 / 1.0).abs() < 1e-12,
+        "D_R = 3 k_BT/γ_b: {}",
+        motile.d_r
+    );
 }
