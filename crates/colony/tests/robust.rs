@@ -152,7 +152,7 @@ fn analyze_never_overwrites_the_in_run_measurement() {
 #[test]
 fn a_run_stopped_by_max_cells_keeps_its_measurements() {
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = SMALL.replace("steps = 600", "steps = 4000\nmax_cells = 40");
+    let cfg = SMALL.replace("steps = 600", "steps = 4000\nmax_cells = 18");
     std::fs::write(tmp.path().join("m.toml"), cfg).unwrap();
     let out = tmp.path().join("m");
     let err = ok(colony()
@@ -182,7 +182,12 @@ fn no_config_and_an_empty_config_share_one_set_of_defaults() {
     let example =
         colony_core::Config::from_toml_str(&String::from_utf8(o.stdout).unwrap()).unwrap();
     let empty = colony_core::Config::from_toml_str("").unwrap();
-    assert_eq!(example.run, empty.run);
+    // The example spells out the default run length; an empty config gets it too.
+    let mut run = example.run.clone();
+    assert_eq!(run.duration, Some(colony_core::config::DEFAULT_DURATION));
+    run.duration = None;
+    assert_eq!(run, empty.run);
+    assert_eq!(example.total_steps().unwrap(), empty.total_steps().unwrap());
     assert_eq!(example.model, empty.model);
     assert_eq!(example.geometry, empty.geometry);
     assert_eq!(example.init, empty.init);
