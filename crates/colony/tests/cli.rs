@@ -108,7 +108,7 @@ fn blow_up_stops_with_a_message_and_keeps_the_last_good_frame() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
-        err.contains("blew up at step 1") && err.contains("last good frame (step 0)"),
+        err.contains("blew up at step 1") && err.contains("last good frame (step 0: finite"),
         "{err}"
     );
     let s: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
