@@ -96,10 +96,10 @@ fn bad_inputs_are_named_errors() {
     let mut req = with(MeasureOptions::default());
     req.config = Some(config(SHORT));
     let e = err(&plain, &req);
-    assert!(e.contains("missing or bad chunk"), "{e}");
-    // ... and without a config anywhere.
+    assert!(e.contains("holds no colony state"), "{e}");
+    // ... and without a config anywhere: the missing state is named first.
     let e = err(&plain, &with(MeasureOptions::default()));
-    assert!(e.contains("config"), "{e}");
+    assert!(e.contains("holds no colony state"), "{e}");
 
     // A window longer than the run.
     let e = err(
