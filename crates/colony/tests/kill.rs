@@ -6,7 +6,6 @@
 
 use colony_core::gsd_io::Trajectory;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::Duration;
 
 const CFG: &str = r#"
@@ -20,18 +19,8 @@ trajectory_every = 100
 timeseries_every = 50
 "#;
 
-fn colony() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_colony"));
-    c.env("RUST_LOG", "warn");
-    c
-}
-
-fn ok(c: &mut Command) -> String {
-    let o = c.output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "{c:?} failed:\n{err}");
-    err
-}
+mod common;
+use common::{colony, ok};
 
 /// A small deterministic generator for the kill points (fixed, so failures repeat).
 struct Lcg(u64);

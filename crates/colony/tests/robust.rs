@@ -2,24 +2,9 @@
 //! measurements, runs stopped by max_cells, one set of defaults, D_R without motility.
 
 use std::path::Path;
-use std::process::Command;
 
-fn colony() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_colony"));
-    c.env("RUST_LOG", "warn");
-    c
-}
-
-fn ok(c: &mut Command) -> String {
-    let o = c.output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "{c:?} failed:\n{err}");
-    err
-}
-
-fn json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
+mod common;
+use common::{colony, json, ok};
 
 const SMALL: &str = r#"
 [run]
