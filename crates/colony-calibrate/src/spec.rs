@@ -544,6 +544,11 @@ fn target(
         }
         set_path(&mut base, &path, v).map_err(|m| format!("set `{path}`: {m}"))?;
     }
+    // A searched key is set by every run; pinning it here keeps the target's identity (and
+    // a resumed calibration) independent of that key's default in this version.
+    for p in params {
+        set_path(&mut base, &p.path, toml::Value::Float(p.min))?;
+    }
     let probe = toml::to_string(&base).map_err(|e| e.to_string())?;
     let cfg = Config::from_toml_str(&probe).map_err(|e| format!("config: {e}"))?;
     cfg.params().map_err(|e| format!("config: {e}"))?;
