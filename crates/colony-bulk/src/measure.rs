@@ -363,7 +363,7 @@ fn homeostatic_inner(
     h.cost = r.cost;
     h.blocks = r.blocks.clone();
     let relaxed = (failure.is_none()).then(|| Relaxed {
-        state: r.sim.state.clone(),
+        state: r.sim.state().clone(),
         params: p,
     });
     Ok((h, relaxed))
@@ -492,8 +492,8 @@ pub fn growth_run(
         w.last().map_or(nb_relax as f64 * o.block, |b| b.t_ka),
     ];
     g.window_blocks = w.len();
-    g.cells_end = r.sim.state.cells.len();
-    g.area_end = r.sim.state.sim_box.area().unwrap_or(f64::NAN);
+    g.cells_end = r.sim.state().cells.len();
+    g.area_end = r.sim.state().sim_box.area().unwrap_or(f64::NAN);
     if w.len() >= 2 {
         let pres: Vec<f64> = w.iter().map(|b| b.pressure).collect();
         g.pressure = Quantity::from_mean(&stats::block_mean(&pres), U_P);

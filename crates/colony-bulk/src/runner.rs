@@ -124,9 +124,9 @@ impl<'a> Runner<'a> {
         l_min: f64,
         progress: ProgressFn<'a>,
     ) -> Self {
-        let st = &sim.state;
+        let st = sim.state();
         let area = st.sim_box.area().unwrap_or(f64::NAN);
-        let p0 = sim.params.barostat.as_ref().map(|b| b.p0);
+        let p0 = sim.params().barostat.as_ref().map(|b| b.p0);
         // The barostat computes the virial every step anyway: sample all of them.
         let sample_every = if p0.is_some() { 1 } else { opts.sample_every };
         Runner {
@@ -159,8 +159,8 @@ impl<'a> Runner<'a> {
     }
 
     pub fn t_ka(&self) -> f64 {
-        let p = &self.sim.params;
-        (self.sim.state.step - self.start_step) as f64 * p.dt * p.k_a
+        let p = self.sim.params();
+        (self.sim.state().step - self.start_step) as f64 * p.dt * p.k_a
     }
 
     fn engine(&self, e: colony_core::ColonyError) -> BulkError {
@@ -179,12 +179,12 @@ impl<'a> Runner<'a> {
     }
 
     fn run_blocks_inner(&mut self, n: usize) -> Result<Option<EarlyStop>> {
-        let dt = self.sim.params.dt;
+        let dt = self.sim.params().dt;
         let max_cells = (self.opts.max_growth * self.cells_start as f64).ceil() as usize;
         let t_start = Instant::now();
         let ps_start = self.cost.particle_steps;
         for _ in 0..n {
-            let st = &self.sim.state;
+            let st = self.sim.state();
             let (d0, a0) = (st.n_divisions, st.n_apoptoses);
             let mut b = Block {
                 step: 0,
@@ -203,20 +203,20 @@ impl<'a> Runner<'a> {
             let mut early = None;
             let mut done = 0u64;
             for _ in 0..self.block_steps {
-                let next = self.sim.state.step + 1;
+                let next = self.sim.state().step + 1;
                 let sample = next.is_multiple_of(self.sample_every);
-                self.sim.want_virial = sample;
+                self.sim.set_want_virial(sample);
                 // The virial of a step is taken before the barostat rescales the box.
-                let area = self.sim.state.sim_box.area().unwrap_or(f64::NAN);
-                self.cost.particle_steps += self.sim.state.particles.len() as f64;
+                let area = self.sim.state().sim_box.area().unwrap_or(f64::NAN);
+                self.cost.particle_steps += self.sim.state().particles.len() as f64;
                 self.sim.step().map_err(|e| self.engine(e))?;
                 self.cost.steps += 1;
                 done += 1;
-                let st = &self.sim.state;
+                let st = self.sim.state();
                 let cells = st.cells.len();
                 b.cell_time += cells as f64 * dt;
                 b.area_mean += st.sim_box.area().unwrap_or(f64::NAN);
-                if sample && let Some(v) = &self.sim.virial {
+                if sample && let Some(v) = self.sim.virial() {
                     let pv = v.pressure(area);
                     b.pressure += pv;
                     b.pressure_var += pv * pv;
@@ -266,7 +266,7 @@ impl<'a> Runner<'a> {
                     break;
                 }
             }
-            let st = &self.sim.state;
+            let st = self.sim.state();
             let m = done as f64;
             b.step = st.step;
             b.t_ka = self.t_ka();

@@ -97,7 +97,7 @@ fn barostat_holds_a_non_growing_tissue_at_the_imposed_pressure() {
                 "the offset c·Var(P)/2 = {offset} should be resolved"
             );
         }
-        st = r.sim.state.clone();
+        st = r.sim.state().clone();
     }
     let area = st.sim_box.area().unwrap();
     assert!(

@@ -387,8 +387,11 @@ impl Config {
 
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let s = std::fs::read_to_string(path).map_err(|e| ColonyError::io(path, e))?;
-        toml::from_str(&s)
-            .map_err(|e| ColonyError::Config(format!("{}: {}", path.display(), one_line(&s, &e))))
+        // Through from_toml_str: a file's model.preset must take effect as a string's does.
+        Self::from_toml_str(&s).map_err(|e| match e {
+            ColonyError::Config(m) => ColonyError::Config(format!("{}: {m}", path.display())),
+            other => other,
+        })
     }
 
     pub fn to_toml_string(&self) -> String {
@@ -429,6 +432,46 @@ impl Config {
                 Ok(n as u64)
             }
         }
+    }
+
+    /// Checks the box of a state taken from a frame (a restart) against this config's
+    /// geometry: the same periodic axes, and the same periodic lengths unless a barostat
+    /// changes them or `init.kind = "frame"` keeps the frame's box.
+    pub fn check_state_box(&self, st: &crate::State) -> Result<()> {
+        let want = crate::init::sim_box(self);
+        let periodic = |b: &crate::geometry::SimBox| [b.l[0].is_some(), b.l[1].is_some()];
+        if periodic(&want) != periodic(&st.sim_box) {
+            let kind = match periodic(&st.sim_box) {
+                [true, true] => "bulk",
+                [false, true] => "strip",
+                [false, false] => "colony",
+                [true, false] => "periodic in x only",
+            };
+            return Err(ColonyError::Config(format!(
+                "geometry.kind = \"{}\" but the frame's box is {kind} ({:?})",
+                match self.geometry.kind {
+                    GeometryKind::Bulk => "bulk",
+                    GeometryKind::Strip => "strip",
+                    GeometryKind::Colony => "colony",
+                },
+                st.sim_box.l
+            )));
+        }
+        if self.barostat.is_some() || self.init.kind == InitKind::Frame {
+            return Ok(());
+        }
+        for (k, name) in ["geometry.Lx", "geometry.Ly"].iter().enumerate() {
+            if let (Some(a), Some(b)) = (want.l[k], st.sim_box.l[k])
+                && (a - b).abs() > 1e-9 * a.abs().max(1.0)
+            {
+                return Err(ColonyError::range(
+                    name,
+                    a,
+                    format!("the frame's box length {b} (set {name} = {b}, or add a [barostat])"),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Converts to simulation units and checks every range.
@@ -604,6 +647,78 @@ impl Config {
 }
 
 impl Params {
+    /// Checks parameters set directly (not from a config), in simulation units: the
+    /// same ranges as [`Config::params`] with the field names of [`Params`].
+    pub fn validate(&self) -> Result<()> {
+        check("params.dt", self.dt, self.dt > 0.0, "Δt > 0 (in τ)")?;
+        check("params.mass", self.mass, self.mass > 0.0, "m > 0")?;
+        for (f, v) in [
+            ("params.k_a", self.k_a),
+            ("params.kbt", self.kbt),
+            ("params.g", self.g),
+            ("params.epsilon", self.epsilon),
+            ("params.v0", self.v0),
+            ("params.gamma_c", self.gamma_c),
+            ("params.gamma_t", self.gamma_t),
+            ("params.gamma_b", self.gamma_b),
+            ("params.sigma_bar", self.sigma_bar),
+            ("params.d_r", self.d_r),
+        ] {
+            check(f, v, v >= 0.0, ">= 0")?;
+        }
+        let r_m = elj::R_M;
+        check(
+            "params.r_pp",
+            self.r_pp,
+            self.r_pp > r_m + self.sigma_bar,
+            &format!("R_PP > r_m + σ̄ = {:.4}", r_m + self.sigma_bar),
+        )?;
+        check(
+            "params.r_c",
+            self.r_c,
+            !self.division || (self.r_c >= r_m && self.r_c < r_m + self.sigma_bar),
+            &format!(
+                "r_c on the ELJ plateau [{:.4}, {:.4}) σ",
+                r_m,
+                r_m + self.sigma_bar
+            ),
+        )?;
+        check(
+            "params.r_d",
+            self.r_d,
+            self.r_d > 0.0 && self.r_d < 0.1,
+            "0 < r_d < 0.1 σ",
+        )?;
+        check(
+            "params.skin",
+            self.skin,
+            self.skin > 0.0 && self.skin <= 2.0,
+            "0 < skin <= 2 σ",
+        )?;
+        if let Some(b) = &self.barostat {
+            check("barostat.P0", b.p0, true, "a finite pressure")?;
+            check("barostat.beta_t", b.beta_t, b.beta_t > 0.0, "β_T > 0")?;
+            check("barostat.t_p", b.t_p, b.t_p > 0.0, "t_P > 0 (in τ)")?;
+        }
+        self.check_time_step()
+    }
+
+    /// The cell list needs three cells of R_PP + skin along every periodic axis.
+    pub fn check_box(&self, st: &crate::State) -> Result<()> {
+        let lmin = 3.0 * (self.r_pp + self.skin);
+        for (k, l) in st.sim_box.l.iter().enumerate() {
+            if let Some(l) = *l {
+                check(
+                    ["box.Lx", "box.Ly"][k],
+                    l,
+                    l >= lmin,
+                    &format!("a periodic length >= 3·(R_PP + skin) = {lmin:.3}σ"),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
     /// Explicit integration is stable only when Δt resolves the fastest relaxation.
     fn check_time_step(&self) -> Result<()> {
         let dt = self.dt;

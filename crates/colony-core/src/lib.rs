@@ -1,14 +1,44 @@
 //! `colony-core`: the simulation engine of `colony` — growing two-particle cells with
 //! extended-LJ adhesion, a DPD thermostat, substrate friction and active-Brownian
-//! motility, integrated with DPD-VV. MODEL.md is the specification; names follow it.
+//! motility, integrated with DPD-VV (the model document, docs/model.md, is the
+//! specification; names follow it).
+//!
+//! The public surface: [`Config`] (TOML input, validated into [`Params`]), [`State`]
+//! (particles and cells with stable ids), [`Simulation`] (steps them on a
+//! [`backend::Backend`], and reports forces by part, virial and energies), [`run::run`]
+//! (a run with its output files), [`gsd_io`] (trajectories) and [`observe`].
+//!
+//! ```
+//! use colony_core::{Config, Simulation};
+//! let cfg = Config::from_toml_str(r#"
+//! [geometry]
+//! kind = "bulk"
+//! Lx = 12.0
+//! Ly = 12.0
+//! [init]
+//! kind = "fill"
+//! "#).unwrap();
+//! let mut sim = Simulation::from_config(&cfg).unwrap();
+//! sim.set_want_virial(true);
+//! for _ in 0..50 {
+//!     sim.step().unwrap();
+//! }
+//! let area = sim.state().sim_box.area().unwrap();
+//! let p = sim.virial().unwrap().pressure(area);
+//! assert!(p.is_finite());
+//! ```
 
+pub mod backend;
+mod barostat;
 pub mod config;
 pub mod error;
+pub mod events;
 pub mod forces;
 pub mod geometry;
 pub mod gsd_io;
 pub mod init;
-pub mod neighbor;
+mod integrator;
+pub(crate) mod neighbor;
 pub mod observe;
 pub mod rng;
 pub mod run;
@@ -17,6 +47,7 @@ pub mod state;
 
 pub use config::{Config, Params, Preset};
 pub use error::{ColonyError, Result};
+pub use events::StepInfo;
 pub use simulation::Simulation;
 pub use state::State;
 

@@ -101,15 +101,6 @@ impl NeighborList {
         self.independent
     }
 
-    /// All listed pairs, stripe by stripe.
-    pub fn pairs(&self) -> impl Iterator<Item = &[u32; 2]> {
-        self.stripes.iter().flatten()
-    }
-
-    pub fn n_pairs(&self) -> usize {
-        self.stripes.iter().map(Vec::len).sum()
-    }
-
     /// The stripe of a pair joining rows ra and rb (adjacent, or last and first).
     /// Marks the stripes that can hold pairs of the given particles: those of their row
     /// and of the row below.
@@ -471,3 +462,7 @@ impl NeighborList {
         Ok(())
     }
 }
+
+#[cfg(test)]
+#[path = "neighbor_tests.rs"]
+mod tests;

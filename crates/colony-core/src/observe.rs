@@ -1,4 +1,6 @@
-//! Scalar observables of the timeseries: kinetic temperature, virial pressure, extent.
+//! Scalar observables of the time series: kinetic temperature, virial pressure, extent.
+//! Those that need the forces (virial, potential energy, force parts) are methods of
+//! [`crate::Simulation`], computed by its backend.
 
 use crate::state::State;
 use rayon::prelude::*;
@@ -17,11 +19,11 @@ impl Virial {
     }
 }
 
-fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+pub(crate) fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
 }
 
-fn outer(r: [f64; 2], f: [f64; 2]) -> [f64; 4] {
+pub(crate) fn outer(r: [f64; 2], f: [f64; 2]) -> [f64; 4] {
     [r[0] * f[0], r[0] * f[1], r[1] * f[0], r[1] * f[1]]
 }
 
@@ -36,20 +38,23 @@ fn chunked_sum<F: Fn(usize) -> [f64; 4] + Sync>(n: usize, f: F) -> [f64; 4] {
     parts.into_iter().fold([0.0; 4], add4)
 }
 
-/// Total virial of the current forces; kinetic part relative to the mean velocity.
-pub fn virial(sim: &crate::Simulation) -> Virial {
-    let w = per_particle_virial(sim);
+/// The total virial from per-particle pair virials `w`; the kinetic part relative to
+/// the mean velocity.
+pub(crate) fn total_virial(st: &State, mass: f64, w: &[[f64; 4]]) -> Virial {
     let pair = chunked_sum(w.len(), |i| w[i]);
-    let st = &sim.state;
     let vm = mean_velocity(st);
     let vel = &st.particles.vel;
-    let mass = sim.params.mass;
     let kinetic = chunked_sum(vel.len(), |i| {
         let u = [vel[i][0] - vm[0], vel[i][1] - vm[1]];
         let k = outer(u, u);
         [mass * k[0], mass * k[1], mass * k[2], mass * k[3]]
     });
     Virial { pair, kinetic }
+}
+
+/// The pair virial of given pair forces: Σ r ⊗ F, [xx, xy, yx, yy].
+pub fn pair_virial(terms: impl Iterator<Item = ([f64; 2], [f64; 2])>) -> [f64; 4] {
+    terms.fold([0.0; 4], |acc, (r, f)| add4(acc, outer(r, f)))
 }
 
 pub fn mean_velocity(state: &State) -> [f64; 2] {
@@ -107,57 +112,4 @@ pub fn extent(state: &State) -> (f64, f64) {
             (r, std::f64::consts::PI * r * r)
         }
     }
-}
-
-/// Per-particle pair virial W_i = ½ Σ_j r_ij ⊗ F_ij as [xx, xy, yx, yy], over all pair
-/// forces (ELJ, growth, pair dissipative and random) of the current state: F^C and F^R
-/// at the positions, keyed by the state's step, F^D with its velocities — exactly the
-/// forces the last step applied. A loaded state needs [`crate::Simulation::prepare`].
-pub fn per_particle_virial(sim: &crate::Simulation) -> Vec<[f64; 4]> {
-    let st = &sim.state;
-    let k = sim.kernel();
-    let view = crate::forces::PairView {
-        pos: &st.particles.pos,
-        vel: &st.particles.vel,
-        ids: &st.particles.id,
-        bx: &st.sim_box,
-    };
-    let cells = &st.cells;
-    let buf = &sim.buf;
-    let cell_of = &st.particles.cell;
-    let pos = view.pos;
-    let mut w: Vec<[f64; 4]> = (0..st.particles.len())
-        .into_par_iter()
-        .map(|i| {
-            let c = cell_of[i] as usize;
-            let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
-            let r = st
-                .sim_box
-                .min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
-            let f = [
-                buf.cell_cr[c][0] + buf.cell_d[c][0],
-                buf.cell_cr[c][1] + buf.cell_d[c][1],
-            ];
-            outer([0.5 * r[0], 0.5 * r[1]], f)
-        })
-        .collect();
-    let sw = crate::forces::Shared::new(&mut w);
-    let step = st.step;
-    sim.nlist.for_each_group(|i, js, _, _| {
-        for p in js {
-            let j = p[1] as usize;
-            if let Some(pf) = k.pair(&view, i, j, step, true) {
-                let f = [pf.cr[0] + pf.d[0], pf.cr[1] + pf.d[1]];
-                let h = outer([0.5 * pf.r[0], 0.5 * pf.r[1]], f);
-                // SAFETY: for_each_group never runs two groups sharing a particle at once.
-                unsafe {
-                    let wi = sw.at(i);
-                    *wi = add4(*wi, h);
-                    let wj = sw.at(j);
-                    *wj = add4(*wj, h);
-                }
-            }
-        }
-    });
-    w
 }

@@ -120,7 +120,7 @@ pub fn run(
     let cfg_text = cfg.to_toml_string();
     let traj_path = out.join(TRAJECTORY);
     let ts_path = out.join(TIMESERIES);
-    let start_step = sim.state.step;
+    let start_step = sim.state().step;
     let mut traj = if resume {
         // Record what runs now; a different earlier config is kept beside it.
         let cfg_path = out.join(CONFIG);
@@ -141,7 +141,7 @@ pub fn run(
     let every_frame = cfg.output.trajectory_every;
     let every_ts = cfg.output.timeseries_every.max(1);
     let max_cells = cfg.run.max_cells as usize;
-    let p = sim.params.clone();
+    let p = sim.params().clone();
     let mut last_frame = if resume { Some(start_step) } else { None };
     // The last frame written that passed the sanity check: after a blow-up the last
     // frame written may already be far from equilibrium.
@@ -153,46 +153,47 @@ pub fn run(
     let mut status = "completed".to_string();
     let mut message = None;
 
-    sim.want_virial = true;
+    sim.set_want_virial(true);
     sim.prepare()?;
     if !resume {
-        traj.write(&sim.state, Some(&cfg_text))?;
+        traj.write(sim.state(), Some(&cfg_text))?;
         sim.invalidate_forces();
         sim.prepare()?;
-        last_frame = Some(sim.state.step);
-        if frame_is_sane(&sim.state, p.mass, t_max) {
+        last_frame = Some(sim.state().step);
+        if frame_is_sane(sim.state(), p.mass, t_max) {
             last_good = last_frame;
         }
-        sim.virial = Some(observe::virial(sim));
+        sim.refresh_virial();
         write_row(&mut ts, &ts_path, sim)?;
     } else if start_step == 0 && !has_start_row {
         // Killed between its first frame and its first row: the row of step 0 is
         // computed as the first run would have (the frame rebuilt, forces recomputed).
-        sim.virial = Some(observe::virial(sim));
+        sim.refresh_virial();
         write_row(&mut ts, &ts_path, sim)?;
     }
     let result: Result<()> = (|| {
-        while sim.state.step < total_steps {
-            let next = sim.state.step + 1;
-            sim.want_virial =
-                next.is_multiple_of(every_ts) || next == total_steps || obs.wants_virial(next);
-            let n_before = sim.state.particles.len();
+        while sim.state().step < total_steps {
+            let next = sim.state().step + 1;
+            sim.set_want_virial(
+                next.is_multiple_of(every_ts) || next == total_steps || obs.wants_virial(next),
+            );
+            let n_before = sim.state().particles.len();
             sim.step()?;
             particle_steps += n_before as f64;
             obs.after_step(sim)?;
-            let s = sim.state.step;
+            let s = sim.state().step;
             let last = s == total_steps;
             if s.is_multiple_of(every_ts) || last {
                 write_row(&mut ts, &ts_path, sim)?;
             }
-            let extinct = sim.state.cells.is_empty();
-            let too_many = sim.state.cells.len() > max_cells;
+            let extinct = sim.state().cells.is_empty();
+            let too_many = sim.state().cells.len() > max_cells;
             if ((every_frame > 0 && s.is_multiple_of(every_frame)) || last || too_many) && !extinct
             {
-                traj.write(&sim.state, None)?;
+                traj.write(sim.state(), None)?;
                 // Rebuild and recompute now, exactly as a restart from this frame will.
                 last_frame = Some(s);
-                if frame_is_sane(&sim.state, p.mass, t_max) {
+                if frame_is_sane(sim.state(), p.mass, t_max) {
                     last_good = last_frame;
                 }
                 sim.invalidate_forces();
@@ -207,7 +208,7 @@ pub fn run(
                 status = "max_cells".into();
                 message = Some(format!(
                     "stopped at step {s}: {} cells > run.max_cells = {max_cells}",
-                    sim.state.cells.len()
+                    sim.state().cells.len()
                 ));
                 break;
             }
@@ -215,13 +216,13 @@ pub fn run(
                 last_progress = Instant::now();
                 let el = t0.elapsed().as_secs_f64();
                 let rate = particle_steps / el.max(1e-9);
-                let left = (total_steps - s) as f64 * sim.state.particles.len() as f64;
+                let left = (total_steps - s) as f64 * sim.state().particles.len() as f64;
                 obs.progress(&Progress {
                     step: s,
                     start_step,
                     total_steps,
                     t_ka: s as f64 * p.dt * p.k_a,
-                    cells: sim.state.cells.len(),
+                    cells: sim.state().cells.len(),
                     particle_steps_per_s: rate,
                     eta_s: left / rate.max(1e-9),
                 });
@@ -253,7 +254,7 @@ pub fn run(
         });
     }
     let wall = t0.elapsed().as_secs_f64();
-    let st = &sim.state;
+    let st = sim.state();
     let summary = RunSummary {
         status,
         message: message.clone(),
@@ -272,7 +273,7 @@ pub fn run(
         wall_time_s: wall,
         particle_steps,
         particle_steps_per_s: particle_steps / wall.max(1e-9),
-        neighbor_builds: sim.nlist.builds,
+        neighbor_builds: sim.stats().neighbor_builds,
         last_frame_step: last_frame,
         config: cfg.clone(),
         params_simulation_units: p,
@@ -357,10 +358,10 @@ fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<(Ts, bo
 }
 
 fn write_row(ts: &mut Ts, path: &PathBuf, sim: &Simulation) -> Result<()> {
-    let st = &sim.state;
-    let p = &sim.params;
+    let st = sim.state();
+    let p = sim.params();
     let (extent, area) = observe::extent(st);
-    let pressure = sim.virial.map(|v| v.pressure(area)).unwrap_or(f64::NAN);
+    let pressure = sim.virial().map(|v| v.pressure(area)).unwrap_or(f64::NAN);
     let line = format!(
         "{},{},{},{},{},{},{},{},{},{}\n",
         st.step,

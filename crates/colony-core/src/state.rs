@@ -266,6 +266,41 @@ impl State {
     pub fn check_consistency(&self) -> Result<()> {
         let bad = |m: String| Err(ColonyError::Config(format!("inconsistent state: {m}")));
         let p = &self.particles;
+        // The force passes index every array by particle or cell: equal lengths first.
+        let n = p.id.len();
+        if [
+            p.pos.len(),
+            p.vel.len(),
+            p.f_cr.len(),
+            p.f_d.len(),
+            p.cell.len(),
+        ]
+        .iter()
+        .any(|&l| l != n)
+        {
+            return bad(format!("particle arrays of unequal lengths (ids: {n})"));
+        }
+        let cs = &self.cells;
+        let nc = cs.id.len();
+        if [
+            cs.a.len(),
+            cs.b.len(),
+            cs.theta.len(),
+            cs.birth_step.len(),
+            cs.parent.len(),
+            cs.generation.len(),
+        ]
+        .iter()
+        .any(|&l| l != nc)
+        {
+            return bad(format!("cell arrays of unequal lengths (ids: {nc})"));
+        }
+        if let Some(i) = p.cell.iter().position(|&c| c as usize >= nc) {
+            return bad(format!(
+                "particle {} names cell index {} of {nc}",
+                p.id[i], p.cell[i]
+            ));
+        }
         for c in 0..self.cells.len() {
             let (a, b) = (self.cells.a[c] as usize, self.cells.b[c] as usize);
             if a >= p.len() || b >= p.len() || p.cell[a] as usize != c || p.cell[b] as usize != c {

@@ -22,8 +22,8 @@ pub fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 }
 
 pub fn momentum(s: &Simulation) -> [f64; 2] {
-    let m = s.params.mass;
-    s.state
+    let m = s.params().mass;
+    s.state()
         .particles
         .vel
         .iter()

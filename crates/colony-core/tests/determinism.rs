@@ -54,7 +54,7 @@ fn run_with(threads: usize, toml: &str, steps: u64, isa: Isa) -> State {
         for _ in 0..steps {
             s.step().expect("step");
         }
-        s.state
+        s.into_state()
     })
 }
 
@@ -217,9 +217,9 @@ fn stepping_a_loaded_state_directly_works() {
     for _ in 0..50 {
         s.step().unwrap();
     }
-    let mut t = Simulation::new(s.params.clone(), s.state.clone()).unwrap();
+    let mut t = Simulation::new(s.params().clone(), s.state().clone()).unwrap();
     for _ in 0..20 {
         t.step().unwrap();
     }
-    assert_eq!(t.state.step, 70);
+    assert_eq!(t.state().step, 70);
 }

@@ -64,7 +64,7 @@ struct Hasher {
 
 impl Observer for Hasher {
     fn after_step(&mut self, sim: &Simulation) -> Result<()> {
-        let st = (&sim.state);
+        let st = sim.state();
         if st.step.is_multiple_of(self.every) {
             self.lines.push(format!(
                 "{} {} {:016x}",
@@ -86,7 +86,11 @@ fn trace(cfg: &Config, every: u64) -> Vec<String> {
     let steps = cfg.total_steps().unwrap();
     let mut obs = Hasher {
         every,
-        lines: vec![format!("0 {} {:016x}", (&sim.state).cells.len(), state_hash((&sim.state)))],
+        lines: vec![format!(
+            "0 {} {:016x}",
+            sim.state().cells.len(),
+            state_hash(sim.state())
+        )],
     };
     run::run(cfg, &mut sim, dir.path(), steps, false, 1, &mut obs).unwrap();
     // The time series holds k_BT and the virial pressure: the observables, too.
@@ -108,9 +112,16 @@ fn check(name: &str, cfg: &str, every: u64) {
     }
     let want = std::fs::read_to_string(&path).unwrap();
     for (k, (g, w)) in got.lines().zip(want.lines()).enumerate() {
-        assert_eq!(g, w, "{name}: first difference at checkpoint {k} (step cells hash)");
+        assert_eq!(
+            g, w,
+            "{name}: first difference at checkpoint {k} (step cells hash)"
+        );
     }
-    assert_eq!(got.lines().count(), want.lines().count(), "{name}: checkpoints");
+    assert_eq!(
+        got.lines().count(),
+        want.lines().count(),
+        "{name}: checkpoints"
+    );
 }
 
 /// The default run (colony from one cell at the calibrated defaults), its first

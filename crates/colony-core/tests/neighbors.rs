@@ -1,90 +1,9 @@
-//! The neighbour list holds every pair within R_PP + skin exactly once, in any geometry,
-//! and the NVE dynamics without thermostats conserve energy.
+//! After events the patched neighbour list still holds every pair within R_PP exactly
+//! once, and the NVE dynamics without thermostats conserve energy.
 
 mod common;
 use colony_core::forces::elj;
-use colony_core::geometry::SimBox;
-use colony_core::neighbor::NeighborList;
-use colony_core::state::{NO_PARENT, NewCell, State};
 use std::collections::HashSet;
-
-fn random_state(bx: SimBox, n_cells: usize, extent: [f64; 2], seed: u64) -> State {
-    let mut st = State::new(bx);
-    let mut x = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    let mut u = move || {
-        x = x
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (x >> 11) as f64 / (1u64 << 53) as f64
-    };
-    for _ in 0..n_cells {
-        let c = [(u() - 0.5) * extent[0], (u() - 0.5) * extent[1]];
-        let d = [(u() - 0.5) * 1.2, (u() - 0.5) * 1.2];
-        st.add_cell(NewCell {
-            pos_a: bx.wrap(c),
-            pos_b: bx.wrap([c[0] + d[0], c[1] + d[1]]),
-            vel_a: [0.0; 2],
-            vel_b: [0.0; 2],
-            theta: 0.0,
-            parent: NO_PARENT,
-            generation: 0,
-        })
-        .unwrap();
-    }
-    st
-}
-
-fn check_complete(bx: SimBox, extent: [f64; 2]) {
-    let mut st = random_state(bx, 700, extent, 5);
-    let mut nl = NeighborList::default();
-    nl.build(&mut st, 2.8, 0.3).unwrap();
-    let mut listed = HashSet::new();
-    for p in nl.pairs() {
-        let key = (p[0].min(p[1]), p[0].max(p[1]));
-        assert!(listed.insert(key), "pair {key:?} listed twice");
-    }
-    let pos = &st.particles.pos;
-    let n = pos.len();
-    let rl2 = 3.1f64 * 3.1;
-    let mut want = 0;
-    for i in 0..n {
-        for j in i + 1..n {
-            if st.particles.cell[i] == st.particles.cell[j] {
-                assert!(
-                    !listed.contains(&(i as u32, j as u32)),
-                    "cell partners listed"
-                );
-                continue;
-            }
-            let d = bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
-            if d[0] * d[0] + d[1] * d[1] < rl2 {
-                want += 1;
-                assert!(
-                    listed.contains(&(i as u32, j as u32)),
-                    "pair ({i},{j}) at {:?} missing",
-                    d
-                );
-            }
-        }
-    }
-    assert_eq!(want, listed.len());
-    st.check_consistency().unwrap();
-}
-
-#[test]
-fn list_is_complete_bulk() {
-    check_complete(SimBox::bulk(40.0, 25.0), [40.0, 25.0]);
-    // Odd and minimal cell counts along both axes.
-    check_complete(SimBox::bulk(22.0, 9.5), [22.0, 9.5]);
-}
-
-#[test]
-fn list_is_complete_strip_and_colony() {
-    check_complete(SimBox::strip(15.0), [60.0, 15.0]);
-    check_complete(SimBox::open(), [45.0, 38.0]);
-}
 
 #[test]
 fn nve_conserves_energy() {
@@ -115,26 +34,26 @@ jitter = 0.1
     let cfg = common::config(toml);
     let mut s = common::sim(&cfg);
     let energy = |s: &colony_core::Simulation| -> f64 {
-        let st = &s.state;
+        let st = s.state();
         let p = &st.particles;
         let mut e = 0.0;
         for i in 0..p.len() {
-            e += 0.5 * s.params.mass * (p.vel[i][0].powi(2) + p.vel[i][1].powi(2));
+            e += 0.5 * s.params().mass * (p.vel[i][0].powi(2) + p.vel[i][1].powi(2));
             for j in i + 1..p.len() {
                 if p.cell[i] == p.cell[j] {
                     let d = st
                         .sim_box
                         .min_image([p.pos[i][0] - p.pos[j][0], p.pos[i][1] - p.pos[j][1]]);
-                    e -= s.params.g * (d[0] * d[0] + d[1] * d[1]).sqrt();
+                    e -= s.params().g * (d[0] * d[0] + d[1] * d[1]).sqrt();
                     continue;
                 }
                 let d = st
                     .sim_box
                     .min_image([p.pos[i][0] - p.pos[j][0], p.pos[i][1] - p.pos[j][1]]);
                 let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                if r < s.params.r_pp {
+                if r < s.params().r_pp {
                     // Shifted so that V(R_PP) = 0: the cut then costs no energy.
-                    e += elj::energy(r, 1.0, 0.3) - elj::energy(s.params.r_pp, 1.0, 0.3);
+                    e += elj::energy(r, 1.0, 0.3) - elj::energy(s.params().r_pp, 1.0, 0.3);
                 }
             }
         }
@@ -145,7 +64,7 @@ jitter = 0.1
     }
     let e0 = energy(&s);
     let ke0: f64 = s
-        .state
+        .state()
         .particles
         .vel
         .iter()
@@ -155,7 +74,7 @@ jitter = 0.1
         s.step().unwrap();
     }
     let e1 = energy(&s);
-    let n = s.state.particles.len() as f64;
+    let n = s.state().particles.len() as f64;
     assert!(ke0 > 0.01 * n, "the test needs motion: KE {ke0}");
     assert!(
         ((e1 - e0) / n).abs() < 2e-3,
@@ -188,9 +107,13 @@ width = 10.0
         let info = s.step().unwrap();
         events += info.divisions + info.apoptoses;
         // Forces after step() always match the list; check it now.
-        let st = &s.state;
+        let st = s.state();
         let mut listed = HashSet::new();
-        for p in s.nlist.pairs() {
+        for t in s.pair_terms() {
+            if t.kind != colony_core::forces::PairKind::Adhesion {
+                continue;
+            }
+            let p = [t.i, t.j];
             let key = (p[0].min(p[1]), p[0].max(p[1]));
             assert!(listed.insert(key), "pair listed twice");
             assert_ne!(
@@ -208,7 +131,7 @@ width = 10.0
                     let d = st
                         .sim_box
                         .min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
-                    if d[0] * d[0] + d[1] * d[1] < s.params.r_pp * s.params.r_pp {
+                    if d[0] * d[0] + d[1] * d[1] < s.params().r_pp * s.params().r_pp {
                         assert!(
                             listed.contains(&(i as u32, j as u32)),
                             "pair ({i},{j}) missing after events"
@@ -250,17 +173,18 @@ kind = "fill"
         if info.divisions + info.apoptoses == 0 {
             continue;
         }
-        let mut fresh = colony_core::Simulation::new(s.params.clone(), s.state.clone()).unwrap();
+        let mut fresh =
+            colony_core::Simulation::new(s.params().clone(), s.state().clone()).unwrap();
         fresh.prepare().unwrap();
         let index: std::collections::HashMap<u64, usize> = fresh
-            .state
+            .state()
             .particles
             .id
             .iter()
             .enumerate()
             .map(|(k, id)| (*id, k))
             .collect();
-        let (a, b) = (&s.state.particles, &fresh.state.particles);
+        let (a, b) = (&s.state().particles, &fresh.state().particles);
         let mut worst: f64 = 0.0;
         for i in 0..a.len() {
             let k = index[&a.id[i]];

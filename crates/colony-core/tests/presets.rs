@@ -67,3 +67,18 @@ fn an_unknown_preset_is_refused_with_the_allowed_names() {
         "{e}"
     );
 }
+
+/// A file naming a preset gets it too (it once bypassed the overlay and got today's
+/// defaults under the old preset's name).
+#[test]
+fn a_file_naming_the_old_preset_gets_its_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("old.toml");
+    std::fs::write(&path, "[model]\npreset = \"v0.1\"\nG = 22.0\n").unwrap();
+    let c = Config::from_file(&path).unwrap();
+    assert_eq!(c.model.gamma_b, ModelConfig::preset(Preset::V0_1).gamma_b);
+    assert_eq!(c.model.g, 22.0);
+    std::fs::write(&path, "[model]\nnope = 1\n").unwrap();
+    let e = Config::from_file(&path).unwrap_err().to_string();
+    assert!(e.contains("old.toml") && e.contains("nope"), "{e}");
+}

@@ -34,10 +34,10 @@ density = 0.5
 fn free_particle_diffuses_with_kbt_over_gamma() {
     let cfg = common::config(&free("apoptosis = false"));
     let mut s = common::sim(&cfg);
-    let r0 = s.state.particles.pos.clone();
-    let ids0 = s.state.particles.id.clone();
+    let r0 = s.state().particles.pos.clone();
+    let ids0 = s.state().particles.id.clone();
     let t = 10.0;
-    let steps = (t / s.params.dt) as usize;
+    let steps = (t / s.params().dt) as usize;
     for _ in 0..steps {
         s.step().expect("step");
     }
@@ -46,7 +46,7 @@ fn free_particle_diffuses_with_kbt_over_gamma() {
     for (k, id) in ids0.iter().enumerate() {
         by_id.insert(*id, r0[k]);
     }
-    let p = &s.state.particles;
+    let p = &s.state().particles;
     let n = p.len() as f64;
     let msd: f64 =
         p.id.iter()
@@ -73,27 +73,27 @@ fn free_particle_diffuses_with_kbt_over_gamma() {
 fn polarity_decorrelates_as_exp_minus_dr_t() {
     let cfg = common::config(&free("apoptosis = false\nv0 = 0.5"));
     let mut s = common::sim(&cfg);
-    let d_r = s.params.d_r;
+    let d_r = s.params().d_r;
     assert!((d_r - 0.3).abs() < 1e-12, "D_R = 3 k_BT/(γ_b σ²)");
     let th0: std::collections::HashMap<u64, f64> = s
-        .state
+        .state()
         .cells
         .id
         .iter()
-        .zip(&s.state.cells.theta)
+        .zip(&s.state().cells.theta)
         .map(|(a, b)| (*a, *b))
         .collect();
-    let nc = s.state.cells.len() as f64;
+    let nc = s.state().cells.len() as f64;
     for t_check in [1.0, 2.0, 4.0] {
-        while (s.state.step as f64) * s.params.dt < t_check - 1e-9 {
+        while (s.state().step as f64) * s.params().dt < t_check - 1e-9 {
             s.step().expect("step");
         }
         let c: f64 = s
-            .state
+            .state()
             .cells
             .id
             .iter()
-            .zip(&s.state.cells.theta)
+            .zip(&s.state().cells.theta)
             .map(|(id, th)| (th - th0[id]).cos())
             .sum::<f64>()
             / nc;
@@ -111,22 +111,22 @@ fn polarity_decorrelates_as_exp_minus_dr_t() {
 fn apoptosis_alone_decays_as_exp_minus_ka_t() {
     let cfg = common::config(&free("apoptosis = true\nk_a = 1.0"));
     let mut s = common::sim(&cfg);
-    let n0 = s.state.cells.len() as f64;
-    let k_a = s.params.k_a;
+    let n0 = s.state().cells.len() as f64;
+    let k_a = s.params().k_a;
     for t_check in [0.5, 1.0, 2.0] {
-        while (s.state.step as f64) * s.params.dt < t_check - 1e-9 {
+        while (s.state().step as f64) * s.params().dt < t_check - 1e-9 {
             s.step().expect("step");
         }
         // Events of the last step are applied at the start of the next one.
-        let t = (s.state.step - 1) as f64 * s.params.dt;
+        let t = (s.state().step - 1) as f64 * s.params().dt;
         let q = (-k_a * t).exp();
-        let n = s.state.cells.len() as f64;
+        let n = s.state().cells.len() as f64;
         let sd = (n0 * q * (1.0 - q)).sqrt();
         assert!(
             (n - n0 * q).abs() < 4.0 * sd + 1.0,
             "t = {t}: N = {n}, want {} ± {sd}",
             n0 * q
         );
-        assert_eq!(s.state.n_apoptoses as f64, n0 - n);
+        assert_eq!(s.state().n_apoptoses as f64, n0 - n);
     }
 }

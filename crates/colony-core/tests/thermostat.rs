@@ -53,7 +53,7 @@ fn mean_temperature(toml: &str, density: f64) -> f64 {
         s.step().expect("step");
     }
     let params = common::config(toml).params().expect("valid");
-    let mut s = colony_core::Simulation::new(params, s.state.clone()).expect("switch");
+    let mut s = colony_core::Simulation::new(params, s.state().clone()).expect("switch");
     for _ in 0..4000 {
         s.step().expect("step");
     }
@@ -61,7 +61,7 @@ fn mean_temperature(toml: &str, density: f64) -> f64 {
     for k in 0..8000 {
         s.step().expect("step");
         if k % 20 == 0 {
-            acc += observe::kinetic_temperature(&s.state, s.params.mass);
+            acc += observe::kinetic_temperature(s.state(), s.params().mass);
             n += 1;
         }
     }
@@ -116,7 +116,7 @@ density = 0.6
     let mut s = common::sim(&cfg);
     let p0 = common::momentum(&s);
     let scale: f64 = s
-        .state
+        .state()
         .particles
         .vel
         .iter()
@@ -134,16 +134,16 @@ density = 0.6
     );
     // Forces on the whole system sum to zero at every step.
     let f: [f64; 2] = s
-        .state
+        .state()
         .particles
         .f_cr
         .iter()
-        .zip(&s.state.particles.f_d)
+        .zip(&s.state().particles.f_d)
         .fold([0.0; 2], |a, (c, d)| {
             [a[0] + c[0] + d[0], a[1] + c[1] + d[1]]
         });
     let fs: f64 = s
-        .state
+        .state()
         .particles
         .f_cr
         .iter()

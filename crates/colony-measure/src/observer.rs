@@ -43,7 +43,7 @@ impl MeasureObserver {
     /// the defaults). Checks the options and the window before the run starts.
     pub fn new(cfg: &Config, sim: &Simulation, start_step: u64, total_steps: u64) -> Result<Self> {
         let opts = MeasureOptions::from_config(cfg)?;
-        let ctx = Context::new(sim.params.clone(), opts, &sim.state.sim_box)?;
+        let ctx = Context::new(sim.params().clone(), opts, &sim.state().sim_box)?;
         let o = ctx.opts.clone();
         let (t0, t1) = (ctx.time_of(start_step), ctx.time_of(total_steps));
         let tl = ctx.units.time_label.clone();
@@ -113,7 +113,7 @@ impl MeasureObserver {
         let Some(an) = self.analyzer.as_mut() else {
             return Ok(());
         };
-        let s = sim.state.step;
+        let s = sim.state().step;
         if s.is_multiple_of(self.every) {
             if an.wants_profile(s) {
                 an.add_profile_sample(&Sample::from_sim(sim, self.mode))?;
@@ -142,16 +142,16 @@ impl MeasureObserver {
                 "the measurement was already finished".into(),
             ));
         };
-        if sim.state.step < an.window[1].max(an.fit_window[1]) {
-            for m in an.stopped_at(sim.state.step, self.first_step) {
+        if sim.state().step < an.window[1].max(an.fit_window[1]) {
+            for m in an.stopped_at(sim.state().step, self.first_step) {
                 log::warn!("{m}");
             }
         }
-        if sim.state.cells.is_empty() {
+        if sim.state().cells.is_empty() {
             log::warn!("the tissue died out: no final snapshot");
         } else {
             sim.prepare()?;
-            if an.last_series_step() != Some(sim.state.step) {
+            if an.last_series_step() != Some(sim.state().step) {
                 an.add_series_sample(&Sample::from_sim(sim, Needs::NONE));
             }
             an.set_snapshot(Sample::from_sim(
@@ -192,7 +192,7 @@ impl MeasureObserver {
 
 impl Observer for MeasureObserver {
     fn after_step(&mut self, sim: &Simulation) -> colony_core::Result<()> {
-        let s = sim.state.step;
+        let s = sim.state().step;
         if self.failed.is_some()
             || (!s.is_multiple_of(self.every) && !s.is_multiple_of(self.series_every))
         {

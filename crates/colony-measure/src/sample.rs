@@ -3,9 +3,7 @@
 //! on [`Sample`], so it runs the same on a live simulation and on a saved frame, and tests
 //! can build samples by hand.
 
-use colony_core::forces::PairView;
 use colony_core::geometry::SimBox;
-use colony_core::rng::{self, Purpose};
 use colony_core::{Simulation, State};
 
 #[derive(Clone, Debug)]
@@ -89,7 +87,7 @@ impl Sample {
     /// Samples a simulation whose forces match its state (inside an observer, or after
     /// `prepare()` on a loaded frame).
     pub fn from_sim(sim: &Simulation, needs: Needs) -> Self {
-        let mut s = Self::from_state(&sim.state, None);
+        let mut s = Self::from_state(sim.state(), None);
         if needs.virial || needs.pairs {
             let terms = pair_terms(sim, needs.noise);
             if needs.virial {
@@ -152,69 +150,21 @@ impl Sample {
     }
 }
 
-/// Every pair force of the current step: between cells (ELJ, pair dissipative and
-/// random, from the engine's own pair kernel) and within cells (growth, dissipative and
-/// random, from the engine's force buffers). With `noise = false` the random forces are
-/// taken out again: between cells the kernel reports its random part; within cells it
-/// is recomputed from the engine's counter-based keys (MODEL.md section 6). The tests check that these terms reproduce the engine's per-particle
-/// virial, so a change of the force law or of the keys cannot go unnoticed.
+/// Every pair force of the current step, from the engine's term visitor: between cells
+/// (ELJ, pair dissipative and random) and within cells (growth, dissipative, random).
+/// With `noise = false` the zero-mean random parts are left out. The tests check that
+/// these terms reproduce the engine's per-particle virial.
 pub fn pair_terms(sim: &Simulation, noise: bool) -> Vec<PairTerm> {
-    use rayon::prelude::*;
-    let p = &sim.params;
-    let st = &sim.state;
-    let kernel = *sim.kernel();
-    let view = PairView {
-        pos: &st.particles.pos,
-        vel: &st.particles.vel,
-        ids: &st.particles.id,
-        bx: &st.sim_box,
-    };
-    let step = st.step;
-    let ids = &st.particles.id;
-    let drop_noise = !noise && p.kbt > 0.0;
-    let mut terms: Vec<PairTerm> = sim
-        .nlist
-        .stripes
-        .par_iter()
-        .flat_map_iter(|stripe| {
-            stripe.iter().filter_map(|&[i, j]| {
-                let pf = kernel.pair(&view, i as usize, j as usize, step, true)?;
-                let mut f = [pf.cr[0] + pf.d[0], pf.cr[1] + pf.d[1]];
-                if drop_noise {
-                    f[0] -= pf.random[0];
-                    f[1] -= pf.random[1];
-                }
-                Some(PairTerm { i, j, r: pf.r, f })
-            })
+    let noise = noise || sim.params().kbt == 0.0;
+    sim.pair_terms()
+        .into_iter()
+        .map(|t| PairTerm {
+            i: t.i,
+            j: t.j,
+            r: t.r,
+            f: t.force(noise),
         })
-        .collect();
-    let cells = &st.cells;
-    let pos = &st.particles.pos;
-    let buf = &sim.buf;
-    for c in 0..cells.len() {
-        let (a, b) = (cells.a[c] as usize, cells.b[c] as usize);
-        let r = st
-            .sim_box
-            .min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
-        let mut f = [
-            buf.cell_cr[c][0] + buf.cell_d[c][0],
-            buf.cell_cr[c][1] + buf.cell_d[c][1],
-        ];
-        let rr = (r[0] * r[0] + r[1] * r[1]).sqrt();
-        if drop_noise && rr > 0.0 {
-            let xi = rng::pair_normal_purpose(p.seed, step, Purpose::CellNoise, ids[a], ids[b]);
-            let s = kernel.amp_c * xi / rr;
-            f[0] -= s * r[0];
-            f[1] -= s * r[1];
-        }
-        terms.push(PairTerm {
-            i: a as u32,
-            j: b as u32,
-            r,
-            f,
-        });
-    }
-    terms
+        .collect()
 }
 
 /// W_i = ½ Σ_j r_ij ⊗ F_ij from pair terms, as [xx, xy, yx, yy].

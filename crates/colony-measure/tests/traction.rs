@@ -64,7 +64,7 @@ fn measure_from(
     }
     let window = [warm + every, warm + steps];
     let mk = |asg| {
-        let ctx = Context::new(p.clone(), options(asg), &sim.state.sim_box).unwrap();
+        let ctx = Context::new(p.clone(), options(asg), &sim.state().sim_box).unwrap();
         Analyzer::new(ctx, window, window, "test").unwrap()
     };
     let (mut bond, mut part) = (mk(StressAssignment::Bond), mk(StressAssignment::Particle));
@@ -73,9 +73,9 @@ fn measure_from(
         pairs: true,
         noise: false,
     };
-    while sim.state.step < warm + steps {
+    while sim.state().step < warm + steps {
         sim.step().unwrap();
-        let s = sim.state.step;
+        let s = sim.state().step;
         if s.is_multiple_of(every) {
             let sample = Sample::from_sim(&sim, needs);
             bond.add_profile_sample(&sample).unwrap();

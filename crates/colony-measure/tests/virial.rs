@@ -5,7 +5,7 @@
 mod common;
 
 use colony_core::geometry::SimBox;
-use colony_core::{Simulation, init, observe};
+use colony_core::{Simulation, init};
 use colony_measure::analysis::box_pressure;
 use colony_measure::options::{KineticReference, ProfileKind, StressAssignment};
 use colony_measure::profile::{BinFrame, Consts, ProfileAcc, Quantity, derive};
@@ -96,7 +96,7 @@ fn static_lattice_pressure_matches_the_lattice_sum() {
         (pb - analytic).abs() < 1e-9 * analytic,
         "box pressure {pb} vs analytic {analytic}"
     );
-    let pe = observe::virial(&sim).pressure(area);
+    let pe = sim.compute_virial().pressure(area);
     assert!(
         (pe - analytic).abs() < 1e-9 * analytic,
         "engine pressure {pe} vs analytic {analytic}"
@@ -252,8 +252,8 @@ fn evolved(text: &str, steps: usize) -> Simulation {
 #[test]
 fn pair_terms_reproduce_the_engine_virial_and_split_off_the_noise() {
     let sim = evolved(STRIP, 300);
-    let n = sim.state.particles.len();
-    let eng = observe::per_particle_virial(&sim);
+    let n = sim.state().particles.len();
+    let eng = sim.per_particle_virial();
     let mine = virial_of(&pair_terms(&sim, true), n);
     let scale = eng.iter().flatten().map(|x| x.abs()).fold(0.0, f64::max);
     for (a, b) in eng.iter().zip(&mine) {
@@ -264,12 +264,12 @@ fn pair_terms_reproduce_the_engine_virial_and_split_off_the_noise() {
     // Without the pair noise = the engine's virial of the same state at k_BT = 0 (which
     // leaves every other force as it is).
     let quiet = virial_of(&pair_terms(&sim, false), n);
-    let mut p0 = sim.params.clone();
+    let mut p0 = sim.params().clone();
     p0.kbt = 0.0;
-    let sim0 = prepared(p0, sim.state.clone());
+    let sim0 = prepared(p0, sim.state().clone());
     // Storage order may differ after the fresh neighbour build: compare by particle id.
     let by_id = |s: &Simulation, w: &[[f64; 4]]| -> std::collections::HashMap<u64, [f64; 4]> {
-        s.state
+        s.state()
             .particles
             .id
             .iter()
@@ -277,7 +277,7 @@ fn pair_terms_reproduce_the_engine_virial_and_split_off_the_noise() {
             .zip(w.iter().copied())
             .collect()
     };
-    let e0 = by_id(&sim0, &observe::per_particle_virial(&sim0));
+    let e0 = by_id(&sim0, &sim0.per_particle_virial());
     let q = by_id(&sim, &quiet);
     for (id, a) in &e0 {
         let b = q[id];
@@ -304,9 +304,9 @@ fn pair_terms_reproduce_the_engine_virial_and_split_off_the_noise() {
 fn binned_stresses_sum_to_the_total_virial() {
     let sim = evolved(STRIP, 300);
     let s = Sample::from_sim(&sim, all_needs(true));
-    let tot = observe::virial(&sim);
+    let tot = sim.compute_virial();
     let want = [tot.pair[0] + tot.kinetic[0], tot.pair[3] + tot.kinetic[3]];
-    let ly = sim.state.sim_box.l[1].unwrap();
+    let ly = sim.state().sim_box.l[1].unwrap();
     let f = shape::strip_fronts(&s, 1.0).unwrap();
     let frames = [
         (
@@ -366,7 +366,7 @@ radius = 6.0
 "#;
     let sim = evolved(colony, 300);
     let s = Sample::from_sim(&sim, all_needs(true));
-    let tot = observe::virial(&sim);
+    let tot = sim.compute_virial();
     let want = tot.pair[0] + tot.pair[3] + tot.kinetic[0] + tot.kinetic[3];
     for asg in [StressAssignment::Particle, StressAssignment::Bond] {
         let acc = one_sample_acc(

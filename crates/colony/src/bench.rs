@@ -1,6 +1,7 @@
 //! `colony bench`: particle-steps per second on bulk tissue with all forces on.
 
 use anyhow::Result;
+use colony_core::forces::Isa;
 use colony_core::{Config, Simulation, init};
 use std::time::Instant;
 
@@ -77,6 +78,24 @@ fn check(a: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// The pair kernel: the fastest this CPU runs, unless `COLONY_ISA` names another one it
+/// runs (`reference`, `baseline`, `avx2`, `avx512`). A speed choice only: every kernel
+/// gives the same bits.
+pub fn isa_from_env() -> Isa {
+    static CHOSEN: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+    *CHOSEN.get_or_init(|| match std::env::var("COLONY_ISA") {
+        Ok(name) => Isa::from_name(&name).unwrap_or_else(|| {
+            let avail: Vec<_> = Isa::available().iter().map(|i| i.name()).collect();
+            eprintln!(
+                "warning: COLONY_ISA={name} ignored: this CPU runs {}",
+                avail.join(", ")
+            );
+            Isa::detect()
+        }),
+        Err(_) => Isa::detect(),
+    })
+}
+
 pub fn run(a: BenchArgs) -> Result<()> {
     check(&a)?;
     println!(
@@ -88,8 +107,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "# machine: {}, {} logical CPUs available; pair kernel: {} (override with COLONY_ISA={})",
         cpu_model().unwrap_or_else(|| std::env::consts::ARCH.to_string()),
         std::thread::available_parallelism().map_or(1, |n| n.get()),
-        colony_core::forces::Isa::detect().name(),
-        colony_core::forces::Isa::available()
+        isa_from_env().name(),
+        Isa::available()
             .iter()
             .map(|i| i.name())
             .collect::<Vec<_>>()
@@ -116,17 +135,18 @@ pub fn run(a: BenchArgs) -> Result<()> {
             for _ in 0..a.repeat {
                 let r = pool.install(|| -> Result<(f64, usize, u64)> {
                     let mut sim = Simulation::new(params.clone(), state0.clone())?;
+                    sim.set_isa(isa_from_env());
                     for _ in 0..a.warmup {
                         sim.step()?;
                     }
-                    let b0 = sim.nlist.builds;
-                    sim.timers = Default::default();
-                    let np = sim.state.particles.len();
+                    let b0 = sim.stats().neighbor_builds;
+                    sim.reset_timers();
+                    let np = sim.state().particles.len();
                     let t0 = Instant::now();
                     for _ in 0..a.steps {
                         sim.step()?;
                     }
-                    let tm = sim.timers;
+                    let tm = sim.stats().timers;
                     eprintln!(
                         "#   {np} particles, {t} thread(s): forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
                         100.0 * tm.forces_all / tm.total(),
@@ -136,7 +156,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         100.0 * tm.events / tm.total(),
                         100.0 * tm.other / tm.total()
                     );
-                    Ok((t0.elapsed().as_secs_f64(), np, sim.nlist.builds - b0))
+                    Ok((t0.elapsed().as_secs_f64(), np, sim.stats().neighbor_builds - b0))
                 })?;
                 if best.is_none_or(|b| r.0 < b.0) {
                     best = Some(r);

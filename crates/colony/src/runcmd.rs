@@ -211,7 +211,10 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     let params = cfg.params()?;
     let total = cfg.total_steps()?;
     let state = match state {
-        Some(s) => s,
+        Some(s) => {
+            cfg.check_state_box(&s)?;
+            s
+        }
         None => init::initial_state(&cfg, &params)?,
     };
     if state.step >= total {
@@ -253,13 +256,14 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
         }
     }
     let mut sim = Simulation::new(params, state)?;
-    let mut prog = ProgressReporter::new(total, sim.state.step);
+    sim.set_isa(crate::bench::isa_from_env());
+    let mut prog = ProgressReporter::new(total, sim.state().step);
     // In-run measurements when the config has a [measure] section; checked before the run.
     let mut measure = match cfg.measure {
         Some(_) => Some(colony_measure::MeasureObserver::new(
             &cfg,
             &sim,
-            sim.state.step,
+            sim.state().step,
             total,
         )?),
         None => None,
@@ -276,7 +280,9 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     };
     prog.finish();
     let s = res?;
-    if let Err(e) = crate::runplots::write(&out, sim.params.k_a, sim.params.dt, sim.params.kbt) {
+    if let Err(e) =
+        crate::runplots::write(&out, sim.params().k_a, sim.params().dt, sim.params().kbt)
+    {
         log::warn!("plots not written: {e:#}");
     }
     eprintln!(

@@ -3,11 +3,11 @@
 //! streams and the ziggurat's fast path lane-parallel (loops the compiler vectorises),
 //! then the Newton's-third-law scatter in list order.
 //!
-//! Every lane does the IEEE operations of [`Kernel::pair`] in the same order, so the
+//! Every lane calls the same pair-law functions ([`super::dpd`]) as [`Kernel::pair`], so the
 //! forces are bit-identical to the scalar kernel whatever instruction set runs them
 //! (tested); on x86-64 the AVX-512 or AVX2 build is chosen at run time.
 
-use super::{Kernel, PairView, Shared, elj};
+use super::{Kernel, PairView, Shared, dpd};
 use crate::rng::{self, Purpose, Streams};
 
 /// Which pair kernel runs the full pair pass. Results do not depend on it.
@@ -22,35 +22,23 @@ pub enum Isa {
 }
 
 impl Isa {
-    /// The fastest kernel this CPU runs, unless the environment variable `COLONY_ISA`
-    /// names one (`reference`, `baseline`, `avx2`, `avx512`) that it runs. Decided once
-    /// per process.
+    /// The fastest kernel this CPU runs. Decided once per process.
     pub fn detect() -> Self {
         static CHOSEN: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *CHOSEN.get_or_init(Self::choose)
+        *CHOSEN.get_or_init(|| {
+            // Without vector registers wider than SSE2 the batched kernel is slower
+            // than the per-pair one (measured on x86-64).
+            match Self::available().last() {
+                Some(&isa) if isa != Isa::Baseline => isa,
+                _ => Isa::Reference,
+            }
+        })
     }
 
-    fn choose() -> Self {
-        let available = Self::available();
-        if let Ok(name) = std::env::var("COLONY_ISA") {
-            if let Some(isa) = available.iter().find(|i| i.name() == name) {
-                return *isa;
-            }
-            log::warn!(
-                "COLONY_ISA={name} ignored: this CPU runs {}",
-                available
-                    .iter()
-                    .map(|i| i.name())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-        }
-        // Without vector registers wider than SSE2 the batched kernel is slower than
-        // the per-pair one (measured on x86-64).
-        match available.last() {
-            Some(&isa) if isa != Isa::Baseline => isa,
-            _ => Isa::Reference,
-        }
+    /// The kernel of this name (`reference`, `baseline`, `avx2`, `avx512`), if this CPU
+    /// runs it.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::available().into_iter().find(|i| i.name() == name)
     }
 
     pub fn name(self) -> &'static str {
@@ -195,7 +183,6 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
     let mut ex = [0.0; B];
     let mut ey = [0.0; B];
     let mut w = [0.0; B];
-    let mut c = [0.0; B];
     let mut fdm = [0.0; B];
     let mut fel = [0.0; B];
     let mut xi = [0.0; B];
@@ -232,15 +219,13 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
         }
         for l in 0..B {
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
-            let r = r2[l].sqrt();
-            let inv_r = 1.0 / r;
-            ex[l] = dx[l] * inv_r;
-            ey[l] = dy[l] * inv_r;
-            w[l] = 1.0 - r * k.inv_rpp;
-            let ev = ex[l] * dvx[l] + ey[l] * dvy[l];
-            c[l] = k.gamma_t * w[l] * w[l];
-            fdm[l] = -c[l] * ev;
-            fel[l] = elj::force_inv(r, inv_r, k.eps, k.sigma_bar);
+            let g = dpd::geometry(k, [dx[l], dy[l]], r2[l]);
+            let m = dpd::magnitudes(k, &g, [dvx[l], dvy[l]]);
+            ex[l] = g.e[0];
+            ey[l] = g.e[1];
+            w[l] = g.w;
+            fdm[l] = m.dissipative;
+            fel[l] = m.elj;
         }
         let streams = Streams::new(k.seed, key_step, Purpose::PairNoise, &index);
         streams.normals(m, &mut xi);
@@ -255,11 +240,10 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
                 pe[l] = [0.0; 2];
                 continue;
             }
-            let f = fel[l] + k.amp_t * w[l] * xi[l];
+            let f = dpd::conservative_random(fel[l], dpd::random(k, w[l], xi[l]));
             let fc = [f * ex[l], f * ey[l]];
             let fd = [fdm[l] * ex[l], fdm[l] * ey[l]];
-            let sw = k.sqrt_gamma_t * w[l];
-            pe[l] = [sw * ex[l], sw * ey[l]];
+            pe[l] = dpd::q(k, w[l], [ex[l], ey[l]]);
             di[0] += fd[0];
             di[1] += fd[1];
             ci[0] += fc[0];

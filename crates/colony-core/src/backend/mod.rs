@@ -1,0 +1,92 @@
+//! The backend boundary: what runs the steps of a [`crate::Simulation`]. A backend owns
+//! everything derived from the state (neighbour search, force buffers, device copies)
+//! and the force passes and topology changes; the state itself, the parameters, the run
+//! loop and every measurement stay above it. `cpu` is the first backend; the design
+//! note in `docs/backends.md` says what a GPU backend implements and how it is
+//! validated.
+
+pub(crate) mod cpu;
+
+use crate::config::Params;
+use crate::error::Result;
+use crate::events::StepInfo;
+use crate::forces::{PairTerm, ParticleForce, ParticleTerm};
+use crate::observe::Virial;
+use crate::state::State;
+use std::sync::Arc;
+
+pub use cpu::CpuBackend;
+
+/// Seconds spent in each phase of the step.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct Timers {
+    pub events: f64,
+    pub neighbor: f64,
+    pub forces_all: f64,
+    pub forces_dissipative: f64,
+    pub integrate: f64,
+    pub other: f64,
+}
+
+impl Timers {
+    pub fn total(&self) -> f64 {
+        self.events
+            + self.neighbor
+            + self.forces_all
+            + self.forces_dissipative
+            + self.integrate
+            + self.other
+    }
+}
+
+/// Counters of a backend, for benchmarks and summaries.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct BackendStats {
+    pub neighbor_builds: u64,
+    pub timers: Timers,
+}
+
+/// What a [`crate::Simulation`] needs from whatever runs its steps. The state passed in
+/// is always the simulation's own; a backend may keep a copy elsewhere (a device) but
+/// must leave the host state current when a method returns.
+pub trait Backend: Send + Sync {
+    /// A short name ("cpu").
+    fn name(&self) -> &'static str;
+    /// The parameters changed: rebuild everything derived from them.
+    fn set_params(&mut self, p: &Params);
+    /// The state was replaced or edited: rebuild neighbour search and forces before the
+    /// next step.
+    fn invalidate(&mut self);
+    /// Brings the forces up to date with the state without applying events (they stay
+    /// pending for the next step).
+    fn prepare(&mut self, st: &mut State, p: &Params) -> Result<()>;
+    /// Applies the events of the step the state has completed, if not yet applied, and
+    /// brings the forces up to date with the state.
+    fn apply_pending(&mut self, st: &mut State, p: &Params) -> Result<StepInfo>;
+    /// One DPD-VV step (MODEL.md §4), the pending events first. The barostat and the
+    /// virial are the simulation's.
+    fn step(&mut self, st: &mut State, p: &Params) -> Result<StepInfo>;
+    /// Scales the box and every position by `mu` (barostat).
+    fn rescale(&mut self, st: &mut State, mu: f64);
+    /// Total virial of the current forces (pair + kinetic).
+    fn virial(&self, st: &State, p: &Params) -> Virial;
+    /// Per-particle pair virial W_i = ½ Σ_j r_ij ⊗ F_ij, [xx, xy, yx, yy].
+    fn per_particle_virial(&self, st: &State) -> Vec<[f64; 4]>;
+    /// Every pair force of the current step, split into its parts.
+    fn pair_terms(&self, st: &State) -> Vec<PairTerm>;
+    /// Every per-particle force of the current step, split into its parts.
+    fn particle_terms(&self, st: &State) -> Vec<ParticleTerm>;
+    /// Potential energy of the conservative forces.
+    fn potential_energy(&self, st: &State) -> f64;
+    /// Adds a force term; forces are recomputed before the next step.
+    fn add_particle_force(&mut self, f: Arc<dyn ParticleForce>);
+    fn stats(&self) -> BackendStats;
+    fn reset_timers(&mut self);
+    /// Chooses the CPU pair kernel; false if the backend has no such choice.
+    fn set_isa(&mut self, _isa: crate::forces::Isa) -> bool {
+        false
+    }
+    fn isa(&self) -> Option<crate::forces::Isa> {
+        None
+    }
+}
