@@ -16,32 +16,15 @@ use colony_core::config::BarostatConfig;
 use colony_core::{Config, Params, Simulation, State, init};
 use serde::Serialize;
 
-/// A number with its standard error and unit. `error` is `None` only where no error can
-/// be estimated (too few blocks); values are always finite.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Quantity {
-    pub value: f64,
-    pub error: Option<f64>,
-    pub unit: String,
-}
+/// A number with its standard error and unit (the shared [`colony_stats::Estimate`]).
+/// `error` is `None` only where no error can be estimated (too few blocks); values are
+/// always finite.
+pub use colony_stats::Estimate as Quantity;
 
-impl Quantity {
-    pub fn new(value: f64, error: Option<f64>, unit: &str) -> Self {
-        Quantity {
-            value,
-            error: error.filter(|e| e.is_finite()),
-            unit: unit.to_string(),
-        }
-    }
-    fn from_mean(b: &BlockMean, unit: &str) -> Option<Self> {
-        b.mean.is_finite().then(|| Self::new(b.mean, b.error, unit))
-    }
-    pub fn err(&self) -> f64 {
-        self.error.unwrap_or(f64::NAN)
-    }
-    fn scaled(&self, f: f64, unit: &str) -> Self {
-        Self::new(self.value * f, self.error.map(|e| e * f.abs()), unit)
-    }
+fn from_mean(b: &BlockMean, unit: &str) -> Option<Quantity> {
+    b.mean
+        .is_finite()
+        .then(|| Quantity::with_unit(b.mean, b.error, unit))
 }
 
 pub const U_P: &str = "ε/σ² (2D stress)";
@@ -341,24 +324,27 @@ fn homeostatic_inner(
         let pres: Vec<f64> = w.iter().map(|b| b.pressure).collect();
         let bp = stats::block_mean(&pres);
         h.error_blocks_pressure = bp.blocks;
-        h.p_h = Quantity::from_mean(&bp, U_P);
+        h.p_h = from_mean(&bp, U_P);
         let rho: Vec<f64> = w.iter().map(|b| b.cells_mean / area).collect();
-        h.rho_h = Quantity::from_mean(&stats::block_mean(&rho), U_RHO);
+        h.rho_h = from_mean(&stats::block_mean(&rho), U_RHO);
         let cells: Vec<f64> = w.iter().map(|b| b.cells_mean).collect();
-        h.cells = Quantity::from_mean(&stats::block_mean(&cells), "cells");
+        h.cells = from_mean(&stats::block_mean(&cells), "cells");
         let net: Vec<f64> = w
             .iter()
             .map(|b| b.divisions as f64 - b.apoptoses as f64)
             .collect();
         let ct: Vec<f64> = w.iter().map(|b| b.cell_time).collect();
-        h.k_net = Quantity::from_mean(&stats::ratio_mean(&net, &ct), U_RATE);
+        h.k_net = from_mean(&stats::ratio_mean(&net, &ct), U_RATE);
         let t: Vec<f64> = w.iter().map(|b| b.t_ka).collect();
-        h.drift = stats::drift(&t, &cells).map(|(s, e)| Drift {
-            cells_per_t_ka: s,
-            error: e,
-            relative_over_window: s * (h.window_t_ka[1] - h.window_t_ka[0])
-                / h.cells.as_ref().map_or(f64::NAN, |q| q.value),
-        });
+        // Slope with its residual error; needs a degree of freedom.
+        h.drift = colony_stats::ols(&t, &cells)
+            .filter(|f| f.dof > 0)
+            .map(|f| Drift {
+                cells_per_t_ka: f.b,
+                error: f.var_b.sqrt(),
+                relative_over_window: f.b * (h.window_t_ka[1] - h.window_t_ka[0])
+                    / h.cells.as_ref().map_or(f64::NAN, |q| q.value),
+            });
     }
     h.cost = r.cost;
     h.blocks = r.blocks.clone();
@@ -496,20 +482,20 @@ pub fn growth_run(
     g.area_end = r.sim.state.sim_box.area().unwrap_or(f64::NAN);
     if w.len() >= 2 {
         let pres: Vec<f64> = w.iter().map(|b| b.pressure).collect();
-        g.pressure = Quantity::from_mean(&stats::block_mean(&pres), U_P);
+        g.pressure = from_mean(&stats::block_mean(&pres), U_P);
         let rho: Vec<f64> = w.iter().map(|b| b.density()).collect();
-        g.density = Quantity::from_mean(&stats::block_mean(&rho), U_RHO);
+        g.density = from_mean(&stats::block_mean(&rho), U_RHO);
         let ct: Vec<f64> = w.iter().map(|b| b.cell_time).collect();
         let net: Vec<f64> = w
             .iter()
             .map(|b| b.divisions as f64 - b.apoptoses as f64)
             .collect();
         let div: Vec<f64> = w.iter().map(|b| b.divisions as f64).collect();
-        g.k_counted = Quantity::from_mean(&stats::ratio_mean(&net, &ct), U_RATE);
+        g.k_counted = from_mean(&stats::ratio_mean(&net, &ct), U_RATE);
         // Exact expected apoptosis rate per cell of the per-step Bernoulli draw.
         let ka_step = -(-k_a * dt).exp_m1() / dt;
         let kd = stats::ratio_mean(&div, &ct);
-        g.k_divisions = Quantity::from_mean(
+        g.k_divisions = from_mean(
             &BlockMean {
                 mean: kd.mean - ka_step,
                 ..kd
@@ -705,22 +691,19 @@ fn fit_growth(used: &[&GrowthRun], k_a: f64, p_h: Option<&Quantity>) -> Result<G
     let line = stats::line_fit(&x, &y, &sx, &sy).ok_or_else(|| {
         BulkError::Fit("the measured pressures of the growth runs do not differ".into())
     })?;
-    let kappa = Quantity::new(-line.b, Some(line.var_b.sqrt()), U_KAPPA);
+    let kappa = Quantity::with_unit(-line.b, Some(line.var_b.sqrt()), U_KAPPA);
     let (z, ze) = line.zero_crossing().ok_or_else(|| {
         BulkError::Fit("the fitted slope is zero: k does not depend on P here".into())
     })?;
     let k_at_p_h = p_h.map(|ph| {
-        let u = ph.value - line.x_ref;
-        let var = line.var_a
-            + u * u * line.var_b
-            + 2.0 * u * line.cov_ab
-            + line.b * line.b * ph.error.unwrap_or(0.0).powi(2);
-        Quantity::new(line.at(ph.value), Some(var.max(0.0).sqrt()), U_RATE)
+        let (k, e) = line.value_at(ph.value);
+        let var = e * e + line.b * line.b * ph.err_or_zero().powi(2);
+        Quantity::with_unit(k, Some(var.sqrt()), U_RATE)
     });
     Ok(GrowthFit {
         kappa_reduced: kappa.scaled(1.0 / k_a, "κ* = κ·ε/(σ²·k_a)"),
         kappa,
-        p_h: Quantity::new(z, Some(ze), U_P),
+        p_h: Quantity::with_unit(z, Some(ze), U_P),
         points: pts.len(),
         chi2: line.chi2,
         dof: line.dof,
@@ -740,32 +723,32 @@ fn derive(ph: &Quantity, rho: &Quantity, f: &GrowthFit, gamma: f64, k_a: f64) ->
     };
     let lambda = (r * kp * gamma).sqrt().recip();
     let s = (kp / (4.0 * r * gamma)).sqrt();
-    let speed_scale = Quantity::new(s, rel_rk.map(|e| e * s), U_V);
+    let speed_scale = Quantity::with_unit(s, rel_rk.map(|e| e * s), U_V);
     let v = ph.value * s;
     let v_err = match (ph.error, rel_rk) {
         (Some(pe), Some(re)) => Some(((pe * s).powi(2) + (v * re).powi(2)).sqrt()),
         _ => None,
     };
-    let bulk_front_speed = Quantity::new(v, v_err, U_V);
+    let bulk_front_speed = Quantity::with_unit(v, v_err, U_V);
     let diff = ph.value - f.p_h.value;
     let diff_err = match (ph.error, f.p_h.error) {
         (Some(a), Some(b)) => Some((a * a + b * b).sqrt()),
         _ => None,
     };
     Derived {
-        lambda: Quantity::new(lambda, rel_rk.map(|e| e * lambda), U_LEN),
+        lambda: Quantity::with_unit(lambda, rel_rk.map(|e| e * lambda), U_LEN),
         speed_scale_reduced: speed_scale.scaled(1.0 / k_a, "σ·k_a"),
         speed_scale,
         bulk_front_speed_reduced: bulk_front_speed.scaled(1.0 / k_a, "σ·k_a"),
         bulk_front_speed,
-        friction_density: Quantity::new(
+        friction_density: Quantity::with_unit(
             2.0 * r * gamma,
             rho.error.map(|e| 2.0 * e * gamma),
             "ε·τ/σ⁴",
         ),
-        gamma: Quantity::new(gamma, Some(0.0), U_GAMMA),
-        gamma_reduced: Quantity::new(gamma * k_a, Some(0.0), "γ* = γ·k_a·σ²/ε"),
-        p_h_difference: Quantity::new(diff, diff_err, U_P),
+        gamma: Quantity::with_unit(gamma, Some(0.0), U_GAMMA),
+        gamma_reduced: Quantity::with_unit(gamma * k_a, Some(0.0), "γ* = γ·k_a·σ²/ε"),
+        p_h_difference: Quantity::with_unit(diff, diff_err, U_P),
         p_h_difference_sigmas: diff_err.filter(|e| *e > 0.0).map(|e| diff.abs() / e),
         note: "λ uses ρ_H of the fixed-area run; κ is fitted in the measured \
                                (not imposed) pressures of the barostat runs",

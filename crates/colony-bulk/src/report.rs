@@ -388,12 +388,10 @@ fn quadratic_v0(points: &[PointResult]) -> Vec<QuadraticV0> {
             let y: Vec<f64> = pts.iter().map(|t| t.1.value).collect();
             let sy: Vec<f64> = pts.iter().map(|t| t.1.error.unwrap_or(1.0)).collect();
             let f = stats::line_fit(&x, &y, &vec![0.0; x.len()], &sy)?;
-            let a = f.a - f.b * f.x_ref;
-            let var_a = f.var_a + f.x_ref * f.x_ref * f.var_b - 2.0 * f.x_ref * f.cov_ab;
             Some(QuadraticV0 {
                 at: serde_json::json!({"G": key[0], "epsilon": key[1]}),
-                p_h_at_v0_zero: Quantity::new(a, Some(var_a.max(0.0).sqrt()), U_P),
-                b: Quantity::new(f.b, Some(f.var_b.sqrt()), "ε/σ² per (v0 unit)²"),
+                p_h_at_v0_zero: f.intercept().unit(U_P),
+                b: f.slope().unit("ε/σ² per (v0 unit)²"),
                 chi2: f.chi2,
                 dof: f.dof,
             })

@@ -533,19 +533,14 @@ impl Analyzer {
     fn bulk_pressure(&self) -> Result<Option<BulkPressure>> {
         if self.ctx.geometry == Geometry::Bulk {
             let v: Vec<f64> = self.box_pressure.iter().map(|x| x.1).collect();
-            let nb = self.ctx.opts.blocks.min(v.len());
-            if nb < 2 {
+            if self.ctx.opts.blocks.min(v.len()) < 2 {
                 return Ok(None);
             }
-            let bm: Vec<f64> = (0..nb)
-                .map(|k| {
-                    let (a, b) = (k * v.len() / nb, (k + 1) * v.len() / nb);
-                    v[a..b].iter().sum::<f64>() / (b - a) as f64
-                })
-                .collect();
-            let (_, e) = stats::mean_err(&bm).unwrap_or((0.0, None));
+            let Some((m, e)) = colony_stats::block_error(&v, self.ctx.opts.blocks) else {
+                return Ok(None);
+            };
             return Ok(Some(BulkPressure {
-                value: v.iter().sum::<f64>() / v.len() as f64,
+                value: m,
                 error: e.unwrap_or(0.0),
                 region: "whole periodic box (total virial)".into(),
             }));
@@ -672,17 +667,15 @@ fn retrograde(profiles: &[(Profile, Option<Balance>)]) -> Option<Estimate> {
         .iter()
         .filter(|r| 2 * r.samples >= full)
         .min_by(|a, b| a.value.total_cmp(&b.value))?;
-    Some(Estimate {
-        value: (-r.value).max(0.0),
-        error: Some(r.error),
-        points: rows.len(),
-        blocks: p.blocks,
-        note: Some(format!(
-            "{q} at bin centre {:.2} of the {} profile",
-            r.centre,
-            p.kind.name()
-        )),
-    })
+    Some(
+        Estimate::new((-r.value).max(0.0), Some(r.error))
+            .counts(rows.len(), p.blocks)
+            .note(format!(
+                "{q} at bin centre {:.2} of the {} profile",
+                r.centre,
+                p.kind.name()
+            )),
+    )
 }
 
 /// √2·R_g about `com`: the radius of the disk with the same radius of gyration.
