@@ -157,20 +157,9 @@ pub struct Derived {
     pub note: &'static str,
 }
 
-/// The numbers `colony theory` reads (simulation units).
-#[derive(Clone, Debug, Serialize)]
-pub struct TheoryInput {
-    pub p_h: f64,
-    pub p_h_error: Option<f64>,
-    pub rho: f64,
-    pub rho_error: Option<f64>,
-    pub kappa: f64,
-    pub kappa_error: Option<f64>,
-    pub gamma: f64,
-    pub v0: f64,
-    pub k_a: f64,
-    pub units: &'static str,
-}
+/// The numbers `colony theory` reads (simulation units): the theory's own input type,
+/// so bulk.json is written by the type that reads it.
+pub use colony_theory::TheoryInput;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct PointResult {
@@ -635,7 +624,7 @@ pub fn assemble(
             gamma,
             v0: params.as_ref().map_or(0.0, |p| p.v0),
             k_a,
-            units: "simulation (σ = ε = m = 1, time τ)",
+            units: "simulation (σ = ε = m = 1, time τ)".into(),
         }),
         _ => None,
     };

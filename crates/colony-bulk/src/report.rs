@@ -512,10 +512,15 @@ fn p_h_plot(points: &[PointResult], path: &Path) -> Result<bool> {
     if !along_g && !along_v0 {
         return Ok(false);
     }
-    let (axis, xl) = if along_g {
-        ("G", "G (config units)")
-    } else {
-        ("v0", "v0 (config units)")
+    // The points' G and v0 are in the config's units (reduced G* = Gσ/ε by default).
+    let reduced = points
+        .first()
+        .is_none_or(|p| p.config.model.units == colony_core::config::Units::Reduced);
+    let (axis, xl) = match (along_g, reduced) {
+        (true, true) => ("G", "G* = Gσ/ε"),
+        (true, false) => ("G", "G [ε/σ, simulation units]"),
+        (false, true) => ("v0", "v0* = v0/(σ·k_a)"),
+        (false, false) => ("v0", "v0 [σ/τ, simulation units]"),
     };
     let mut groups: Vec<Curve> = Vec::new();
     for p in points {

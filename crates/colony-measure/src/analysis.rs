@@ -977,7 +977,39 @@ pub fn classify(
     }
 }
 
+/// Front positions averaged over the time-series rows of a window: the geometry the
+/// window's profiles and speed belong to (the final frame can be far from it).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct FrontMean {
+    pub half_width: Option<f64>,
+    pub x0_left: Option<f64>,
+    pub x0_right: Option<f64>,
+    pub r0: Option<f64>,
+    /// Rows averaged.
+    pub rows: usize,
+}
+
 impl Analysis {
+    /// [`FrontMean`] over the rows with step in `w` (inclusive).
+    pub fn front_mean(&self, w: [u64; 2]) -> FrontMean {
+        let rows: Vec<&SeriesRow> = self
+            .series
+            .iter()
+            .filter(|r| r.step >= w[0] && r.step <= w[1])
+            .collect();
+        let mean = |f: &dyn Fn(&SeriesRow) -> Option<f64>| {
+            let v: Vec<f64> = rows.iter().filter_map(|r| f(r)).collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        FrontMean {
+            half_width: mean(&|r| r.half_width),
+            x0_left: mean(&|r| r.x0_left),
+            x0_right: mean(&|r| r.x0_right),
+            r0: mean(&|r| r.r0),
+            rows: rows.len(),
+        }
+    }
+
     pub fn profile(&self, kind: ProfileKind) -> Option<&(Profile, Option<Balance>)> {
         self.profiles.iter().find(|(p, _)| p.kind == kind)
     }

@@ -248,11 +248,13 @@ fn phases_json(
         "window": {
             "steps": a.window,
             "t": [c.time_of(a.window[0]), c.time_of(a.window[1])],
+            "front_mean": a.front_mean(a.window),
         },
         "fit_window": {
             "steps": a.fit_window,
             "t": [c.time_of(a.fit_window[0]), c.time_of(a.fit_window[1])],
             "points": a.fits.points,
+            "front_mean": a.front_mean(a.fit_window),
         },
         "final": last.map(|r| serde_json::json!({
             "step": r.step, "t": r.t, "cells": r.cells, "boundary_cells": r.boundary_cells,

@@ -128,7 +128,8 @@ fn snapshots(a: &Analysis, dir: &Path, out: &mut Out) {
             .points(x.clone(), y.clone(), s.polarization.clone())
             .color_map(ColorMap::Diverging)
             .value_range(-1.0, 1.0)
-            .value_label("p·n")
+            // A word, not "p·n": the bar label is drawn rotated, and p, n turned read as d, u.
+            .value_label("polarization (outward)")
             .save_png(&path);
         out.record(path, r);
     }

@@ -35,6 +35,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 p_x: &fake[k],
                 p_x_err: Some(&err),
                 v: Some(&t.v),
+                v_err: None,
             }),
             speed_theory: *v,
             speed_measured: Some((v * 1.03, 0.002)),

@@ -20,6 +20,8 @@ pub struct MeasuredProfile<'a> {
     pub p_x_err: Option<&'a [f64]>,
     /// Measured outward velocity, if available.
     pub v: Option<&'a [f64]>,
+    /// Standard error of the velocity (drawn as a band), if known.
+    pub v_err: Option<&'a [f64]>,
 }
 
 /// One parameter set: its theory table, optional measurement, and the two speeds.
@@ -127,11 +129,13 @@ impl<'a> ComparisonFigure<'a> {
                 }
                 top = top.series(s);
                 if let Some(v) = m.v {
-                    bottom = bottom.series(
-                        Series::new(format!("{} measured", c.label), m.x_minus_x0, v)
-                            .color(col)
-                            .style(LineStyle::Dotted),
-                    );
+                    let mut s = Series::new(format!("{} measured", c.label), m.x_minus_x0, v)
+                        .color(col)
+                        .style(LineStyle::Dotted);
+                    if let Some(e) = m.v_err {
+                        s = s.band(e);
+                    }
+                    bottom = bottom.series(s);
                 }
             }
             top = top.series(

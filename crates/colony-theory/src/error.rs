@@ -49,6 +49,9 @@ pub enum TheoryError {
     /// A numerical solver could not produce a trustworthy answer.
     #[error("numerical solution failed: {0}")]
     Numerical(String),
+    /// Inputs of a prediction that cannot be used (the message says which and why).
+    #[error("{0}")]
+    Input(String),
     /// Rendering a comparison figure failed.
     #[error(transparent)]
     Plot(#[from] colony_plot::PlotError),

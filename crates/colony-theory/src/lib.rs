@@ -15,6 +15,8 @@
 //! - [`fit`]: F, λm, T from a measured polarization / force-density profile.
 //! - [`radial`]: 2D disk ([`RadialColony`]), numerical BVP and Bessel closed form.
 //! - [`table`], [`compare`]: profile tables (CSV) and theory-vs-measurement PNGs.
+//! - [`predict()`]: the whole `colony theory` computation from typed inputs ([`input`]:
+//!   the bulk numbers of bulk.json; [`predict::MeasuredRun`]: a run's analysis).
 //!
 //! The derivations are in `THEORY.md` next to this crate's Cargo.toml.
 
@@ -22,10 +24,12 @@ pub mod bessel;
 pub mod compare;
 mod error;
 pub mod fit;
+pub mod input;
 pub mod motile;
 pub mod ode;
 mod params;
 mod phase;
+pub mod predict;
 pub mod radial;
 pub mod strip;
 pub mod table;
@@ -34,9 +38,13 @@ pub mod units;
 pub use compare::{ComparisonCurve, ComparisonFigure, MeasuredProfile};
 pub use error::{Result, TheoryError};
 pub use fit::{ExpFit, fit_front_exponential, fit_polarization_profile};
+pub use input::{BulkFile, RunParams, TheoryInput};
 pub use motile::{Motility, StripFront, dk_dx_from_speed_motile};
 pub use params::{BulkParams, DEFAULT_DX, dk_from_dk_dx};
 pub use phase::{Phase, PhaseDecision, classify};
+pub use predict::{
+    Geometry, MeasuredRun, MeasuredX0, TheoryReport, TheoryRequest, predict, propagate_bulk_error,
+};
 pub use radial::{FixedHoopDisk, RadialColony, RadialPoint, RadialSolution};
 pub use strip::{
     DeltaStrip, PiecewiseStrip, classify_strip, critical_pressure, critical_pressure_piecewise,

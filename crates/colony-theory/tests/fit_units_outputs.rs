@@ -201,6 +201,7 @@ fn comparison_figure_renders() {
                 p_x: &measured,
                 p_x_err: Some(&err),
                 v: Some(&v_meas),
+                v_err: None,
             }),
             speed_theory: strip.front_speed(),
             speed_measured: Some((strip.front_speed() * 1.02, 0.001)),

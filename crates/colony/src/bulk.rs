@@ -76,6 +76,38 @@ fn no_repeats(name: &str, v: &[f64]) -> Result<()> {
     Ok(())
 }
 
+/// The command line without this machine's paths: the program as `colony`, absolute
+/// paths relative to the working directory when inside it, else their file name.
+fn portable_command(args: impl Iterator<Item = String>) -> String {
+    let cwd = std::env::current_dir().ok();
+    let portable = |a: &str| -> String {
+        let (flag, value) = match a.split_once('=') {
+            Some((f, v)) if f.starts_with("--") => (format!("{f}="), v),
+            _ => (String::new(), a),
+        };
+        let p = std::path::Path::new(value);
+        if !p.is_absolute() {
+            return a.to_string();
+        }
+        let rel = cwd
+            .as_ref()
+            .and_then(|c| p.strip_prefix(c).ok())
+            .filter(|r| !r.as_os_str().is_empty())
+            .or_else(|| p.file_name().map(std::path::Path::new))
+            .map_or_else(|| value.to_string(), |r| r.display().to_string());
+        format!("{flag}{rel}")
+    };
+    let mut out: Vec<String> = Vec::new();
+    for (i, a) in args.enumerate() {
+        out.push(if i == 0 {
+            "colony".into()
+        } else {
+            portable(&a)
+        });
+    }
+    out.join(" ")
+}
+
 pub fn run(a: BulkArgs) -> Result<()> {
     let t0 = Instant::now();
     no_repeats("G", &a.g)?;
@@ -173,7 +205,7 @@ pub fn run(a: BulkArgs) -> Result<()> {
     };
     let points = measure_points(&input.config, &specs, o, threads, &progress);
     let inv = Invocation {
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+        command: portable_command(std::env::args()),
         threads,
         wall_s: t0.elapsed().as_secs_f64(),
     };
@@ -217,4 +249,26 @@ pub fn run(a: BulkArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn command_line_carries_no_machine_paths() {
+        let cwd = std::env::current_dir().unwrap();
+        let inside = cwd.join("configs/bulk.toml").display().to_string();
+        let args = [
+            "/opt/x/target/release/colony",
+            "bulk",
+            inside.as_str(),
+            "--out",
+            "/tmp/bk/eps2",
+            "--G=16.4,22",
+        ]
+        .map(String::from);
+        assert_eq!(
+            super::portable_command(args.into_iter()),
+            "colony bulk configs/bulk.toml --out eps2 --G=16.4,22"
+        );
+    }
 }

@@ -1,19 +1,19 @@
-//! `colony theory`: continuum-theory predictions (MODEL.md §10) from the bulk numbers of
-//! `colony bulk` (bulk.json), optionally overlaid on a run's analysis directory.
+//! `colony theory`: continuum-theory predictions (docs/model.md §10) from the bulk numbers
+//! of `colony bulk` (bulk.json), optionally overlaid on a run's analysis directory.
 //!
-//! Everything is computed in simulation units (those of bulk.json); tables and plots are
-//! written in reduced units (lengths σ, velocities σ·k_a, stresses ε/σ²) like the paper,
-//! and on request in physical units.
+//! The computation is [`colony_theory::predict`]; this file parses the arguments, reads
+//! the files into its typed inputs, and writes the tables, the figure and theory.json.
 
 use anyhow::{Context, Result, anyhow, bail};
+use colony_stats::Estimate;
+use colony_theory::predict::Profile;
 use colony_theory::{
-    BulkParams, ComparisonCurve, ComparisonFigure, DEFAULT_DX, DeltaStrip, FrontProfile,
-    MeasuredProfile, Motility, PhysicalUnits, PiecewiseStrip, ProfileTable, RadialColony,
-    StripFront, critical_pressure_piecewise, dk_dx_from_speed, dk_dx_from_speed_finite,
-    dk_dx_from_speed_motile, dk_from_speed_piecewise, fit_polarization_profile, profile_table,
-    steady_size, write_csv,
+    BulkFile, ComparisonCurve, ComparisonFigure, DEFAULT_DX, Geometry, MeasuredProfile,
+    MeasuredRun, MeasuredX0, PhysicalUnits, RunParams, TheoryInput, TheoryReport, TheoryRequest,
+    predict, write_csv,
 };
-use serde_json::{Value, json};
+use serde::Deserialize;
+use serde_json::json;
 use std::path::{Path, PathBuf};
 
 /// Largest measured speed accepted, σ·k_a: colonies expand at a few σ·k_a.
@@ -55,158 +55,95 @@ pub struct TheoryArgs {
     pub physical: Option<String>,
 }
 
-/// The bulk numbers the theory needs, in simulation units, with errors where known.
-#[derive(Clone, Debug)]
-struct Bulk {
-    p_h: f64,
-    p_h_err: f64,
-    rho: f64,
-    rho_err: f64,
-    kappa: f64,
-    kappa_err: f64,
-    gamma: f64,
-    v0: f64,
-    k_a: f64,
-    label: String,
-}
-
-fn num(v: &Value, path: &[&str]) -> Option<f64> {
-    let mut x = v;
-    for k in path {
-        x = x.get(k)?;
-    }
-    x.as_f64()
-}
-
-fn read_bulk(path: &Path) -> Result<Bulk> {
+/// Reads bulk.json into the theory's typed input; returns it with the label and the
+/// simulation parameters it was measured at.
+fn read_bulk(path: &Path) -> Result<(TheoryInput, String, Option<RunParams>)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the bulk numbers {}", path.display()))?;
-    let v: Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not valid JSON", path.display()))?;
-    let problems = v
-        .get("problems")
-        .and_then(Value::as_array)
-        .map(|a| {
-            a.iter()
-                .filter_map(Value::as_str)
-                .collect::<Vec<_>>()
-                .join("; ")
-        })
-        .filter(|s| !s.is_empty());
-    let ti = v.get("theory_input");
-    // Either the theory_input table, or the full measurement's fields.
-    // With a theory_input table every value comes from it: a value missing or not a
-    // number there is an error, never silently replaced by one from elsewhere.
-    let from_ti = |name: &str| -> Result<Option<f64>> {
-        let Some(t) = ti else { return Ok(None) };
-        match t.get(name) {
-            None => Ok(None),
-            Some(x) => match x.as_f64() {
-                Some(f) if f.is_finite() => Ok(Some(f)),
-                _ => Err(anyhow!(
-                    "{}: `theory_input.{name}` = {x} is not a finite number",
-                    path.display()
-                )),
-            },
-        }
-    };
-    let field = |name: &str, alt: &[&str]| -> Result<f64> {
-        if ti.is_some() {
-            return from_ti(name)?.ok_or_else(|| {
-                anyhow!(
-                    "{}: missing `theory_input.{name}` (a number; the theory_input table must give it)",
-                    path.display()
-                )
-            });
-        }
-        num(&v, alt).ok_or_else(|| {
-            anyhow!(
-                "{}: missing `theory_input.{name}` (or `{}`){}",
-                path.display(),
-                alt.join("."),
-                problems
-                    .as_ref()
-                    .map(|p| format!("; the bulk measurement reported: {p}"))
-                    .unwrap_or_default()
-            )
-        })
-    };
-    let opt = |name: &str, alt: &[&str]| -> Result<f64> {
-        if ti.is_some() {
-            return Ok(from_ti(name)?.unwrap_or(0.0));
-        }
-        Ok(num(&v, alt).unwrap_or(0.0))
-    };
-    let b = Bulk {
-        p_h: field("p_h", &["homeostatic", "p_h", "value"])?,
-        p_h_err: opt("p_h_error", &["homeostatic", "p_h", "error"])?,
-        rho: field("rho", &["homeostatic", "rho_h", "value"])?,
-        rho_err: opt("rho_error", &["homeostatic", "rho_h", "error"])?,
-        kappa: field("kappa", &["fit", "kappa", "value"])?,
-        kappa_err: opt("kappa_error", &["fit", "kappa", "error"])?,
-        gamma: field("gamma", &["params_simulation_units", "gamma_b"])?,
-        v0: opt("v0", &["params_simulation_units", "v0"])?,
-        k_a: field("k_a", &["params_simulation_units", "k_a"])?,
-        label: v
-            .get("label")
-            .and_then(Value::as_str)
-            .unwrap_or("bulk")
-            .to_string(),
-    };
-    if !(b.k_a.is_finite() && b.k_a > 0.0) {
-        bail!(
-            "{}: k_a = {} must be > 0 (it sets the reduced time unit)",
-            path.display(),
-            b.k_a
-        );
-    }
-    if !(b.v0.is_finite() && b.v0 >= 0.0) {
-        bail!("{}: v0 = {} must be finite and >= 0", path.display(), b.v0);
-    }
-    Ok(b)
+    let f: BulkFile = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a bulk.json", path.display()))?;
+    let ti = f
+        .theory_input()
+        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let label = f.label.clone().unwrap_or_else(|| "bulk".into());
+    Ok((ti, label, f.params_simulation_units))
 }
 
-impl Bulk {
-    fn params(&self) -> Result<BulkParams> {
-        Ok(BulkParams::new(self.p_h, self.rho, self.kappa, self.gamma)?)
-    }
-    /// The same with one input moved by δ (for error propagation).
-    fn shifted(&self, which: usize, d: f64) -> Result<BulkParams> {
-        let (mut p, mut r, mut k) = (self.p_h, self.rho, self.kappa);
-        match which {
-            0 => p += d,
-            1 => r += d,
-            _ => k += d,
+/// The parts of phases.json the theory reads.
+#[derive(Deserialize, Default)]
+struct Phases {
+    geometry: Option<String>,
+    #[serde(default)]
+    units: PhasesUnits,
+    #[serde(default)]
+    speed: PhasesSpeed,
+    #[serde(rename = "final")]
+    last: Option<FrontPositions>,
+    window: Option<Window>,
+    fit_window: Option<Window>,
+    #[serde(default)]
+    profiles: PhasesProfiles,
+}
+
+#[derive(Deserialize, Default)]
+struct PhasesUnits {
+    system: Option<String>,
+    v_scale: Option<f64>,
+}
+
+#[derive(Deserialize, Default)]
+struct PhasesSpeed {
+    value: Option<Estimate>,
+}
+
+/// Front positions: of the final frame, or averaged over a window.
+#[derive(Deserialize, Default, Clone)]
+struct FrontPositions {
+    x0_left: Option<f64>,
+    x0_right: Option<f64>,
+    half_width: Option<f64>,
+    r0: Option<f64>,
+    rows: Option<usize>,
+}
+
+impl FrontPositions {
+    fn x0(&self, radial: bool) -> Option<f64> {
+        if radial {
+            self.r0
+        } else {
+            self.half_width.or(match (self.x0_left, self.x0_right) {
+                (Some(l), Some(r)) => Some(0.5 * (r - l).abs()),
+                _ => None,
+            })
         }
-        Ok(BulkParams::new(p, r, k, self.gamma)?)
-    }
-    fn errors(&self) -> [f64; 3] {
-        [self.p_h_err, self.rho_err, self.kappa_err]
-            .map(|e| if e.is_finite() { e.abs() } else { 0.0 })
     }
 }
 
-/// One measured profile in the front frame (u = x − x0 ≤ 0), simulation units.
-#[derive(Clone, Debug, Default)]
-struct Profile {
-    u: Vec<f64>,
-    value: Vec<f64>,
-    error: Vec<f64>,
+#[derive(Deserialize, Default)]
+struct Window {
+    t: Option<[f64; 2]>,
+    front_mean: Option<FrontPositions>,
 }
 
-/// What the analysis directory provides.
-#[derive(Clone, Debug, Default)]
-struct Measured {
-    geometry: String,
-    /// Expansion speed (σ/τ) and error.
-    speed: Option<(f64, f64)>,
-    /// Half-width (strip) or radius (colony) at the end, σ.
-    x0: Option<f64>,
-    p_x: Option<Profile>,
-    v: Option<Profile>,
-    polarization: Option<Profile>,
-    notes: Vec<String>,
-    dir: PathBuf,
+impl Window {
+    fn mean_x0(&self, radial: bool) -> Option<(f64, String)> {
+        let m = self.front_mean.as_ref()?;
+        let x = m.x0(radial)?;
+        let t = self
+            .t
+            .map_or(String::new(), |t| format!(" t = {}..{}", t[0], t[1]));
+        Some((x, format!("{t}, {} rows", m.rows.unwrap_or(0))))
+    }
+}
+
+#[derive(Deserialize, Default)]
+struct PhasesProfiles {
+    front: Option<ProfileDoc>,
+}
+
+#[derive(Deserialize, Default)]
+struct ProfileDoc {
+    edge_mean: Option<f64>,
 }
 
 fn read_profile(path: &Path, scale: f64, frame: &dyn Fn(f64) -> f64) -> Result<Profile> {
@@ -220,7 +157,7 @@ fn read_profile(path: &Path, scale: f64, frame: &dyn Fn(f64) -> f64) -> Result<P
             .ok_or_else(|| anyhow!("{}: no `{n}` column in `{header}`", path.display()))
     };
     let (ic, iv, ie) = (idx("bin_centre")?, idx("value")?, idx("error")?);
-    let mut p = Profile::default();
+    let mut rows = Vec::new();
     for (k, line) in lines.enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -239,23 +176,21 @@ fn read_profile(path: &Path, scale: f64, frame: &dyn Fn(f64) -> f64) -> Result<P
         };
         let (c, v, e) = (get(ic)?, get(iv)?, get(ie)?);
         if c.is_finite() && v.is_finite() {
-            p.u.push(frame(c));
-            p.value.push(v * scale);
-            p.error
-                .push(if e.is_finite() { e.abs() * scale } else { 0.0 });
+            let e = if e.is_finite() { e.abs() * scale } else { 0.0 };
+            rows.push((frame(c), v * scale, e));
         }
     }
     // Fits and plots want increasing u.
-    let mut order: Vec<usize> = (0..p.u.len()).collect();
-    order.sort_by(|&a, &b| p.u[a].total_cmp(&p.u[b]));
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(Profile {
-        u: order.iter().map(|&i| p.u[i]).collect(),
-        value: order.iter().map(|&i| p.value[i]).collect(),
-        error: order.iter().map(|&i| p.error[i]).collect(),
+        u: rows.iter().map(|r| r.0).collect(),
+        value: rows.iter().map(|r| r.1).collect(),
+        error: rows.iter().map(|r| r.2).collect(),
     })
 }
 
-fn read_analysis(dir: &Path, k_a: f64) -> Result<Measured> {
+/// Reads an analysis directory into the measured run (simulation units) and notes.
+fn read_analysis(dir: &Path, k_a: f64, notes: &mut Vec<String>) -> Result<MeasuredRun> {
     let phases = dir.join("phases.json");
     let text = std::fs::read_to_string(&phases).with_context(|| {
         format!(
@@ -263,26 +198,19 @@ fn read_analysis(dir: &Path, k_a: f64) -> Result<Measured> {
             dir.display()
         )
     })?;
-    let v: Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not valid JSON", phases.display()))?;
-    let mut m = Measured {
-        geometry: v
-            .get("geometry")
-            .and_then(Value::as_str)
-            .unwrap_or("strip")
-            .to_string(),
-        dir: dir.to_path_buf(),
-        ..Measured::default()
-    };
-    if m.geometry == "bulk" {
-        bail!(
+    let v: Phases = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a phases.json", phases.display()))?;
+    let radial = match v.geometry.as_deref().unwrap_or("strip") {
+        "bulk" => bail!(
             "{}: a periodic bulk run has no front to compare with",
             phases.display()
-        );
-    }
+        ),
+        "colony" => true,
+        _ => false,
+    };
     // Output velocities are v·v_scale (v_scale = 1/k_a in reduced units).
-    let v_scale = num(&v, &["units", "v_scale"]).unwrap_or_else(|| {
-        if v.pointer("/units/system").and_then(Value::as_str) == Some("simulation") {
+    let v_scale = v.units.v_scale.unwrap_or_else(|| {
+        if v.units.system.as_deref() == Some("simulation") {
             1.0
         } else {
             1.0 / k_a
@@ -294,29 +222,57 @@ fn read_analysis(dir: &Path, k_a: f64) -> Result<Measured> {
             phases.display()
         );
     }
-    match (
-        num(&v, &["speed", "value", "value"]),
-        num(&v, &["speed", "value", "error"]),
-    ) {
-        (Some(s), e) if s.is_finite() => {
-            m.speed = Some((s / v_scale, e.unwrap_or(0.0) / v_scale));
+    let speed = match &v.speed.value {
+        Some(s) if s.value.is_finite() => Some((s.value / v_scale, s.err_or_zero() / v_scale)),
+        _ => {
+            notes.push(format!(
+                "{}: no expansion speed (speed.value is missing or null)",
+                phases.display()
+            ));
+            None
         }
-        _ => m.notes.push(format!(
-            "{}: no expansion speed (speed.value is missing or null)",
-            phases.display()
-        )),
-    }
-    let radial = m.geometry == "colony";
-    m.x0 = if radial {
-        num(&v, &["final", "r0"])
+    };
+    // x0 belongs with the speed: its mean over the fit window, not the final frame (the
+    // width can change a lot over the window).
+    let what = if radial { "radius r0" } else { "half width" };
+    let last = v.last.as_ref().and_then(|f| f.x0(radial));
+    let final_note = last.map_or(String::new(), |x| format!(" (final frame: {x:.3}σ)"));
+    let x0 = if let Some((x, how)) = v.fit_window.as_ref().and_then(|w| w.mean_x0(radial)) {
+        Some(MeasuredX0 {
+            value: x,
+            how: format!("mean {what} over the fit window (the speed's){how}{final_note}"),
+        })
+    } else if let (false, Some(x)) = (radial, v.profiles.front.as_ref().and_then(|p| p.edge_mean)) {
+        Some(MeasuredX0 {
+            value: x,
+            how: format!(
+                "mean half width over the front profile's samples (the profile window){final_note}"
+            ),
+        })
     } else {
-        match (
-            num(&v, &["final", "x0_left"]),
-            num(&v, &["final", "x0_right"]),
-        ) {
-            (Some(l), Some(r)) => Some(0.5 * (r - l).abs()),
-            _ => None,
-        }
+        last.map(|x| MeasuredX0 {
+            value: x,
+            how: format!("{what} of the final frame (phases.json has no window means)"),
+        })
+    };
+    // Radial profiles are put in the front frame with r0 of their own window.
+    let r0 = v
+        .window
+        .as_ref()
+        .and_then(|w| w.mean_x0(true))
+        .map(|m| m.0)
+        .or(x0.as_ref().map(|x| x.value));
+    let mut m = MeasuredRun {
+        geometry: if radial {
+            Geometry::Colony
+        } else {
+            Geometry::Strip
+        },
+        speed,
+        x0,
+        p_x: None,
+        v: None,
+        polarization: None,
     };
     // Strip profiles are folded onto the distance d from the front (positive inside):
     // u = −d. Colony profiles are radial: u = r − r0.
@@ -325,24 +281,23 @@ fn read_analysis(dir: &Path, k_a: f64) -> Result<Measured> {
     } else {
         ("front", ["P_x", "v_out", "polarization"])
     };
-    let r0 = m.x0.unwrap_or(0.0);
-    let frame = move |c: f64| if radial { c - r0 } else { -c };
-    if radial && m.x0.is_none() {
-        m.notes.push(
-            "phases.json has no final.r0: radial profiles cannot be put in the front frame".into(),
+    let r0v = r0.unwrap_or(0.0);
+    let frame = move |c: f64| if radial { c - r0v } else { -c };
+    if radial && r0.is_none() {
+        notes.push(
+            "phases.json has no r0 (final or window mean): radial profiles cannot be put in the front frame".into(),
         );
     }
     for (k, name) in names.iter().enumerate() {
         let path = dir.join(format!("{prefix}_{name}.csv"));
-        if !path.exists() || (radial && m.x0.is_none()) {
-            m.notes
-                .push(format!("{} not found: not compared", path.display()));
+        if !path.exists() || (radial && r0.is_none()) {
+            notes.push(format!("{} not found: not compared", path.display()));
             continue;
         }
         let scale = if k == 1 { 1.0 / v_scale } else { 1.0 };
         let p = read_profile(&path, scale, &frame)?;
         if p.u.is_empty() {
-            m.notes.push(format!("{}: no rows", path.display()));
+            notes.push(format!("{}: no rows", path.display()));
             continue;
         }
         match k {
@@ -425,501 +380,26 @@ fn parse_physical(s: &str) -> Result<PhysicalUnits> {
     )?)
 }
 
-/// f at the central inputs and its error from one-σ shifts of P_H, ρ, κ (and an extra
-/// input with its own error), added in quadrature.
-fn propagate(
-    b: &Bulk,
-    extra: (f64, f64),
-    f: &dyn Fn(&BulkParams, f64) -> Result<f64>,
-) -> Result<(f64, f64)> {
-    let bp = b.params()?;
-    let v = f(&bp, extra.0)?;
-    let mut var = 0.0;
-    for (i, e) in b.errors().into_iter().enumerate() {
-        if e > 0.0 {
-            // A shift that leaves the domain (ρ or κ ≤ 0) falls back to a smaller one.
-            let h = if i == 0 {
-                e
-            } else {
-                e.min(0.5 * [b.p_h, b.rho, b.kappa][i].abs())
-            };
-            if let Ok(p) = b.shifted(i, h) {
-                var += (f(&p, extra.0)? - v).powi(2) * (e / h).powi(2);
-            }
-        }
-    }
-    if extra.1 > 0.0 {
-        var += (f(&bp, extra.0 + extra.1)? - v).powi(2);
-    }
-    Ok((v, var.sqrt()))
-}
-
-fn finite(name: &str, x: f64) -> Result<f64> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        bail!("{name} came out as {x}: the inputs are outside the theory's range")
-    }
-}
-
-fn q(v: f64, e: f64, unit: &str) -> Value {
-    json!({"value": v, "error": e, "unit": unit})
-}
-
-pub fn run(a: TheoryArgs) -> Result<()> {
-    // Parse everything the user typed before any work, so a typo fails at once.
-    let physical_units = a.physical.as_deref().map(parse_physical).transpose()?;
-    let b = read_bulk(&a.bulk)?;
-    let bp = b
-        .params()
-        .with_context(|| format!("bulk numbers of {}", a.bulk.display()))?;
-    if !(a.dx.is_finite() && a.dx > 0.0) {
-        bail!("--dx = {}: the growth-layer width must be > 0 (σ)", a.dx);
-    }
-    if a.points < 2 {
-        bail!("--points = {}: need at least 2", a.points);
-    }
-    let ka = b.k_a;
-    let red_v = |v: f64| v / ka;
-    let mut notes = Vec::new();
-    let measured = match &a.analysis {
-        Some(d) => Some(read_analysis(d, ka)?),
-        None => None,
-    };
-    if let Some(m) = &measured {
-        notes.extend(m.notes.iter().cloned());
-        check_run_matches(m, &a.bulk, &mut notes);
-    }
-    let radial = measured.as_ref().is_some_and(|m| m.geometry == "colony");
-    // Measured speed: --speed (reduced) over the analysis (already in σ/τ).
-    if let Some(&x) = a
-        .speed
-        .iter()
-        .find(|x| !(x.is_finite() && x.abs() <= MAX_SPEED))
-    {
-        bail!("--speed = {x:e}: a speed V (and error) with |V| <= {MAX_SPEED:e} σ·k_a");
-    }
-    let speed: Option<(f64, f64)> = match a.speed.as_slice() {
-        [] => measured.as_ref().and_then(|m| m.speed),
-        [v] => Some((v * ka, 0.0)),
-        [v, e] => Some((v * ka, e.abs() * ka)),
-        more => bail!("--speed takes V or V,ERR, got {} values", more.len()),
-    };
-    let x0 = a.x0.or(measured.as_ref().and_then(|m| m.x0));
-    if let Some(x) = x0
-        && !(x.is_finite() && x > 0.0)
-    {
-        bail!("the half-width / radius x0 = {x} must be > 0 (σ)");
-    }
-    let lambda = bp.lambda();
-    let s = bp.speed_scale();
-
-    // Motility from the measured polarization profile.
-    let mut motility: Option<Motility> = None;
-    let mut motility_doc = Value::Null;
-    if b.v0 > 0.0 {
-        match measured.as_ref().and_then(|m| m.polarization.as_ref()) {
-            Some(pol) => {
-                let depth = (-pol.u.iter().copied().fold(0.0, f64::min)).max(1.0);
-                let err = (pol.error.iter().all(|e| *e > 0.0)).then_some(pol.error.as_slice());
-                match fit_polarization_profile(&bp, b.v0, &pol.u, &pol.value, err, depth) {
-                    Ok(f) => {
-                        motility = Some(f.motility()?);
-                        motility_doc = json!({
-                            "F": q(f.f, f.f_err, "ε/σ³"),
-                            "lambda_m": q(f.lambda_m, f.lambda_m_err, "σ"),
-                            "T": q(f.tension, f.tension_err, "ε/σ²"),
-                            "points": f.n_used, "chi2_reduced": f.chi2_reduced,
-                            "from": "exponential fit F·e^{(x−x0)/λm} to 2ργv0⟨p·outward⟩ of the measured polarization",
-                        });
-                    }
-                    Err(e) => notes.push(format!(
-                        "motile (v0 = {}) but the polarization fit failed ({e}); predicting without motility",
-                        b.v0
-                    )),
-                }
-            }
-            None => notes.push(format!(
-                "motile (v0 = {}) but no measured polarization profile: predicting without the motility tension",
-                b.v0
-            )),
-        }
-    }
-
-    // Surface growth Δk·Δx: given, or inverted from the measured speed, or none.
-    let dk_dx_of = |p: &BulkParams, v: f64| -> Result<f64> {
-        Ok(if radial {
-            let r = x0.unwrap_or(50.0 * p.lambda()).min(500.0 * p.lambda());
-            v - RadialColony::new(*p, 0.0, r, motility)?
-                .solve(2)?
-                .edge_velocity
-        } else if let Some(m) = &motility {
-            dk_dx_from_speed_motile(p, m, v)?
-        } else if let Some(x) = x0 {
-            dk_dx_from_speed_finite(p, x, v)?
-        } else {
-            dk_dx_from_speed(p, v)?
-        })
-    };
-    let (dk_dx, dk_dx_err, dk_dx_source) = match (a.dk_dx, speed) {
-        (Some(d), _) => (d * ka, 0.0, "given (--dk-dx)".to_string()),
-        (None, Some(v)) => {
-            let (d, e) = propagate(&b, v, &dk_dx_of)?;
-            (d, e, "from the measured expansion speed".to_string())
-        }
-        (None, None) => {
-            notes.push(
-                "no measured speed and no --dk-dx: predictions without surface growth (Δk·Δx = 0)"
-                    .into(),
-            );
-            (0.0, 0.0, "none (0)".to_string())
-        }
-    };
-    finite("Δk·Δx", dk_dx)?;
-    let dk = dk_dx / a.dx;
-    // Δk of the piecewise layer that reproduces the measured speed.
-    let dk_piecewise = match speed {
-        Some((v, e)) if !radial && motility.is_none() => Some(propagate(&b, (v, e), &|p, v| {
-            Ok(dk_from_speed_piecewise(p, a.dx, x0, v)?)
-        })?),
-        _ => None,
-    };
-
-    // Models.
-    let depth = a
-        .depth
-        .unwrap_or_else(|| {
-            let m = measured
-                .as_ref()
-                .and_then(|m| m.p_x.as_ref())
-                .map_or(0.0, |p| -p.u.iter().copied().fold(0.0, f64::min));
-            m.max(6.0 * lambda)
-        })
-        .min(x0.unwrap_or(f64::INFINITY));
-    if !(depth.is_finite() && depth > 0.0) {
-        bail!("--depth = {depth}: must be > 0 (σ)");
-    }
-    let grid = colony_theory::front_grid(depth, a.points)?;
-    let x0_large = x0.unwrap_or((30.0 * lambda).max(2.0 * depth));
-    let delta: Box<dyn FrontProfile> = match (&motility, x0) {
-        (Some(m), _) => Box::new(StripFront::motile(bp, dk_dx, *m)?),
-        (None, Some(x)) => Box::new(DeltaStrip::new(bp, dk_dx, x)?),
-        (None, None) => Box::new(StripFront::non_motile(bp, dk_dx)?),
-    };
-    let delta_table = profile_table(delta.as_ref(), &grid)?;
-    let dk_pw = dk_piecewise.map_or(dk, |d| d.0);
-    let piecewise = if motility.is_some() {
-        None
-    } else if a.dx >= x0_large {
-        notes.push(format!(
-            "piecewise form skipped: the growth layer Δx = {}σ is not thinner than the half-width x0 = {x0_large}σ",
-            a.dx
-        ));
-        None
-    } else {
-        Some(PiecewiseStrip::new(bp, dk_pw, a.dx, x0_large)?)
-    };
-    let piecewise_table = match &piecewise {
-        Some(p) => Some(profile_table(p, &grid)?),
-        None => None,
-    };
-    let radial_sol = if radial {
-        let r = x0.ok_or_else(|| anyhow!("a colony comparison needs its radius (--x0)"))?;
-        Some(RadialColony::new(bp, dk_dx, r, motility)?.solve(a.points)?)
-    } else {
-        None
-    };
-
-    // Phase and critical pressure (large colony).
-    let front = match &motility {
-        Some(m) => StripFront::motile(bp, dk_dx, *m)?,
-        None => StripFront::non_motile(bp, dk_dx)?,
-    };
-    let decision = front.classify();
-    let p_h_c_pw = critical_pressure_piecewise(&bp, dk, a.dx);
-    let size = match steady_size(&bp, dk_dx) {
-        Ok(w) => {
-            json!({"value": w, "unit": "σ", "meaning": "steady full width 2λ·atanh(P_H^C/P_H)"})
-        }
-        Err(e) => json!({"value": null, "reason": e.to_string()}),
-    };
-    let phase_name = match decision.phase {
-        colony_theory::Phase::I => "I: finite size",
-        colony_theory::Phase::II => "II: grows without bound under tension",
-        colony_theory::Phase::III => "III: grows without bound under pressure",
-    };
-    // Speeds side by side (σ/τ); errors from P_H, ρ, κ (and Δk·Δx).
-    let bulk_part = propagate(&b, (0.0, 0.0), &|p, _| {
-        Ok(p.p_h() * p.speed_scale()
-            + motility.map_or(0.0, |m| m.effective_tension(p.lambda()) * p.speed_scale()))
-    })?;
-    let v_delta = delta.front_speed();
-    let v_pw = piecewise.as_ref().map(PiecewiseStrip::front_speed);
-    let v_radial = radial_sol.as_ref().map(|r| r.front_speed);
-    let v_theory = v_radial.or(v_pw).unwrap_or(v_delta);
-    for (n, v) in [("delta speed", v_delta), ("theory speed", v_theory)] {
-        finite(n, v)?;
-    }
-
-    let out = a.out.clone().unwrap_or_else(|| match &a.analysis {
-        Some(d) => d.join("theory"),
-        None => PathBuf::from("theory-out"),
-    });
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-
-    // Profiles CSV in reduced units.
-    let mut headers = vec!["x_minus_x0", "p_x_delta", "v_delta"];
-    let mut cols: Vec<Vec<f64>> = vec![
-        delta_table.x_minus_x0.clone(),
-        delta_table.p_x.clone(),
-        delta_table.v.iter().map(|v| red_v(*v)).collect(),
-    ];
-    if let Some(t) = &piecewise_table {
-        headers.extend(["p_x_piecewise", "v_piecewise"]);
-        cols.push(t.p_x.clone());
-        cols.push(t.v.iter().map(|v| red_v(*v)).collect());
-    }
-    if cols.iter().flatten().any(|x| !x.is_finite()) {
-        bail!("a predicted profile is not finite: the bulk numbers are outside the theory's range");
-    }
-    let col_refs: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
-    let csv_path = out.join("theory_profile.csv");
-    write_table(&csv_path, &headers, &col_refs)?;
-    let mut files = vec![csv_path];
-    if let Some(r) = &radial_sol {
-        let t = r.front_table();
-        let v: Vec<f64> = t.v.iter().map(|v| red_v(*v)).collect();
-        let p = out.join("theory_radial.csv");
-        write_table(
-            &p,
-            &["x_minus_x0", "r", "p", "p_r", "sigma_tt", "v_r"],
-            &[&t.x_minus_x0, &r.r, &r.p, &t.p_x, &r.sigma_tt, &v],
-        )?;
-        files.push(p);
-    }
-
-    // Comparison figure: measured solid with band, theory dashed, velocity dotted.
-    let reduce = |t: &ProfileTable| ProfileTable {
-        x_minus_x0: t.x_minus_x0.clone(),
-        p_x: t.p_x.clone(),
-        v: t.v.iter().map(|v| red_v(*v)).collect(),
-    };
-    let main_table = match (&radial_sol, &piecewise_table) {
-        (Some(r), _) => reduce(&r.front_table()),
-        (None, Some(p)) => reduce(p),
-        (None, None) => reduce(&delta_table),
-    };
-    let main_label = if radial {
-        "radial"
-    } else if piecewise_table.is_some() {
-        "piecewise"
-    } else if motility.is_some() {
-        "motile"
-    } else {
-        "delta"
-    };
-    let delta_red = reduce(&delta_table);
-    let meas_p = measured.as_ref().and_then(|m| m.p_x.clone());
-    // The measured velocity is drawn only where it was sampled at the pressure's bins.
-    let meas_v: Option<Vec<f64>> = match (&meas_p, measured.as_ref().and_then(|m| m.v.as_ref())) {
-        (Some(p), Some(v)) if p.u == v.u => Some(v.value.iter().map(|x| red_v(*x)).collect()),
-        (Some(_), Some(_)) => {
-            notes.push(
-                "measured velocity bins differ from the pressure's: velocity not overlaid".into(),
-            );
-            None
-        }
-        _ => None,
-    };
-    let speed_red = speed.map(|(v, e)| (red_v(v), red_v(e)));
-    let label_main = b.label.clone();
-    let title = match main_label {
-        "piecewise" => format!(
-            "theory (growth layer Δx = {}σ) vs simulation — {}",
-            a.dx, b.label
-        ),
-        m => format!("theory ({m}) vs simulation — {}", b.label),
-    };
-    let mut fig = ComparisonFigure::new(title)
-        .labels("x − x0 [σ]", "P_x [ε/σ²]", "v [σ·k_a]")
-        .curve(ComparisonCurve {
-            label: &label_main,
-            theory: &main_table,
-            measured: meas_p.as_ref().map(|p| MeasuredProfile {
-                x_minus_x0: &p.u,
-                p_x: &p.value,
-                p_x_err: Some(&p.error),
-                v: meas_v.as_deref(),
-            }),
-            speed_theory: red_v(v_theory),
-            speed_measured: speed_red,
-        });
-    let label_delta = "delta form".to_string();
-    if main_label != "delta" && main_label != "motile" {
-        fig = fig.curve(ComparisonCurve {
-            label: &label_delta,
-            theory: &delta_red,
-            measured: None,
-            speed_theory: red_v(v_delta),
-            speed_measured: None,
-        });
-    }
-    let png = out.join("comparison.png");
-    fig.save_png(&png)
-        .with_context(|| format!("drawing {}", png.display()))?;
-    files.push(png);
-
-    let mut speeds = serde_json::Map::new();
-    speeds.insert(
-        "measured".into(),
-        speed.map_or(Value::Null, |(v, e)| q(red_v(v), red_v(e), "σ·k_a")),
-    );
-    speeds.insert(
-        "bulk_part".into(),
-        json!({"value": red_v(bulk_part.0), "error": red_v(bulk_part.1), "unit": "σ·k_a",
-               "meaning": "(P_H + T/(1 + λm/λ))·sqrt(κ/(4ργ)): expansion without surface growth"}),
-    );
-    speeds.insert(
-        "delta".into(),
-        json!({"value": red_v(v_delta), "unit": "σ·k_a",
-               "meaning": "v(x0) + Δk·Δx with the delta surface growth (equals the measured speed when Δk·Δx was inferred from it)"}),
-    );
-    if let Some(v) = v_pw {
-        speeds.insert(
-            "piecewise".into(),
-            json!({"value": red_v(v), "unit": "σ·k_a", "meaning": format!("growth layer of width Δx = {}σ with Δk = {}/τ", a.dx, dk_pw)}),
-        );
-    }
-    if let Some(v) = v_radial {
-        speeds.insert(
-            "radial".into(),
-            json!({"value": red_v(v), "unit": "σ·k_a", "meaning": "2D disk of the measured radius, dr0/dt"}),
-        );
-    }
-    let mut doc = json!({
-        "colony_version": env!("CARGO_PKG_VERSION"),
-        "bulk_file": a.bulk.display().to_string(),
-        "analysis": a.analysis.as_ref().map(|p| p.display().to_string()),
-        "geometry": if radial { "colony" } else { "strip" },
-        "units": "simulation units (σ = ε = m = 1, τ) unless marked; reduced: velocities σ·k_a, rates k_a, κ* = κ/k_a",
-        "bulk": {
-            "p_h": q(b.p_h, b.p_h_err, "ε/σ²"),
-            "rho": q(b.rho, b.rho_err, "cells/σ²"),
-            "kappa": q(b.kappa, b.kappa_err, "σ²/(ε·τ)"),
-            "kappa_reduced": q(b.kappa / ka, b.kappa_err / ka, "κ*"),
-            "gamma": q(b.gamma, 0.0, "ε·τ/σ²"),
-            "v0": b.v0, "k_a": ka,
-        },
-        "lambda": q(lambda, propagate(&b, (0.0, 0.0), &|p, _| Ok(p.lambda()))?.1, "σ"),
-        "speed_scale": q(red_v(s), red_v(propagate(&b, (0.0, 0.0), &|p, _| Ok(p.speed_scale()))?.1), "σ·k_a per ε/σ²"),
-        "dk_dx": {"value": red_v(dk_dx), "error": red_v(dk_dx_err), "unit": "σ·k_a", "source": dk_dx_source},
-        "dx": {"value": a.dx, "unit": "σ"},
-        "dk": {"value": dk / ka, "error": dk_dx_err / a.dx / ka, "unit": "k_a", "meaning": "Δk = Δk·Δx / Δx"},
-        "dk_piecewise": dk_piecewise.map(|(v, e)| json!({"value": v / ka, "error": e / ka, "unit": "k_a",
-            "meaning": "Δk of a growth layer of width Δx that gives the measured speed (piecewise form)"})),
-        "x0": x0.map(|x| json!({"value": x, "unit": "σ", "from": if a.x0.is_some() { "--x0" } else { "analysis" }})),
-        "motility": motility_doc,
-        "phase": {
-            "phase": format!("{:?}", decision.phase),
-            "name": phase_name,
-            "p_h": decision.p_h,
-            "p_h_critical": decision.p_h_c,
-            "p_h_critical_piecewise": p_h_c_pw,
-            "large_colony_front_speed": red_v(decision.front_speed),
-            "steady_size": size,
-            "reason": "I if P_H ≤ P_H^C = −Δk·Δx·sqrt(4ργ/κ) − T/(1 + λm/λ), else III if P_H > 0, else II",
-        },
-        "speeds": speeds,
-        "notes": notes,
-    });
-    if let Some(pu) = &physical_units {
-        doc["physical"] = physical(pu, &b, lambda, s, dk_dx, dk, speed, v_theory, &decision)?;
-        let csv = out.join("theory_profile_physical.csv");
-        let x: Vec<f64> = main_table
-            .x_minus_x0
-            .iter()
-            .map(|x| pu.length_m(*x) * 1e6)
-            .collect();
-        let p: Vec<f64> = main_table
-            .p_x
-            .iter()
-            .map(|x| pu.stress_2d_n_per_m(*x) * 1e3)
-            .collect();
-        let v: Vec<f64> = main_table
-            .v
-            .iter()
-            .map(|x| pu.velocity_um_per_h(*x))
-            .collect();
-        write_table(
-            &csv,
-            &["x_minus_x0_um", "p_x_mN_per_m", "v_um_per_h"],
-            &[&x, &p, &v],
-        )?;
-        files.push(csv);
-    }
-    let names: Vec<String> = files
-        .iter()
-        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
-        .chain(["theory.json".to_string()])
-        .collect();
-    doc["files"] = json!(names);
-    let path = out.join("theory.json");
-    colony_core::run::write_atomic(&path, &serde_json::to_vec_pretty(&doc)?)?;
-
-    println!(
-        "{}: λ = {:.3} σ, s = {:.4} σ·k_a per ε/σ², Δk·Δx = {:.4} ± {:.4} σ·k_a ({}), Δk = {:.4} k_a (Δx = {}σ)",
-        b.label,
-        lambda,
-        red_v(s),
-        red_v(dk_dx),
-        red_v(dk_dx_err),
-        doc["dk_dx"]["source"].as_str().unwrap_or_default(),
-        dk / ka,
-        a.dx
-    );
-    println!(
-        "phase {} (P_H = {:.4}, P_H^C = {:.4} ε/σ²)",
-        phase_name, decision.p_h, decision.p_h_c
-    );
-    let fmt = |v: Option<f64>| v.map_or("—".into(), |v| format!("{:.4}", red_v(v)));
-    println!(
-        "expansion speed [σ·k_a]: measured {}{}, theory {} ({main_label}), delta {}, bulk part {:.4} ± {:.4}",
-        fmt(speed.map(|s| s.0)),
-        speed.map_or(String::new(), |s| format!(" ± {:.4}", red_v(s.1))),
-        fmt(Some(v_theory)),
-        fmt(Some(v_delta)),
-        red_v(bulk_part.0),
-        red_v(bulk_part.1)
-    );
-    for n in &notes {
-        println!("note: {n}");
-    }
-    println!("wrote {}", out.display());
-    Ok(())
-}
-
 /// Warns when the analysed run was made at other parameters than the bulk numbers.
-fn check_run_matches(m: &Measured, bulk: &Path, notes: &mut Vec<String>) {
-    let run = m.dir.parent().map(|d| d.join("summary.json"));
-    let (Some(run), Ok(btext)) = (run, std::fs::read_to_string(bulk)) else {
+fn check_run_matches(analysis: &Path, bulk: Option<&RunParams>, notes: &mut Vec<String>) {
+    #[derive(Deserialize)]
+    struct Summary {
+        params_simulation_units: Option<RunParams>,
+    }
+    let Some(run) = analysis.parent().map(|d| d.join("summary.json")) else {
         return;
     };
-    let (Ok(rtext), Ok(bv)) = (
-        std::fs::read_to_string(&run),
-        serde_json::from_str::<Value>(&btext),
-    ) else {
+    let Some(b) = bulk else { return };
+    let Some(r) = std::fs::read_to_string(&run)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Summary>(&t).ok())
+        .and_then(|s| s.params_simulation_units)
+    else {
         return;
     };
-    let Ok(rv) = serde_json::from_str::<Value>(&rtext) else {
-        return;
-    };
-    for k in [
-        "g", "epsilon", "v0", "gamma_b", "k_a", "gamma_c", "gamma_t", "kbt",
-    ] {
-        let (Some(a), Some(b)) = (
-            num(&rv, &["params_simulation_units", k]),
-            num(&bv, &["params_simulation_units", k]),
-        ) else {
+    let bk = b.known();
+    for (k, a) in r.known() {
+        let Some(&(_, b)) = bk.iter().find(|(n, _)| *n == k) else {
             continue;
         };
         if (a - b).abs() > 1e-9 * a.abs().max(b.abs()).max(1.0) {
@@ -938,38 +418,225 @@ fn write_table(path: &Path, headers: &[&str], cols: &[&[f64]]) -> Result<()> {
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn physical(
-    pu: &PhysicalUnits,
-    b: &Bulk,
-    lambda: f64,
-    s: f64,
-    dk_dx: f64,
-    dk: f64,
-    speed: Option<(f64, f64)>,
-    v_theory: f64,
-    d: &colony_theory::PhaseDecision,
-) -> Result<Value> {
-    let ka = b.k_a;
-    let stress = |p: f64| pu.stress_2d_n_per_m(p) * 1e3;
-    let mut v = json!({
-        "scales": {"sigma_m": pu.sigma_m(), "inv_ka_s": pu.inv_ka_s(), "epsilon_j": pu.epsilon_j(), "height_m": pu.height_m()},
-        "p_h": q(stress(b.p_h), stress(b.p_h_err), "mN/m"),
-        "p_h_critical": {"value": stress(d.p_h_c), "unit": "mN/m"},
-        "rho": q(pu.density_per_m2(b.rho) * 1e-6, pu.density_per_m2(b.rho_err) * 1e-6, "cells/mm²"),
-        "kappa": q(pu.kappa_m_per_n_s(b.kappa / ka), pu.kappa_m_per_n_s(b.kappa_err / ka), "m/(N·s)"),
-        "gamma": {"value": pu.friction_n_s_per_m(b.gamma * ka), "unit": "N·s/m"},
-        "lambda": {"value": pu.length_m(lambda) * 1e6, "unit": "µm"},
-        "speed_scale": {"value": pu.velocity_um_per_h(s / ka) / (stress(1.0)), "unit": "µm/h per mN/m"},
-        "dk_dx": {"value": pu.velocity_um_per_h(dk_dx / ka), "unit": "µm/h"},
-        "dk": {"value": dk / ka / pu.time_h(1.0), "unit": "1/h"},
-        "speed_theory": {"value": pu.velocity_um_per_h(v_theory / ka), "unit": "µm/h"},
-        "speed_measured": speed.map(|(v, e)| q(pu.velocity_um_per_h(v / ka), pu.velocity_um_per_h(e / ka), "µm/h")),
-    });
-    if pu.height_m().is_some() {
-        v["p_h_3d"] = json!({"value": pu.stress_3d_pa(b.p_h)?, "unit": "Pa"});
+pub fn run(a: TheoryArgs) -> Result<()> {
+    // Parse everything the user typed before any work, so a typo fails at once.
+    let physical_units = a.physical.as_deref().map(parse_physical).transpose()?;
+    let (bulk, label, bulk_params) = read_bulk(&a.bulk)?;
+    let ka = bulk.k_a;
+    if !(ka.is_finite() && ka > 0.0) {
+        bail!(
+            "{}: k_a = {ka} must be > 0 (it sets the reduced time unit)",
+            a.bulk.display()
+        );
     }
-    Ok(v)
+    if let Some(&x) = a
+        .speed
+        .iter()
+        .find(|x| !(x.is_finite() && x.abs() <= MAX_SPEED))
+    {
+        bail!("--speed = {x:e}: a speed V (and error) with |V| <= {MAX_SPEED:e} σ·k_a");
+    }
+    // --speed and --dk-dx are reduced (σ·k_a); the request is in simulation units.
+    let speed = match a.speed.as_slice() {
+        [] => None,
+        [v] => Some((v * ka, 0.0)),
+        [v, e] => Some((v * ka, e.abs() * ka)),
+        more => bail!("--speed takes V or V,ERR, got {} values", more.len()),
+    };
+    let mut notes = Vec::new();
+    let measured = match &a.analysis {
+        Some(d) => {
+            let m = read_analysis(d, ka, &mut notes)?;
+            check_run_matches(d, bulk_params.as_ref(), &mut notes);
+            Some(m)
+        }
+        None => None,
+    };
+    if let Some(m) = &measured
+        && let (Some(p), Some(v)) = (&m.p_x, &m.v)
+        && p.u != v.u
+    {
+        notes.push(
+            "measured velocity bins differ from the pressure's: velocity not overlaid".into(),
+        );
+    }
+    let req = TheoryRequest {
+        bulk,
+        label,
+        measured,
+        speed,
+        dx: a.dx,
+        dk_dx: a.dk_dx.map(|d| d * ka),
+        x0: a.x0,
+        depth: a.depth,
+        points: a.points,
+        physical: physical_units,
+        notes,
+    };
+    let rep = predict(&req).with_context(|| format!("theory for {}", a.bulk.display()))?;
+
+    let out = a.out.clone().unwrap_or_else(|| match &a.analysis {
+        Some(d) => d.join("theory"),
+        None => PathBuf::from("theory-out"),
+    });
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let files = write_outputs(&out, &req, &rep)?;
+
+    let mut doc = serde_json::to_value(&rep)?;
+    doc["colony_version"] = json!(env!("CARGO_PKG_VERSION"));
+    doc["bulk_file"] = json!(a.bulk.display().to_string());
+    doc["analysis"] = json!(a.analysis.as_ref().map(|p| p.display().to_string()));
+    let names: Vec<String> = files
+        .iter()
+        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .chain(["theory.json".to_string()])
+        .collect();
+    doc["files"] = json!(names);
+    let path = out.join("theory.json");
+    colony_core::run::write_atomic(&path, &serde_json::to_vec_pretty(&doc)?)?;
+    print_summary(&rep, a.dx);
+    println!("wrote {}", out.display());
+    Ok(())
+}
+
+fn print_summary(r: &TheoryReport, dx: f64) {
+    println!(
+        "{}: λ = {:.3} σ, s = {:.4} σ·k_a per ε/σ², Δk·Δx = {:.4} ± {:.4} σ·k_a ({}), Δk = {:.4} k_a (Δx = {dx}σ)",
+        r.label,
+        r.lambda.value,
+        r.speed_scale.value,
+        r.dk_dx.q.value,
+        r.dk_dx.q.err_or_zero(),
+        r.dk_dx.source.as_deref().unwrap_or_default(),
+        r.dk.q.value,
+    );
+    println!(
+        "phase {} (P_H = {:.4}, P_H^C = {:.4} ε/σ²)",
+        r.phase.name, r.phase.p_h, r.phase.p_h_critical
+    );
+    let m = r.speeds.measured.as_ref();
+    println!(
+        "expansion speed [σ·k_a]: measured {}{}, theory {:.4} ({}), delta {:.4}, bulk part {:.4} ± {:.4}",
+        m.map_or("—".into(), |s| format!("{:.4}", s.value)),
+        m.map_or(String::new(), |s| format!(" ± {:.4}", s.err_or_zero())),
+        r.speed_theory,
+        r.main_model,
+        r.speeds.delta.q.value,
+        r.speeds.bulk_part.q.value,
+        r.speeds.bulk_part.q.err_or_zero()
+    );
+    for n in &r.notes {
+        println!("note: {n}");
+    }
+}
+
+/// Profile CSVs (reduced units), the comparison figure, and the physical-unit CSV.
+fn write_outputs(out: &Path, req: &TheoryRequest, rep: &TheoryReport) -> Result<Vec<PathBuf>> {
+    let t = &rep.tables;
+    let ka = req.bulk.k_a;
+    let mut headers = vec!["x_minus_x0", "p_x_delta", "v_delta"];
+    let mut cols: Vec<&[f64]> = vec![&t.delta.x_minus_x0, &t.delta.p_x, &t.delta.v];
+    if let Some(p) = &t.piecewise {
+        headers.extend(["p_x_piecewise", "v_piecewise"]);
+        cols.extend([p.p_x.as_slice(), p.v.as_slice()]);
+    }
+    let csv_path = out.join("theory_profile.csv");
+    write_table(&csv_path, &headers, &cols)?;
+    let mut files = vec![csv_path];
+    if let Some(r) = &t.radial {
+        let p = out.join("theory_radial.csv");
+        write_table(
+            &p,
+            &["x_minus_x0", "r", "p", "p_r", "sigma_tt", "v_r"],
+            &[
+                &r.front.x_minus_x0,
+                &r.r,
+                &r.p,
+                &r.front.p_x,
+                &r.sigma_tt,
+                &r.front.v,
+            ],
+        )?;
+        files.push(p);
+    }
+
+    // Comparison figure: measured solid with band, theory dashed, velocity dotted.
+    let radial = rep.geometry == Geometry::Colony;
+    let measured = req.measured.as_ref();
+    let meas_p = measured.and_then(|m| m.p_x.as_ref());
+    // The measured velocity is drawn only where it was sampled at the pressure's bins
+    // (`velocity_overlaid`).
+    let meas_v: Option<(Vec<f64>, Vec<f64>)> = match (meas_p, measured.and_then(|m| m.v.as_ref())) {
+        (Some(p), Some(v)) if p.u == v.u => Some((
+            v.value.iter().map(|x| x / ka).collect(),
+            v.error.iter().map(|x| x / ka).collect(),
+        )),
+        _ => None,
+    };
+    let title = match rep.main_model {
+        "piecewise" => format!(
+            "theory (growth layer Δx = {}σ) vs simulation — {}",
+            req.dx, rep.label
+        ),
+        m => format!("theory ({m}) vs simulation — {}", rep.label),
+    };
+    let (xl, pl, vl) = if radial {
+        ("r − r0 [σ]", "P_r [ε/σ²]", "v_r [σ·k_a]")
+    } else {
+        ("x − x0 [σ]", "P_x [ε/σ²]", "v [σ·k_a]")
+    };
+    let speed_measured = rep
+        .speeds
+        .measured
+        .as_ref()
+        .map(|s| (s.value, s.err_or_zero()));
+    let mut fig = ComparisonFigure::new(title)
+        .labels(xl, pl, vl)
+        .curve(ComparisonCurve {
+            label: &rep.label,
+            theory: &t.main,
+            measured: meas_p.map(|p| MeasuredProfile {
+                x_minus_x0: &p.u,
+                p_x: &p.value,
+                p_x_err: Some(&p.error),
+                v: meas_v.as_ref().map(|v| v.0.as_slice()),
+                v_err: meas_v.as_ref().map(|v| v.1.as_slice()),
+            }),
+            speed_theory: rep.speed_theory,
+            speed_measured,
+        });
+    if rep.main_model != "delta" && rep.main_model != "motile" {
+        fig = fig.curve(ComparisonCurve {
+            label: "delta form",
+            theory: &t.delta,
+            measured: None,
+            speed_theory: rep.speeds.delta.q.value,
+            speed_measured: None,
+        });
+    }
+    let png = out.join("comparison.png");
+    fig.save_png(&png)
+        .with_context(|| format!("drawing {}", png.display()))?;
+    files.push(png);
+
+    if let Some(pu) = &req.physical {
+        let csv = out.join("theory_profile_physical.csv");
+        let m = &t.main;
+        let x: Vec<f64> = m.x_minus_x0.iter().map(|x| pu.length_m(*x) * 1e6).collect();
+        let p: Vec<f64> = m
+            .p_x
+            .iter()
+            .map(|x| pu.stress_2d_n_per_m(*x) * 1e3)
+            .collect();
+        let v: Vec<f64> = m.v.iter().map(|x| pu.velocity_um_per_h(*x)).collect();
+        write_table(
+            &csv,
+            &["x_minus_x0_um", "p_x_mN_per_m", "v_um_per_h"],
+            &[&x, &p, &v],
+        )?;
+        files.push(csv);
+    }
+    Ok(files)
 }
 
 #[cfg(test)]
