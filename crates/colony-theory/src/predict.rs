@@ -107,22 +107,42 @@ impl TheoryRequest {
     }
 }
 
-/// A number with a note on what it is or where it came from.
+/// A number with its unit, an error where one is known (no key otherwise), and a note
+/// on what it is or where it came from.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Noted {
-    #[serde(flatten)]
-    pub q: Estimate,
+    pub value: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<f64>,
+    pub unit: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub meaning: Option<String>,
 }
 
+impl Noted {
+    fn plain(value: f64, unit: &str) -> Self {
+        Noted {
+            value,
+            error: None,
+            unit: unit.to_string(),
+            source: None,
+            meaning: None,
+        }
+    }
+
+    /// The error, 0 when none is known.
+    pub fn err_or_zero(&self) -> f64 {
+        self.error.map_or(0.0, f64::abs)
+    }
+}
+
 fn noted(value: f64, error: Option<f64>, unit: &str, meaning: impl Into<String>) -> Noted {
     Noted {
-        q: Estimate::with_unit(value, error, unit),
-        source: None,
+        error,
         meaning: Some(meaning.into()),
+        ..Noted::plain(value, unit)
     }
 }
 
@@ -222,24 +242,24 @@ pub struct RadialTables {
 pub struct PhysicalDoc {
     pub scales: PhysicalScales,
     pub p_h: Estimate,
-    pub p_h_critical: Estimate,
+    pub p_h_critical: Noted,
     pub rho: Estimate,
     pub kappa: Estimate,
-    pub gamma: Estimate,
-    pub lambda: Estimate,
-    pub speed_scale: Estimate,
-    pub dk_dx: Estimate,
-    pub dk: Estimate,
+    pub gamma: Noted,
+    pub lambda: Noted,
+    pub speed_scale: Noted,
+    pub dk_dx: Noted,
+    pub dk: Noted,
     /// Motility speed v0 of a free cell.
-    pub v0: Estimate,
+    pub v0: Noted,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motility_tension: Option<Estimate>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub motility_lambda_m: Option<Estimate>,
-    pub speed_theory: Estimate,
+    pub speed_theory: Noted,
     pub speed_measured: Option<Estimate>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub p_h_3d: Option<Estimate>,
+    pub p_h_3d: Option<Noted>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -261,7 +281,7 @@ pub struct TheoryReport {
     pub lambda: Estimate,
     pub speed_scale: Estimate,
     pub dk_dx: Noted,
-    pub dx: Estimate,
+    pub dx: Noted,
     pub dk: Noted,
     pub dk_piecewise: Option<Noted>,
     pub x0: Option<X0Doc>,
@@ -690,11 +710,11 @@ pub fn predict(r: &TheoryRequest) -> Result<TheoryReport> {
         lambda: q(lambda, lambda_err, "σ"),
         speed_scale: q(red_v(s), red_v(s_err), "σ·k_a per ε/σ²"),
         dk_dx: Noted {
-            q: q(red_v(dk_dx), red_v(dk_dx_err), "σ·k_a"),
+            error: Some(red_v(dk_dx_err)),
             source: Some(dk_dx_source.into()),
-            meaning: None,
+            ..Noted::plain(red_v(dk_dx), "σ·k_a")
         },
-        dx: Estimate::new(r.dx, None).unit("σ"),
+        dx: Noted::plain(r.dx, "σ"),
         dk: noted(
             dk / ka,
             Some(dk_dx_err / r.dx / ka),
@@ -747,7 +767,7 @@ fn physical(
     let stress = |p: f64| pu.stress_2d_n_per_m(p) * 1e3;
     let um_h = |v: f64| pu.velocity_um_per_h(v / ka);
     let err = |e: Option<f64>| e.map_or(0.0, f64::abs);
-    let one = |v: f64, unit: &str| Estimate::new(v, None).unit(unit);
+    let one = Noted::plain;
     Ok(PhysicalDoc {
         scales: PhysicalScales {
             sigma_m: pu.sigma_m(),

@@ -505,10 +505,10 @@ fn print_summary(r: &TheoryReport, dx: f64) {
         r.label,
         r.lambda.value,
         r.speed_scale.value,
-        r.dk_dx.q.value,
-        r.dk_dx.q.err_or_zero(),
+        r.dk_dx.value,
+        r.dk_dx.err_or_zero(),
         r.dk_dx.source.as_deref().unwrap_or_default(),
-        r.dk.q.value,
+        r.dk.value,
     );
     println!(
         "phase {} (P_H = {:.4}, P_H^C = {:.4} ε/σ²)",
@@ -521,9 +521,9 @@ fn print_summary(r: &TheoryReport, dx: f64) {
         m.map_or(String::new(), |s| format!(" ± {:.4}", s.err_or_zero())),
         r.speed_theory,
         r.main_model,
-        r.speeds.delta.q.value,
-        r.speeds.bulk_part.q.value,
-        r.speeds.bulk_part.q.err_or_zero()
+        r.speeds.delta.value,
+        r.speeds.bulk_part.value,
+        r.speeds.bulk_part.err_or_zero()
     );
     for n in &r.notes {
         println!("note: {n}");
@@ -610,7 +610,7 @@ fn write_outputs(out: &Path, req: &TheoryRequest, rep: &TheoryReport) -> Result<
             label: "delta form",
             theory: &t.delta,
             measured: None,
-            speed_theory: rep.speeds.delta.q.value,
+            speed_theory: rep.speeds.delta.value,
             speed_measured: None,
         });
     }

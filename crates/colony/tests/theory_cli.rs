@@ -171,6 +171,55 @@ fn overlay_on_an_analysis_directory() {
     assert_eq!(&png[1..4], b"PNG");
 }
 
+/// The width changes over the window: x0 is its mean over the fit window (the speed's),
+/// not the final frame, and the curves end where the measured profile does.
+#[test]
+fn x0_is_the_window_mean_and_depth_the_measured_extent() {
+    let d = tempfile::tempdir().unwrap();
+    let b = bulk_json(d.path(), KAPPA);
+    let an = d.path().join("analysis");
+    std::fs::create_dir_all(&an).unwrap();
+    let phases = json!({
+        "geometry": "strip",
+        "units": {"system": "reduced", "v_scale": 1.0 / K_A},
+        "speed": {"value": {"value": 2.5, "error": 0.2, "points": 40, "blocks": 8}},
+        "final": {"x0_left": -150.0, "x0_right": 150.0},
+        "window": {"t": [1.0, 2.0], "front_mean": {"half_width": 90.0, "rows": 11}},
+        "fit_window": {"t": [1.0, 2.0], "front_mean": {"half_width": 100.0, "rows": 11}},
+    });
+    std::fs::write(an.join("phases.json"), phases.to_string()).unwrap();
+    let mut p = String::from("bin_centre,value,error,samples\n");
+    for i in 0..30 {
+        p.push_str(&format!("{},{},0.02,100\n", 0.5 + i as f64, P_H));
+    }
+    std::fs::write(an.join("front_P_x.csv"), p).unwrap();
+    let (ok, stdout, stderr) = run(&[
+        "theory",
+        b.to_str().unwrap(),
+        "--analysis",
+        an.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}\n{stderr}");
+    let j = json_at(&an.join("theory/theory.json"));
+    assert_eq!(j["x0"]["value"], 100.0);
+    let how = j["x0"]["how"].as_str().unwrap();
+    assert!(how.contains("fit window") && how.contains("150"), "{how}");
+    let lambda = (RHO * KAPPA).sqrt().recip();
+    let dkdx = 2.5 - P_H * s() * (100.0 / lambda).tanh();
+    assert!((j["dk_dx"]["value"].as_f64().unwrap() - dkdx).abs() < 1e-9);
+    let csv = std::fs::read_to_string(an.join("theory/theory_profile.csv")).unwrap();
+    let first: f64 = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((first + 29.5).abs() < 1e-9, "{first}");
+}
+
 #[test]
 fn bad_input_is_refused_with_a_clear_message() {
     let d = tempfile::tempdir().unwrap();
