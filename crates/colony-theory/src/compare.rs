@@ -47,6 +47,7 @@ pub struct ComparisonFigure<'a> {
     p_label: String,
     v_label: String,
     panel: (u32, u32),
+    speed_name: String,
     curves: Vec<ComparisonCurve<'a>>,
 }
 
@@ -59,6 +60,7 @@ impl<'a> ComparisonFigure<'a> {
             p_label: "P_x [ε/σ²]".to_string(),
             v_label: "v [σ/τ]".to_string(),
             panel: (900, 500),
+            speed_name: "dx0/dt".to_string(),
             curves: Vec::new(),
         }
     }
@@ -73,6 +75,12 @@ impl<'a> ComparisonFigure<'a> {
         self.x_label = x.into();
         self.p_label = p.into();
         self.v_label = v.into();
+        self
+    }
+
+    /// Name of the expansion speed in the legend (default dx0/dt; dr0/dt for a disk).
+    pub fn speed_name(mut self, s: impl Into<String>) -> Self {
+        self.speed_name = s.into();
         self
     }
 
@@ -97,7 +105,11 @@ impl<'a> ComparisonFigure<'a> {
         }
         let mut title = self.title.clone();
         if let [c] = self.curves.as_slice() {
-            title.push_str(&format!(" — dx0/dt theory {}", sig(c.speed_theory)));
+            title.push_str(&format!(
+                " — {} theory {}",
+                self.speed_name,
+                sig(c.speed_theory)
+            ));
             if let Some((v, e)) = c.speed_measured {
                 title.push_str(&format!(", measured {} ± {}", sig(v), sig(e)));
             }
@@ -119,7 +131,7 @@ impl<'a> ComparisonFigure<'a> {
             if let Some(m) = c.measured {
                 let speed = c
                     .speed_measured
-                    .map(|(v, e)| format!(" (dx0/dt = {} ± {})", sig(v), sig(e)))
+                    .map(|(v, e)| format!(" ({} = {} ± {})", self.speed_name, sig(v), sig(e)))
                     .unwrap_or_default();
                 let mut s =
                     Series::new(format!("{} measured{speed}", c.label), m.x_minus_x0, m.p_x)
@@ -140,7 +152,12 @@ impl<'a> ComparisonFigure<'a> {
             }
             top = top.series(
                 Series::new(
-                    format!("{} theory (dx0/dt = {})", c.label, sig(c.speed_theory)),
+                    format!(
+                        "{} theory ({} = {})",
+                        c.label,
+                        self.speed_name,
+                        sig(c.speed_theory)
+                    ),
                     t.x_minus_x0.as_slice(),
                     t.p_x.as_slice(),
                 )

@@ -592,6 +592,7 @@ fn write_outputs(out: &Path, req: &TheoryRequest, rep: &TheoryReport) -> Result<
         .map(|s| (s.value, s.err_or_zero()));
     let mut fig = ComparisonFigure::new(title)
         .labels(xl, pl, vl)
+        .speed_name(if radial { "dr0/dt" } else { "dx0/dt" })
         .curve(ComparisonCurve {
             label: &rep.label,
             theory: &t.main,
