@@ -60,7 +60,31 @@ pub struct TheoryArgs {
 fn read_bulk(path: &Path) -> Result<(TheoryInput, String, Option<RunParams>)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the bulk numbers {}", path.display()))?;
-    let f: BulkFile = serde_json::from_str(&text)
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not valid JSON", path.display()))?;
+    // A theory_input entry that is there but not a number is named with what it holds.
+    if let Some(t) = v.get("theory_input").and_then(|t| t.as_object()) {
+        const NUMBERS: [&str; 9] = [
+            "p_h",
+            "p_h_error",
+            "rho",
+            "rho_error",
+            "kappa",
+            "kappa_error",
+            "gamma",
+            "v0",
+            "k_a",
+        ];
+        for (k, x) in t.iter().filter(|(k, _)| NUMBERS.contains(&k.as_str())) {
+            if !x.as_f64().is_some_and(f64::is_finite) {
+                bail!(
+                    "{}: `theory_input.{k}` = {x} is not a finite number",
+                    path.display()
+                );
+            }
+        }
+    }
+    let f: BulkFile = serde_json::from_value(v)
         .with_context(|| format!("{} is not a bulk.json", path.display()))?;
     let ti = f
         .theory_input()
