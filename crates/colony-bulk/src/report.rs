@@ -388,12 +388,10 @@ fn quadratic_v0(points: &[PointResult]) -> Vec<QuadraticV0> {
             let y: Vec<f64> = pts.iter().map(|t| t.1.value).collect();
             let sy: Vec<f64> = pts.iter().map(|t| t.1.error.unwrap_or(1.0)).collect();
             let f = stats::line_fit(&x, &y, &vec![0.0; x.len()], &sy)?;
-            let a = f.a - f.b * f.x_ref;
-            let var_a = f.var_a + f.x_ref * f.x_ref * f.var_b - 2.0 * f.x_ref * f.cov_ab;
             Some(QuadraticV0 {
                 at: serde_json::json!({"G": key[0], "epsilon": key[1]}),
-                p_h_at_v0_zero: Quantity::new(a, Some(var_a.max(0.0).sqrt()), U_P),
-                b: Quantity::new(f.b, Some(f.var_b.sqrt()), "ε/σ² per (v0 unit)²"),
+                p_h_at_v0_zero: f.intercept().unit(U_P),
+                b: f.slope().unit("ε/σ² per (v0 unit)²"),
                 chi2: f.chi2,
                 dof: f.dof,
             })
@@ -514,10 +512,15 @@ fn p_h_plot(points: &[PointResult], path: &Path) -> Result<bool> {
     if !along_g && !along_v0 {
         return Ok(false);
     }
-    let (axis, xl) = if along_g {
-        ("G", "G (config units)")
-    } else {
-        ("v0", "v0 (config units)")
+    // The points' G and v0 are in the config's units (reduced G* = Gσ/ε by default).
+    let reduced = points
+        .first()
+        .is_none_or(|p| p.config.model.units == colony_core::config::Units::Reduced);
+    let (axis, xl) = match (along_g, reduced) {
+        (true, true) => ("G", "G* = Gσ/ε"),
+        (true, false) => ("G", "G [ε/σ, simulation units]"),
+        (false, true) => ("v0", "v0* = v0/(σ·k_a)"),
+        (false, false) => ("v0", "v0 [σ/τ, simulation units]"),
     };
     let mut groups: Vec<Curve> = Vec::new();
     for p in points {

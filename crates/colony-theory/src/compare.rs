@@ -20,6 +20,8 @@ pub struct MeasuredProfile<'a> {
     pub p_x_err: Option<&'a [f64]>,
     /// Measured outward velocity, if available.
     pub v: Option<&'a [f64]>,
+    /// Standard error of the velocity (drawn as a band), if known.
+    pub v_err: Option<&'a [f64]>,
 }
 
 /// One parameter set: its theory table, optional measurement, and the two speeds.
@@ -45,6 +47,7 @@ pub struct ComparisonFigure<'a> {
     p_label: String,
     v_label: String,
     panel: (u32, u32),
+    speed_name: String,
     curves: Vec<ComparisonCurve<'a>>,
 }
 
@@ -57,6 +60,7 @@ impl<'a> ComparisonFigure<'a> {
             p_label: "P_x [ε/σ²]".to_string(),
             v_label: "v [σ/τ]".to_string(),
             panel: (900, 500),
+            speed_name: "dx0/dt".to_string(),
             curves: Vec::new(),
         }
     }
@@ -71,6 +75,12 @@ impl<'a> ComparisonFigure<'a> {
         self.x_label = x.into();
         self.p_label = p.into();
         self.v_label = v.into();
+        self
+    }
+
+    /// Name of the expansion speed in the legend (default dx0/dt; dr0/dt for a disk).
+    pub fn speed_name(mut self, s: impl Into<String>) -> Self {
+        self.speed_name = s.into();
         self
     }
 
@@ -95,7 +105,11 @@ impl<'a> ComparisonFigure<'a> {
         }
         let mut title = self.title.clone();
         if let [c] = self.curves.as_slice() {
-            title.push_str(&format!(" — dx0/dt theory {}", sig(c.speed_theory)));
+            title.push_str(&format!(
+                " — {} theory {}",
+                self.speed_name,
+                sig(c.speed_theory)
+            ));
             if let Some((v, e)) = c.speed_measured {
                 title.push_str(&format!(", measured {} ± {}", sig(v), sig(e)));
             }
@@ -117,7 +131,7 @@ impl<'a> ComparisonFigure<'a> {
             if let Some(m) = c.measured {
                 let speed = c
                     .speed_measured
-                    .map(|(v, e)| format!(" (dx0/dt = {} ± {})", sig(v), sig(e)))
+                    .map(|(v, e)| format!(" ({} = {} ± {})", self.speed_name, sig(v), sig(e)))
                     .unwrap_or_default();
                 let mut s =
                     Series::new(format!("{} measured{speed}", c.label), m.x_minus_x0, m.p_x)
@@ -127,16 +141,23 @@ impl<'a> ComparisonFigure<'a> {
                 }
                 top = top.series(s);
                 if let Some(v) = m.v {
-                    bottom = bottom.series(
-                        Series::new(format!("{} measured", c.label), m.x_minus_x0, v)
-                            .color(col)
-                            .style(LineStyle::Dotted),
-                    );
+                    let mut s = Series::new(format!("{} measured", c.label), m.x_minus_x0, v)
+                        .color(col)
+                        .style(LineStyle::Dotted);
+                    if let Some(e) = m.v_err {
+                        s = s.band(e);
+                    }
+                    bottom = bottom.series(s);
                 }
             }
             top = top.series(
                 Series::new(
-                    format!("{} theory (dx0/dt = {})", c.label, sig(c.speed_theory)),
+                    format!(
+                        "{} theory ({} = {})",
+                        c.label,
+                        self.speed_name,
+                        sig(c.speed_theory)
+                    ),
                     t.x_minus_x0.as_slice(),
                     t.p_x.as_slice(),
                 )
