@@ -364,6 +364,14 @@ fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
 impl Config {
     /// Parses TOML; unknown keys and wrong types are errors naming the key. Model keys that
     /// are not given take the values of `model.preset`.
+    ///
+    /// ```
+    /// use colony_core::Config;
+    /// let c = Config::from_toml_str("[model]\nG = 12.0\n").unwrap();
+    /// assert_eq!(c.model.g, 12.0);
+    /// let e = Config::from_toml_str("[model]\nGG = 1\n").unwrap_err().to_string();
+    /// assert!(e.contains("GG"), "{e}");
+    /// ```
     pub fn from_toml_str(s: &str) -> Result<Self> {
         let cfg: Config = toml::from_str(s).map_err(|e| ColonyError::Config(one_line(s, &e)))?;
         if cfg.model.preset == Preset::default() {
@@ -475,6 +483,14 @@ impl Config {
     }
 
     /// Converts to simulation units and checks every range.
+    ///
+    /// ```
+    /// // Reduced units (the default): γ* = γ k_a σ²/ε, so γ = γ*/k_a.
+    /// let c = colony_core::Config::from_toml_str("[model]\ngamma_b = 0.5\nk_a = 0.01\n").unwrap();
+    /// assert!((c.params().unwrap().gamma_b - 50.0).abs() < 1e-12);
+    /// let bad = colony_core::Config::from_toml_str("[run]\ndt = -1.0\n").unwrap();
+    /// assert!(bad.params().unwrap_err().to_string().contains("run.dt"));
+    /// ```
     pub fn params(&self) -> Result<Params> {
         let m = &self.model;
         let r = &self.run;

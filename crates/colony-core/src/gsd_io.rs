@@ -24,6 +24,19 @@ fn werr(path: &Path, e: impl std::fmt::Display) -> ColonyError {
 
 impl TrajectoryWriter {
     /// Creates (or truncates) a trajectory.
+    ///
+    /// ```
+    /// use colony_core::gsd_io::{Trajectory, TrajectoryWriter};
+    /// let sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// let dir = tempfile::tempdir().unwrap();
+    /// let path = dir.path().join("t.gsd");
+    /// let mut w = TrajectoryWriter::create(&path).unwrap();
+    /// w.write(sim.state(), None).unwrap();
+    /// drop(w);
+    /// let t = Trajectory::open(&path).unwrap();
+    /// assert_eq!(t.n_frames(), 1);
+    /// assert_eq!(t.read(0).unwrap().cells.len(), 1);
+    /// ```
     pub fn create(path: &Path) -> Result<Self> {
         let file = GsdFile::create(path, "colony", "hoomd", (1, 4)).map_err(|e| werr(path, e))?;
         Ok(TrajectoryWriter {

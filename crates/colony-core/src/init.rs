@@ -20,6 +20,13 @@ pub fn sim_box(cfg: &Config) -> SimBox {
 }
 
 /// Builds the initial state of a run.
+///
+/// ```
+/// let cfg = colony_core::Config::from_toml_str("[geometry]\nkind = \"strip\"\n[init]\nkind = \"band\"\n").unwrap();
+/// let st = colony_core::init::initial_state(&cfg, &cfg.params().unwrap()).unwrap();
+/// assert_eq!(st.particles.len(), 2 * st.cells.len());
+/// st.validate().unwrap();
+/// ```
 pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
     let bx = sim_box(cfg);
     let i = &cfg.init;

@@ -65,6 +65,17 @@ pub fn mean_velocity(state: &State) -> [f64; 2] {
 }
 
 /// k_B T from the velocity fluctuations: Σ m |v − v̄|² / (2 (N − 1)) in 2D.
+///
+/// ```
+/// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+/// sim.edit_state(|st| {
+///     st.particles.vel[0] = [1.0, 0.0];
+///     st.particles.vel[1] = [-1.0, 0.0];
+/// })
+/// .unwrap();
+/// // Σ m |v − v̄|² / (2 (N − 1)) = 2 / 2.
+/// assert_eq!(colony_core::observe::kinetic_temperature(sim.state(), 1.0), 1.0);
+/// ```
 pub fn kinetic_temperature(state: &State, mass: f64) -> f64 {
     let n = state.particles.len();
     if n < 2 {

@@ -107,6 +107,17 @@ fn units_doc() -> serde_json::Value {
 
 /// Runs `sim` until `total_steps`, writing into `out`. With `resume`, appends to the
 /// outputs already there (the state must come from their last frame).
+///
+/// ```
+/// use colony_core::{Config, Simulation, run};
+/// let cfg = Config::from_toml_str("[run]\nsteps = 200\n[output]\ntrajectory_every = 100\n").unwrap();
+/// let mut sim = Simulation::from_config(&cfg).unwrap();
+/// let dir = tempfile::tempdir().unwrap();
+/// let s = run::run(&cfg, &mut sim, dir.path(), 200, false, 1, &mut run::NoObserver).unwrap();
+/// assert_eq!((s.status.as_str(), s.final_step), ("completed", 200));
+/// let last = colony_core::gsd_io::read_state(&dir.path().join(run::TRAJECTORY), -1).unwrap();
+/// assert_eq!(last.step, 200);
+/// ```
 pub fn run(
     cfg: &Config,
     sim: &mut Simulation,

@@ -154,6 +154,12 @@ impl Simulation {
 
     /// One DPD-VV step: the events of the previous step, the step, then (when asked for
     /// or needed by the barostat) the virial, then the barostat.
+    ///
+    /// ```
+    /// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// let info = sim.step().unwrap();
+    /// assert_eq!((sim.state().step, info.divisions), (1, 0));
+    /// ```
     pub fn step(&mut self) -> Result<StepInfo> {
         let info = self.backend.step(&mut self.state, &self.params)?;
         let t = std::time::Instant::now();
@@ -209,6 +215,16 @@ impl Simulation {
 
     /// The virial of the current forces, computed now (forces must be current: after a
     /// step, or [`Self::prepare`]).
+    ///
+    /// ```
+    /// let cfg = colony_core::Config::from_toml_str("[geometry]\nkind = \"bulk\"\nLx = 12.0\nLy = 12.0\n[init]\nkind = \"fill\"\n").unwrap();
+    /// let mut sim = colony_core::Simulation::from_config(&cfg).unwrap();
+    /// sim.prepare().unwrap();
+    /// let w = sim.per_particle_virial();
+    /// let total: f64 = w.iter().map(|x| x[0] + x[3]).sum();
+    /// let v = sim.compute_virial();
+    /// assert!((v.pair[0] + v.pair[3] - total).abs() < 1e-9 * total.abs().max(1.0));
+    /// ```
     pub fn compute_virial(&self) -> Virial {
         self.backend.virial(&self.state, &self.params)
     }
@@ -244,6 +260,16 @@ impl Simulation {
 
     /// Potential energy of the conservative forces: ELJ (not shifted at R_PP), −G r per
     /// cell and added terms that have one.
+    ///
+    /// ```
+    /// // One cell of length r: −G r.
+    /// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// sim.prepare().unwrap();
+    /// let st = sim.state();
+    /// let (a, b) = (st.particles.pos[0], st.particles.pos[1]);
+    /// let r = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+    /// assert!((sim.potential_energy() + sim.params().g * r).abs() < 1e-12);
+    /// ```
     pub fn potential_energy(&self) -> f64 {
         self.backend.potential_energy(&self.state)
     }
@@ -284,6 +310,21 @@ impl Simulation {
     }
 
     /// Adds a force term to the model (see [`ParticleForce`]).
+    ///
+    /// ```
+    /// use colony_core::forces::{ParticleCtx, ParticleForce};
+    /// #[derive(Debug)]
+    /// struct Gravity;
+    /// impl ParticleForce for Gravity {
+    ///     fn force(&self, _p: &ParticleCtx) -> [f64; 2] {
+    ///         [0.0, -0.1]
+    ///     }
+    /// }
+    /// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// sim.add_particle_force(std::sync::Arc::new(Gravity));
+    /// sim.step().unwrap();
+    /// assert_eq!(sim.particle_terms()[0].extra, [0.0, -0.1]);
+    /// ```
     pub fn add_particle_force(&mut self, f: Arc<dyn ParticleForce>) {
         self.backend.add_particle_force(f);
     }

@@ -142,6 +142,24 @@ impl State {
     }
 
     /// Appends a cell with fresh ids; returns its index.
+    ///
+    /// ```
+    /// use colony_core::geometry::SimBox;
+    /// use colony_core::state::{NO_PARENT, NewCell, State};
+    /// let mut st = State::new(SimBox::open());
+    /// let c = st
+    ///     .add_cell(NewCell {
+    ///         pos_a: [0.0, 0.0],
+    ///         pos_b: [1.0, 0.0],
+    ///         vel_a: [0.0; 2],
+    ///         vel_b: [0.0; 2],
+    ///         theta: 0.0,
+    ///         parent: NO_PARENT,
+    ///         generation: 0,
+    ///     })
+    ///     .unwrap();
+    /// assert_eq!((c, st.particles.len()), (0, 2));
+    /// ```
     pub fn add_cell(&mut self, nc: NewCell) -> Result<usize> {
         let ia = self.alloc_particle_id()?;
         let ib = self.alloc_particle_id()?;
