@@ -348,3 +348,20 @@ fn the_state_changes_only_through_checked_methods() {
     let e = sim.set_params(p).unwrap_err().to_string();
     assert!(e.contains("params.skin") && e.contains("0 < skin"), "{e}");
 }
+
+#[test]
+fn a_restart_frame_must_match_the_configured_box() {
+    let strip = |ly: f64, extra: &str| {
+        common::config(&format!(
+            "[geometry]\nkind = \"strip\"\nLy = {ly}\n[init]\nkind = \"band\"\n{extra}"
+        ))
+    };
+    let cfg = strip(15.0, "");
+    let st = colony_core::init::initial_state(&cfg, &cfg.params().unwrap()).unwrap();
+    cfg.check_state_box(&st).unwrap();
+    let e = strip(16.0, "").check_state_box(&st).unwrap_err().to_string();
+    assert!(e.contains("geometry.Ly") && e.contains("15"), "{e}");
+    let colony = common::config("[geometry]\nkind = \"colony\"\n");
+    let e = colony.check_state_box(&st).unwrap_err().to_string();
+    assert!(e.contains("geometry.kind") && e.contains("strip"), "{e}");
+}
