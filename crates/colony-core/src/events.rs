@@ -1,7 +1,7 @@
 //! Division and apoptosis (MODEL.md §5), decided for every cell from (seed, step, cell
 //! id) after each step and applied at the start of the next. Backends apply the same
 //! decisions; what a backend must follow of them (new particles, removed ones) comes
-//! back as a [`Topology`] change.
+//! back as a `Topology` change.
 
 use crate::PAR_MIN;
 use crate::config::{Params, PolarityRule};

@@ -545,7 +545,7 @@ pub fn keep_frames(path: &Path, keep: Option<u64>) -> Result<Option<Damage>> {
 }
 
 /// Read access to a GSD trajectory, ours or another HOOMD-schema program's. Chunks
-/// are read through the checked index of [`scan`], never past the end of the file.
+/// are read through the checked index of `scan`, never past the end of the file.
 pub struct Trajectory {
     file: std::sync::Mutex<std::fs::File>,
     path: PathBuf,

@@ -45,7 +45,7 @@ impl Particles {
         self.f_d.swap_remove(i);
         self.cell.swap_remove(i);
     }
-    /// Reorders storage: new index k holds old index perm[k].
+    /// Reorders storage: new index k holds old index `perm[k]`.
     pub fn permute(&mut self, perm: &[u32]) {
         fn ap<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
             *v = perm.iter().map(|&p| v[p as usize]).collect();
@@ -264,7 +264,7 @@ impl State {
         new_index
     }
 
-    /// Reorders particles (new k = old perm[k]) and fixes the cells' references.
+    /// Reorders particles (new k = old `perm[k]`) and fixes the cells' references.
     pub fn permute_particles(&mut self, perm: &[u32]) {
         self.particles.permute(perm);
         let mut inv = vec![0u32; perm.len()];

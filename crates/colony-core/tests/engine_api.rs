@@ -359,7 +359,10 @@ fn a_restart_frame_must_match_the_configured_box() {
     let cfg = strip(15.0, "");
     let st = colony_core::init::initial_state(&cfg, &cfg.params().unwrap()).unwrap();
     cfg.check_state_box(&st).unwrap();
-    let e = strip(16.0, "").check_state_box(&st).unwrap_err().to_string();
+    let e = strip(16.0, "")
+        .check_state_box(&st)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("geometry.Ly") && e.contains("15"), "{e}");
     let colony = common::config("[geometry]\nkind = \"colony\"\n");
     let e = colony.check_state_box(&st).unwrap_err().to_string();

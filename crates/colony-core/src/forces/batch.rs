@@ -3,7 +3,7 @@
 //! streams and the ziggurat's fast path lane-parallel (loops the compiler vectorises),
 //! then the Newton's-third-law scatter in list order.
 //!
-//! Every lane calls the same pair-law functions ([`super::dpd`]) as [`Kernel::pair`], so the
+//! Every lane calls the same pair-law functions (`super::dpd`) as `Kernel::pair`, so the
 //! forces are bit-identical to the scalar kernel whatever instruction set runs them
 //! (tested); on x86-64 the AVX-512 or AVX2 build is chosen at run time.
 
@@ -13,7 +13,7 @@ use crate::rng::{self, Purpose, Streams};
 /// Which pair kernel runs the full pair pass. Results do not depend on it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
-    /// The per-pair kernel [`Kernel::pair`], one pair at a time (the reference).
+    /// The per-pair kernel (`Kernel::pair`), one pair at a time (the reference).
     Reference,
     /// The batched kernel, baseline instructions of the target (SSE2 on x86-64).
     Baseline,

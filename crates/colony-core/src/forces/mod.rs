@@ -1,6 +1,6 @@
-//! Forces of MODEL.md §3, one file per term: [`elj`] adhesion, [`dpd`] thermostat
-//! between cells, [`growth`] within a cell, [`substrate`] friction and noise,
-//! [`motility`]. Each term is written once; the drivers (`pass` per pair, `batch` a
+//! Forces of the model document (docs/model.md §3), one file per term: [`elj`] adhesion,
+//! `dpd` thermostat between cells, [`growth`] within a cell, `substrate` friction and
+//! noise, `motility`. Each term is written once; the drivers (`pass` per pair, `batch` a
 //! block of pairs at a time) and the measurements ([`terms`]) call the same functions.
 //!
 //! Pair forces are summed per particle in a fixed order (own terms, then pairs stripe
