@@ -2,6 +2,8 @@
 //! its forces, the conservative virial, an added force term, the temperature bias of
 //! DPD-VV against Δt, and that the state changes only through checked methods.
 
+#![allow(clippy::needless_range_loop)] // index loops over components read clearer here
+
 mod common;
 use colony_core::forces::{PairKind, ParticleCtx, ParticleForce};
 use colony_core::state::{NO_PARENT, NewCell};
