@@ -508,7 +508,13 @@ impl Analyzer {
         let bulk_pressure = self.bulk_pressure()?;
         let mut fits = self.fits();
         fits.retrograde = retrograde(&profiles);
-        let phase = classify(&self.ctx, &fits, bulk_pressure.as_ref(), &self.series);
+        let phase = classify(
+            &self.ctx,
+            &fits,
+            bulk_pressure.as_ref(),
+            &self.series,
+            self.fit_window,
+        );
         let snapshot = self
             .last
             .as_ref()
@@ -861,8 +867,42 @@ fn est_json(e: &Option<Estimate>) -> serde_json::Value {
     serde_json::to_value(e).unwrap_or(serde_json::Value::Null)
 }
 
-/// The growth phase (MODEL.md section 8) with the numbers it was decided from.
+/// The rule stated in phases.json next to the run length it was applied to.
+pub const PHASE_RULE: &str = "a phase counts (uncertain: false) only when the run lasted at least \
+min_phase_duration t·k_a and its fit window spans at least a quarter of that; extinction always counts";
+
+/// The growth phase (MODEL.md section 8) with the numbers it was decided from; marked
+/// uncertain when the run is too short for it to count ([`PHASE_RULE`]).
 pub fn classify(
+    ctx: &Context,
+    fits: &Fits,
+    bulk: Option<&BulkPressure>,
+    series: &[SeriesRow],
+    fit_window: [u64; 2],
+) -> Phase {
+    let mut ph = classify_at_face_value(ctx, fits, bulk, series);
+    let ka = ctx.params.dt * ctx.params.k_a;
+    let run_ka = series.last().map_or(0.0, |r| r.step as f64 * ka);
+    let last = series.last().map_or(0, |r| r.step);
+    let fit_ka = (fit_window[1].min(last).saturating_sub(fit_window[0])) as f64 * ka;
+    let min = ctx.opts.min_phase_duration;
+    ph.numbers["run_duration_t_ka"] = serde_json::json!(run_ka);
+    ph.numbers["fit_window_t_ka"] = serde_json::json!(fit_ka);
+    ph.numbers["min_phase_duration_t_ka"] = serde_json::json!(min);
+    ph.numbers["phase_rule"] = serde_json::json!(PHASE_RULE);
+    let extinct = series.last().is_some_and(|r| r.cells == 0);
+    let short = ka > 0.0 && (run_ka < min || fit_ka < 0.25 * min);
+    if ph.phase.is_some() && short && !extinct {
+        ph.uncertain = true;
+        ph.reason.push_str(&format!(
+            "; uncertain: the run lasted {run_ka:.2} t·k_a with a fit window of {fit_ka:.2}, \
+             shorter than the {min} t·k_a (and a quarter of it) a phase needs to count"
+        ));
+    }
+    ph
+}
+
+fn classify_at_face_value(
     ctx: &Context,
     fits: &Fits,
     bulk: Option<&BulkPressure>,

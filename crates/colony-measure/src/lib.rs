@@ -39,6 +39,7 @@
 //! | `front_row` | 1.0 σ | row height of the strip front average |
 //! | `bulk_depth` | half the depth | the bulk of the phase's bulk pressure, σ from the edge |
 //! | `finite_growth` | 0.02 | phase I below this dN/dt / N per t·k_a |
+//! | `min_phase_duration` | 4.0 | t·k_a a run needs (its fit window a quarter of it) for its phase to count |
 //! | `snapshot_radius` | 2.5 σ | disk of the snapshot's local pressure |
 //! | `units` | `reduced` | or `simulation` |
 //! | `plots` | true | PNG plots |

@@ -136,6 +136,10 @@ pub struct MeasureOptions {
     /// Phase I (finite) when N grows more slowly than this fraction of N per unit t·k_a
     /// (or not significantly at all) over the fit window.
     pub finite_growth: f64,
+    /// A phase counts (`uncertain: false`) only from a run at least this long, in t·k_a,
+    /// whose fit window spans at least a quarter of it: a finite colony settles and the
+    /// tension of a centre builds up over a few cell lifetimes 1/k_a.
+    pub min_phase_duration: f64,
     /// Radius (σ) of the disk the snapshot's local pressure is averaged over.
     pub snapshot_radius: f64,
     pub units: OutputUnits,
@@ -163,6 +167,7 @@ impl Default for MeasureOptions {
             front_row: 1.0,
             bulk_depth: None,
             finite_growth: 0.02,
+            min_phase_duration: 4.0,
             snapshot_radius: 2.5,
             units: OutputUnits::Reduced,
             plots: true,
@@ -259,6 +264,12 @@ impl MeasureOptions {
             return Err(MeasureError::option(
                 "finite_growth",
                 "must be a finite number >= 0",
+            ));
+        }
+        if !(self.min_phase_duration.is_finite() && self.min_phase_duration >= 0.0) {
+            return Err(MeasureError::option(
+                "min_phase_duration",
+                "must be a finite number >= 0 (t·k_a)",
             ));
         }
         if let Some(d) = self.bulk_depth {
