@@ -28,11 +28,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+pub mod contour;
 mod line;
 mod scatter;
 
 pub use line::{Layout, Legend, LegendBox, LinePlot, LineStyle, RefLine, Series, save_grid_png};
-pub use scatter::{CategoricalPlot, Category, ColorMap, Marker, ScatterPlot};
+pub use scatter::{CategoricalPlot, Category, ColorMap, Curve, Marker, ScatterPlot};
 
 /// The embedded font; registered once under plotters' "sans-serif" family.
 static FONT_BYTES: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
@@ -386,7 +387,15 @@ pub(crate) fn fmt_tick(v: f64, span: f64) -> String {
 pub(crate) fn padded_range(lo: f64, hi: f64, log: bool) -> (f64, f64) {
     if log {
         let (l, h) = (lo.log10(), hi.log10());
-        let (l, h) = padded_range(l, h, false);
+        let (mut l, mut h) = padded_range(l, h, false);
+        // A log axis labels powers of ten: reach the nearer one when none is inside.
+        if l.is_finite() && h.is_finite() && l.ceil() > h {
+            if l - l.floor() < h.ceil() - h {
+                l = l.floor();
+            } else {
+                h = h.ceil();
+            }
+        }
         return (10f64.powf(l), 10f64.powf(h));
     }
     if hi > lo {

@@ -56,6 +56,8 @@ pub struct Series {
     x: Vec<f64>,
     y: Vec<f64>,
     band: Option<Vec<f64>>,
+    /// Draw the band as vertical error bars instead of a filled area.
+    bars: bool,
     color: Option<Rgb>,
     style: LineStyle,
     width: u32,
@@ -69,10 +71,19 @@ impl Series {
             x: x.into(),
             y: y.into(),
             band: None,
+            bars: false,
             color: None,
             style: LineStyle::Solid,
             width: 2,
         }
+    }
+
+    /// Symmetric error bars y ± err (same length as y), drawn as vertical bars at each
+    /// point: for measured values against a swept parameter.
+    pub fn error_bars(mut self, err: impl Into<Vec<f64>>) -> Self {
+        self.band = Some(err.into());
+        self.bars = true;
+        self
     }
 
     /// Colour; by default the plot's palette colour for the series index.
@@ -419,7 +430,12 @@ impl LinePlot {
         for (i, s) in self.series.iter().enumerate() {
             for seg in &p.segments[i] {
                 let pts: Vec<(f64, f64)> = seg.iter().map(|&(x, y, _)| m.to_px(x, y)).collect();
-                if s.band.is_some() && seg.len() >= 2 {
+                if s.bars {
+                    data.extend(
+                        seg.iter()
+                            .map(|&(x, y, e)| Shape::Seg(m.to_px(x, y - e), m.to_px(x, y + e))),
+                    );
+                } else if s.band.is_some() && seg.len() >= 2 {
                     let mut poly: Vec<(f64, f64)> =
                         seg.iter().map(|&(x, y, e)| m.to_px(x, y + e)).collect();
                     poly.extend(seg.iter().rev().map(|&(x, y, e)| {
@@ -640,6 +656,22 @@ impl LinePlot {
         // Bands first so lines stay visible on top.
         for (i, s) in self.series.iter().enumerate() {
             if s.band.is_none() {
+                continue;
+            }
+            if s.bars {
+                let c = s.color.unwrap_or_else(|| palette(i)).to_plotters();
+                for seg in &p.segments[i] {
+                    for &(x, y, e) in seg {
+                        let lo = y - e;
+                        let lo = if self.log_y && lo <= 0.0 { y0 } else { lo.max(y0) };
+                        chart
+                            .draw_series(std::iter::once(PathElement::new(
+                                vec![(x, lo), (x, (y + e).min(y1))],
+                                c.stroke_width(s.width.max(1)),
+                            )))
+                            .map_err(render_err)?;
+                    }
+                }
                 continue;
             }
             let c = s.color.unwrap_or_else(|| palette(i)).to_plotters();

@@ -298,9 +298,26 @@ pub struct CategoricalPlot {
     size: (u32, u32),
     legend: Legend,
     view: Option<((f64, f64), (f64, f64))>,
+    curves: Vec<Curve>,
+}
+
+/// A line drawn over a categorical plot (e.g. a contour on a phase diagram): polylines in
+/// data units, one legend entry.
+#[derive(Debug, Clone)]
+pub struct Curve {
+    pub label: String,
+    pub color: Rgb,
+    pub dashed: bool,
+    pub lines: Vec<Vec<(f64, f64)>>,
 }
 
 impl CategoricalPlot {
+    /// Adds a curve drawn over the points (it does not widen the axes).
+    pub fn curve(mut self, c: Curve) -> Self {
+        self.curves.push(c);
+        self
+    }
+
     /// An empty plot; 900×700 px, 6 px markers, free aspect by default.
     pub fn new(title: impl Into<String>) -> Self {
         Self {
@@ -313,6 +330,7 @@ impl CategoricalPlot {
             size: (900, 700),
             legend: Legend::UpperRight,
             view: None,
+            curves: Vec::new(),
         }
     }
 
@@ -467,6 +485,26 @@ impl CategoricalPlot {
                     .map_err(render_err)?
                     .label(c.label.as_str())
                     .legend(move |(x, y)| Circle::new((x + 8, y), 5, col.filled()));
+            }
+            for c in &self.curves {
+                let col = c.color.to_plotters();
+                let style = col.stroke_width(3);
+                let mut labelled = false;
+                for line in c.lines.iter().filter(|l| l.len() >= 2) {
+                    let pts = line.clone();
+                    let el = if c.dashed {
+                        chart.draw_series(DashedLineSeries::new(pts, fs(9.0), fs(6.0), style))
+                    } else {
+                        chart.draw_series(LineSeries::new(pts, style))
+                    }
+                    .map_err(render_err)?;
+                    if !labelled {
+                        el.label(c.label.as_str()).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 16, y)], col.stroke_width(3))
+                        });
+                        labelled = true;
+                    }
+                }
             }
             let pos = match self.legend {
                 Legend::UpperRight | Legend::Best => Some(SeriesLabelPosition::UpperRight),

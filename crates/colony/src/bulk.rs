@@ -14,12 +14,14 @@ use std::time::Instant;
 pub struct BulkArgs {
     /// Config file (TOML). [model] and run.dt, run.seed, run.skin give the parameter point;
     /// an optional [bulk] table the measurement (box, run lengths, offsets, ...); geometry,
-    /// init, barostat and run length are set by the measurement.
+    /// init, barostat and run length are set by the measurement. A run directory stands
+    /// for its config.toml (as a sweep analysis: `analysis = ["bulk --p-h-only"]`).
     pub config: PathBuf,
     /// Output directory: bulk.json, time series and k_vs_p.png; with several points one
-    /// subdirectory per point plus bulk_table.csv, bulk_summary.json and p_h.png.
-    #[arg(long, default_value = "bulk-out")]
-    pub out: PathBuf,
+    /// subdirectory per point plus bulk_table.csv, bulk_summary.json and p_h.png
+    /// (default bulk-out, or DIR/bulk for a run directory DIR).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Worker threads in all (0: all cores); points and pressure runs share them.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -62,6 +64,11 @@ pub struct BulkArgs {
     /// No progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// Exit successfully when a point is only partly measured (e.g. κ not resolved in a
+    /// short run): its numbers and problems are written all the same. Used by `colony paper`,
+    /// whose claims turn inconclusive instead of the whole figure failing.
+    #[arg(long)]
+    pub allow_partial: bool,
 }
 
 /// Refuses a value given twice in a list: both points would run into one folder.
@@ -76,8 +83,16 @@ fn no_repeats(name: &str, v: &[f64]) -> Result<()> {
     Ok(())
 }
 
-pub fn run(a: BulkArgs) -> Result<()> {
+pub fn run(mut a: BulkArgs) -> Result<()> {
     let t0 = Instant::now();
+    let out = match (&a.out, a.config.is_dir()) {
+        (Some(o), _) => o.clone(),
+        (None, true) => a.config.join("bulk"),
+        (None, false) => PathBuf::from("bulk-out"),
+    };
+    if a.config.is_dir() {
+        a.config = a.config.join("config.toml");
+    }
     no_repeats("G", &a.g)?;
     no_repeats("epsilon", &a.epsilon)?;
     no_repeats("v0", &a.v0)?;
@@ -181,9 +196,9 @@ pub fn run(a: BulkArgs) -> Result<()> {
     let mut bad = Vec::new();
     for p in &points {
         let dir = if single {
-            a.out.clone()
+            out.clone()
         } else {
-            a.out.join(&p.label)
+            out.join(&p.label)
         };
         let (_, notes) = report::write_point(&dir, p, o, &inv)?;
         println!("{}", report::headline(p));
@@ -194,26 +209,26 @@ pub fn run(a: BulkArgs) -> Result<()> {
         for pr in &p.problems {
             println!("    problem: {pr}");
         }
-        if p.status != "ok" {
+        if p.status != "ok" && !(a.allow_partial && p.status == "partial") {
             bad.push(format!("{} ({})", p.label, p.status));
         }
     }
     if !single {
-        let (_, notes) = report::write_summary(&a.out, &points, o, &inv)?;
+        let (_, notes) = report::write_summary(&out, &points, o, &inv)?;
         for n in notes {
             println!("note: {n}");
         }
     }
     println!(
         "wrote {} ({:.0} s wall on {threads} thread(s))",
-        a.out.display(),
+        out.display(),
         inv.wall_s
     );
     if !bad.is_empty() {
         bail!(
             "not every bulk number was measured for {}; the partial results and the reasons are in {}",
             bad.join(", "),
-            a.out.display()
+            out.display()
         );
     }
     Ok(())

@@ -4,6 +4,7 @@ mod analyze;
 mod bench;
 mod bulk;
 mod calibrate;
+mod paper;
 mod progress;
 mod runcmd;
 mod runplots;
@@ -49,6 +50,8 @@ enum Cmd {
     Theory(theory::TheoryArgs),
     /// Calibrate unstated parameters against targets (grid, surrogate refinement, replicas).
     Calibrate(calibrate::CalibrateArgs),
+    /// The paper's figures with their claims checked: list, FIG... [--scale], report DIR.
+    Paper(paper::PaperArgs),
 }
 
 pub const EXAMPLES: [(&str, &str); 4] = [
@@ -100,6 +103,7 @@ fn main() -> ExitCode {
         Cmd::Bulk(a) => bulk::run(a),
         Cmd::Theory(a) => theory::run(a),
         Cmd::Calibrate(a) => calibrate::run(a),
+        Cmd::Paper(a) => paper::run(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,981 @@
+//! The figures: parameter points at each scale, and how each is measured and judged.
+//!
+//! Every run uses the calibrated defaults (model preset v0.2) and sets only G*, ε*, v0*.
+//! Strips start from a band at 0.45 cells/σ², below ρ_H ≈ 0.6 (a band at 0.6 starts at
+//! P ≈ 100 ε/σ² with a hot tissue), and their profiles and fits leave out the start-up
+//! transient: the first half of a test run, the first 1 (quick) or 2 (full) t·k_a.
+
+use crate::data::{Est, Run};
+use crate::error::{PaperError, Result};
+use crate::figure::{Eval, Figure, Group, Pt, Scale};
+use crate::fit;
+use crate::verdict::Target;
+use colony_plot::{
+    CategoricalPlot, Category, Curve, LinePlot, LineStyle, Rgb, Series, contour, palette,
+};
+use colony_theory::{BulkParams, DEFAULT_DX, PiecewiseStrip, dk_from_speed_piecewise};
+
+/// Steps per t·k_a with the defaults (Δt = 1e-3 τ, k_a = 0.01/τ).
+const STEPS_PER_TKA: f64 = 1e5;
+
+struct StripSize {
+    ly: f64,
+    width: f64,
+    dur: f64,
+    win0: f64,
+    traj: u64,
+    every: u64,
+}
+
+fn strip_size(s: Scale) -> StripSize {
+    match s {
+        Scale::Test => StripSize {
+            ly: 10.0,
+            width: 6.0,
+            dur: 0.1,
+            win0: 0.05,
+            traj: 2000,
+            every: 50,
+        },
+        Scale::Quick => StripSize {
+            ly: 15.0,
+            width: 40.0,
+            dur: 3.0,
+            win0: 1.0,
+            traj: 20000,
+            every: 200,
+        },
+        Scale::Full => StripSize {
+            ly: 30.0,
+            width: 80.0,
+            dur: 10.0,
+            win0: 2.0,
+            traj: 50000,
+            every: 200,
+        },
+    }
+}
+
+fn strip_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
+    let z = strip_size(s);
+    let cells = z.ly * z.width * 0.6;
+    let base = format!(
+        r#"[run]
+duration = {dur}
+seed = 1
+max_cells = {maxc}
+[model]
+G = 16.4
+epsilon = 2.0
+v0 = 0.0
+[geometry]
+kind = "strip"
+Ly = {ly}
+[init]
+kind = "band"
+width = {w}
+density = 0.45
+[output]
+trajectory_every = {traj}
+timeseries_every = 200
+[measure]
+every = {every}
+bin_width = 1.0
+window = [{w0}, {dur}]
+stress_assignment = "bond"
+"#,
+        dur = z.dur,
+        maxc = (cells * 20.0).round().max(2000.0),
+        ly = z.ly,
+        w = z.width,
+        traj = z.traj,
+        every = z.every,
+        w0 = z.win0,
+    );
+    Group {
+        name: name.into(),
+        base,
+        points,
+        analysis: Vec::new(),
+        // Strips grow; 1.5 × the initial cells on average.
+        est_particle_steps: 2.0 * 1.5 * cells * z.dur * STEPS_PER_TKA,
+    }
+}
+
+struct ColonySize {
+    init: &'static str,
+    dur: f64,
+    window: [f64; 2],
+    fit: [f64; 2],
+    traj: u64,
+    mean_cells: f64,
+}
+
+fn colony_size(s: Scale) -> ColonySize {
+    match s {
+        Scale::Test => ColonySize {
+            init: "kind = \"disk\"\nradius = 3.0\ndensity = 0.45",
+            dur: 0.1,
+            window: [0.05, 0.1],
+            fit: [0.05, 0.1],
+            traj: 2000,
+            mean_cells: 15.0,
+        },
+        Scale::Quick => ColonySize {
+            init: "kind = \"single\"",
+            dur: 16.0,
+            window: [10.0, 16.0],
+            fit: [6.0, 16.0],
+            traj: 200000,
+            mean_cells: 400.0,
+        },
+        Scale::Full => ColonySize {
+            init: "kind = \"single\"",
+            dur: 25.0,
+            window: [18.0, 25.0],
+            fit: [10.0, 25.0],
+            traj: 250000,
+            mean_cells: 900.0,
+        },
+    }
+}
+
+fn colony_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
+    let z = colony_size(s);
+    let base = format!(
+        r#"[run]
+duration = {dur}
+seed = 1
+max_cells = 50000
+[model]
+G = 16.4
+epsilon = 2.0
+v0 = 0.0
+[geometry]
+kind = "colony"
+[init]
+{init}
+[output]
+trajectory_every = {traj}
+timeseries_every = 1000
+[measure]
+every = {every}
+bin_width = 1.0
+window = [{w0}, {w1}]
+fit_window = [{f0}, {f1}]
+"#,
+        dur = z.dur,
+        init = z.init,
+        traj = z.traj,
+        every = if s == Scale::Test { 50 } else { 500 },
+        w0 = z.window[0],
+        w1 = z.window[1],
+        f0 = z.fit[0],
+        f1 = z.fit[1],
+    );
+    Group {
+        name: name.into(),
+        base,
+        points,
+        analysis: Vec::new(),
+        est_particle_steps: 2.0 * z.mean_cells * z.dur * STEPS_PER_TKA,
+    }
+}
+
+/// Bulk measurements as sweep points: a 100-step run in the bulk box, then `colony bulk`
+/// on its directory (into run/bulk/).
+fn bulk_group(name: &str, s: Scale, points: Vec<Pt>, p_h_only: bool) -> Group {
+    let (l, flags, ps) = match s {
+        Scale::Test => (
+            12.0,
+            "--relax-max 0.5 --measure 0.16 --baro-relax 0.05 --baro-measure 0.16 --offsets -0.5,0.3",
+            1.5e7,
+        ),
+        Scale::Quick => (
+            20.0,
+            "--relax-max 3 --measure 1 --baro-relax 0.3 --baro-measure 1 --offsets -0.5,0,0.5,1",
+            4.5e8,
+        ),
+        Scale::Full => (30.0, "--offsets -0.5,0,0.5,1,1.5", 1.2e9),
+    };
+    let base = format!(
+        r#"[run]
+steps = 100
+seed = 1
+[model]
+G = 16.4
+epsilon = 2.0
+v0 = 0.0
+[geometry]
+kind = "bulk"
+Lx = {l}
+Ly = {l}
+[init]
+kind = "fill"
+density = 0.45
+[output]
+trajectory_every = 100
+timeseries_every = 100
+"#
+    );
+    let only = if p_h_only { " --p-h-only" } else { "" };
+    Group {
+        name: name.into(),
+        base,
+        points,
+        analysis: vec![format!(
+            "bulk --box {l} {flags}{only} --threads 1 --quiet --allow-partial"
+        )],
+        est_particle_steps: if p_h_only { ps / 3.0 } else { ps },
+    }
+}
+
+fn pname(g: f64, eps: f64, v0: f64) -> String {
+    format!("G{g}-eps{eps}-v{v0}")
+}
+
+fn pts(list: &[(f64, f64, f64)]) -> Vec<Pt> {
+    list.iter()
+        .map(|&(g, e, v)| Pt::gev(pname(g, e, v), g, e, v))
+        .collect()
+}
+
+/// Bulk numbers of a bulk point, simulation units: P_H ± err, ρ_H, κ ± err, γ, k_a.
+struct BulkNums {
+    p_h: Est,
+    rho: f64,
+    kappa: Option<Est>,
+    gamma: f64,
+    k_a: f64,
+}
+
+fn bulk_nums(r: &Run) -> Result<BulkNums> {
+    let b = r.bulk()?;
+    let n = |p: &str| b.pointer(p).and_then(|v| v.as_f64());
+    let p_h = (
+        n("/homeostatic/p_h/value").unwrap_or(f64::NAN),
+        n("/homeostatic/p_h/error").unwrap_or(f64::NAN),
+    );
+    let rho = n("/homeostatic/rho_h/value").unwrap_or(f64::NAN);
+    let kappa = n("/theory_input/kappa").map(|k| (k, n("/theory_input/kappa_error").unwrap_or(f64::NAN)));
+    let gamma = n("/params_simulation_units/gamma_b")
+        .or_else(|| n("/theory_input/gamma"))
+        .or_else(|| r.summary.pointer("/params/gamma_b").and_then(|v| v.as_f64()))
+        .unwrap_or(f64::NAN);
+    let k_a = n("/theory_input/k_a").unwrap_or(0.01);
+    Ok(BulkNums {
+        p_h,
+        rho,
+        kappa,
+        gamma,
+        k_a,
+    })
+}
+
+impl BulkNums {
+    fn params(&self) -> Option<BulkParams> {
+        BulkParams::new(self.p_h.0, self.rho, self.kappa?.0, self.gamma).ok()
+    }
+}
+
+fn mean_in(t: &[f64], v: &[f64], w: [f64; 2]) -> Option<f64> {
+    let s: Vec<f64> = t
+        .iter()
+        .zip(v)
+        .filter(|(t, v)| **t >= w[0] && **t <= w[1] && v.is_finite())
+        .map(|(_, v)| *v)
+        .collect();
+    (!s.is_empty()).then(|| s.iter().sum::<f64>() / s.len() as f64)
+}
+
+fn xs(p: &[[f64; 3]]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    (
+        p.iter().map(|r| r[0]).collect(),
+        p.iter().map(|r| r[1]).collect(),
+        p.iter().map(|r| r[2]).collect(),
+    )
+}
+
+fn gp(p: &Pt) -> f64 {
+    p.get("model.G").unwrap_or(f64::NAN)
+}
+fn vp(p: &Pt) -> f64 {
+    p.get("model.v0").unwrap_or(f64::NAN)
+}
+
+// ---------------------------------------------------------------- Fig. 3
+
+fn fig3_groups(s: Scale) -> Vec<Group> {
+    let g: &[f64] = match s {
+        Scale::Test => &[16.4, 22.0],
+        Scale::Quick => &[14.0, 16.4, 22.0],
+        Scale::Full => &[12.0, 14.0, 16.4, 19.0, 22.0],
+    };
+    let p: Vec<(f64, f64, f64)> = g.iter().map(|&g| (g, 2.0, 0.0)).collect();
+    vec![
+        strip_group("strips", s, pts(&p)),
+        bulk_group("bulk", s, pts(&p), false),
+    ]
+}
+
+fn fig3_eval(e: &mut Eval) -> Result<()> {
+    let points = e.group("strips")?.points.clone();
+    let win0 = strip_size(e.scale).win0;
+    let (mut p_plot, mut v_plot, mut f_plot) = (
+        LinePlot::new("Fig. 3a: non-motile strips, pressure P_x (solid) and piecewise theory (dashed), shifted in x")
+            .x_label("x + shift [σ]")
+            .y_label("P_x [ε/σ²]")
+            .hline(0.0, None),
+        LinePlot::new("Fig. 3a: velocity v_x (dotted: measured, dashed: theory)")
+            .x_label("x + shift [σ]")
+            .y_label("v_x [σ·k_a]")
+            .hline(0.0, None),
+        LinePlot::new("Fig. 3b: pressure at the front (distance from the front, negative P_H)")
+            .x_label("distance from the front [σ]")
+            .y_label("P_x [ε/σ²]")
+            .hline(0.0, None),
+    );
+    let mut shift = 0.0;
+    let mut rows = Vec::new();
+    let mut chi = Vec::new();
+    for (k, p) in points.iter().enumerate() {
+        let g = gp(p);
+        let col = palette(k);
+        let run = e.run("strips", &p.name)?;
+        let bulk = bulk_nums(&e.run("bulk", &p.name)?)?;
+        let prof = run.profile("lab_P_x.csv")?;
+        let vel = run.profile("lab_v_out.csv")?;
+        let (x, v, err) = xs(&prof);
+        let x0 = {
+            let s = run.series()?;
+            match (s.col("t"), s.col("half_width")) {
+                (Some(t), Some(h)) => mean_in(&t, &h, [win0, f64::INFINITY]),
+                _ => None,
+            }
+        };
+        let speed = run.estimate(&["speed", "value"])?;
+        let strip_p = run.estimate(&["bulk_pressure"])?;
+        let label = format!("G* = {g}");
+        let sx: Vec<f64> = x.iter().map(|x| x + shift).collect();
+        p_plot = p_plot.series(Series::new(label.clone(), sx.clone(), v.clone()).band(err.clone()).color(col));
+        // Lab v_out is outward; v_x = sign(x)·v_out.
+        let (vx, vv, ve) = xs(&vel);
+        let vxs: Vec<f64> = vx.iter().map(|x| x + shift).collect();
+        let vsigned: Vec<f64> = vx.iter().zip(&vv).map(|(x, v)| v * x.signum()).collect();
+        v_plot = v_plot.series(
+            Series::new(label.clone(), vxs, vsigned)
+                .band(ve)
+                .style(LineStyle::Dotted)
+                .color(col),
+        );
+        let front = run.profile("front_P_x.csv")?;
+        let (fx, fv, fe) = xs(&front);
+        if bulk.p_h.0 < 0.0 {
+            f_plot = f_plot.series(Series::new(label.clone(), fx.clone(), fv).band(fe).color(col));
+        }
+        // The piecewise theory from the independent bulk numbers and Δx* = 0.7.
+        let theory_note: String;
+        if let (Some(b), Some(x0), Some((sp, _))) = (bulk.params(), x0, speed) {
+            let v_sim = sp * bulk.k_a;
+            let dx = DEFAULT_DX.min(0.5 * x0);
+            let th = dk_from_speed_piecewise(&b, dx, Some(x0), v_sim)
+                .and_then(|dk| PiecewiseStrip::new(b, dk, dx, x0));
+            match th {
+                Ok(th) => {
+                    let n = 200;
+                    let tx: Vec<f64> = (0..=n).map(|i| -x0 + 2.0 * x0 * i as f64 / n as f64).collect();
+                    let tp: Vec<f64> = tx.iter().map(|&x| th.p_x(x)).collect();
+                    let tv: Vec<f64> = tx.iter().map(|&x| th.v(x) / bulk.k_a).collect();
+                    let txs: Vec<f64> = tx.iter().map(|x| x + shift).collect();
+                    p_plot = p_plot.series(Series::new("", txs.clone(), tp).style(LineStyle::Dashed).color(col));
+                    v_plot = v_plot.series(Series::new("", txs, tv).style(LineStyle::Dashed).color(col));
+                    if bulk.p_h.0 < 0.0 {
+                        let d: Vec<f64> = (0..=n).map(|i| x0 * i as f64 / n as f64).collect();
+                        let dp: Vec<f64> = d.iter().map(|&d| th.p_x(x0 - d)).collect();
+                        f_plot = f_plot.series(Series::new("", d, dp).style(LineStyle::Dashed).color(col));
+                    }
+                    // χ² per bin of the measured P_x about the theory, inside the strip.
+                    let z: Vec<f64> = x
+                        .iter()
+                        .zip(&v)
+                        .zip(&err)
+                        .filter(|((x, _), e)| x.abs() < x0 && **e > 0.0)
+                        .map(|((x, v), e)| ((v - th.p_x(*x)) / e).powi(2))
+                        .collect();
+                    if !z.is_empty() {
+                        chi.push((g, z.iter().sum::<f64>() / z.len() as f64, z.len()));
+                    }
+                    theory_note = format!("Δk = {:.4} k_a, λ = {:.2} σ", th.dk() / bulk.k_a, b.lambda());
+                }
+                Err(err) => theory_note = format!("no theory: {err}"),
+            }
+        } else {
+            theory_note = "no theory: bulk κ, the half width or the speed is missing".into();
+        }
+        e.note(format!(
+            "G* = {g}: P_H = {:.3} ± {:.3} ε/σ², strip bulk P = {}, speed = {}, mean half width {} σ; {theory_note}",
+            bulk.p_h.0,
+            bulk.p_h.1,
+            strip_p.map_or("—".into(), |(a, b)| format!("{a:.3} ± {b:.3}")),
+            speed.map_or("—".into(), |(a, b)| format!("{a:.3} ± {b:.3} σ·k_a")),
+            x0.map_or("—".into(), |x| format!("{x:.2}")),
+        ));
+        rows.push(vec![
+            g,
+            bulk.p_h.0,
+            bulk.p_h.1,
+            strip_p.map_or(f64::NAN, |x| x.0),
+            strip_p.map_or(f64::NAN, |x| x.1),
+            speed.map_or(f64::NAN, |x| x.0),
+            speed.map_or(f64::NAN, |x| x.1),
+            x0.unwrap_or(f64::NAN),
+        ]);
+        if (g - 16.4).abs() < 1e-9 {
+            e.claim(
+                "bulk_tension",
+                "strip bulk P at G* = 16.4 [ε/σ²]",
+                strip_p.map(|x| x.0),
+                strip_p.map(|x| x.1),
+                Target::Below(0.0),
+            );
+            let d = strip_p.map(|s| (s.0 - bulk.p_h.0, (s.1 * s.1 + bulk.p_h.1 * bulk.p_h.1).sqrt()));
+            e.claim(
+                "bulk_is_P_H",
+                "strip bulk P − bulk P_H at G* = 16.4 [ε/σ²]",
+                d.map(|x| x.0),
+                d.map(|x| x.1),
+                Target::Equals {
+                    value: 0.0,
+                    tol: 0.2,
+                    resolution: 0.5,
+                },
+            );
+        }
+        shift += 2.0 * x0.unwrap_or(10.0) + 8.0;
+    }
+    p_plot.save_png(e.plot_path("fig3a_pressure.png"))?;
+    v_plot.save_png(e.plot_path("fig3a_velocity.png"))?;
+    if f_plot.clone().save_png(e.dir.join("fig3b_front.png")).is_ok() {
+        e.plots.push("fig3b_front.png".into());
+    } else {
+        e.note("Fig. 3b: no point with negative P_H to zoom on");
+    }
+    e.table(
+        "fig3.csv",
+        "G,P_H,P_H_err,strip_bulk_P,strip_bulk_P_err,speed,speed_err,half_width",
+        &rows,
+    )?;
+    let n: usize = chi.iter().map(|c| c.2).sum();
+    let mean = (n > 0).then(|| chi.iter().map(|c| c.1 * c.2 as f64).sum::<f64>() / n as f64);
+    e.claim(
+        "theory_profile",
+        "χ² per bin of measured P_x about the piecewise theory",
+        mean,
+        mean.map(|m| m * (2.0 / n as f64).sqrt()),
+        Target::Below(2.0),
+    );
+    Ok(())
+}
+
+// ---------------------------------------------------------------- Fig. 1a/b
+
+fn fig1ab_groups(s: Scale) -> Vec<Group> {
+    let p = [(16.4, 2.0, 0.0)];
+    vec![
+        colony_group("colony", s, pts(&p)),
+        bulk_group("bulk", s, pts(&p), false),
+    ]
+}
+
+/// Superimposed snapshots (at most 6 frames) and the radial stress profile of a colony.
+fn colony_figures(e: &mut Eval, run: &Run, tag: &str, title: &str) -> Result<()> {
+    let frames = run.frames()?;
+    let n = frames.len();
+    let pick: Vec<usize> = if n <= 6 {
+        (0..n).collect()
+    } else {
+        (0..6).map(|k| (k * (n - 1)) / 5).collect()
+    };
+    let sel: Vec<(f64, Vec<f64>, Vec<f64>)> = pick
+        .into_iter()
+        .map(|i| frames[i].clone())
+        .filter(|f| !f.1.is_empty())
+        .collect();
+    if !sel.is_empty() {
+        contour::superimposed_snapshots(&format!("{title}: snapshots coloured by time"), "t·k_a", &sel)
+            .save_png(e.plot_path(&format!("{tag}_snapshots.png")))?;
+    }
+    let pr = run.profile("radial_P_r.csv")?;
+    let pp = run.profile("radial_P.csv")?;
+    let (x, v, err) = xs(&pr);
+    let (x2, v2, e2) = xs(&pp);
+    LinePlot::new(format!("{title}: radial stress profile over the measurement window"))
+        .x_label("r [σ]")
+        .y_label("stress [ε/σ²]")
+        .series(Series::new("P_r = −σ_rr", x, v).band(err))
+        .series(Series::new("P = −(σ_rr + σ_θθ)/2", x2, v2).band(e2).style(LineStyle::Dashed))
+        .hline(0.0, None)
+        .save_png(e.plot_path(&format!("{tag}_stress.png")))?;
+    Ok(())
+}
+
+fn fig1ab_eval(e: &mut Eval) -> Result<()> {
+    let p = e.group("colony")?.points[0].name.clone();
+    let run = e.run("colony", &p)?;
+    colony_figures(e, &run, "fig1ab", "Fig. 1a/b, ε* = 2, G* = 16.4, v0* = 0")?;
+    let ph = run.phases()?;
+    let bp = crate::data::est_at(&ph, &["bulk_pressure"]);
+    e.claim(
+        "centre_tension",
+        "pressure of the centre [ε/σ²]",
+        bp.map(|x| x.0),
+        bp.map(|x| x.1),
+        Target::Below(0.0),
+    );
+    let sp = crate::data::est_at(&ph, &["speed", "value"]);
+    e.claim(
+        "keeps_growing",
+        "dr0/dt [σ·k_a]",
+        sp.map(|x| x.0),
+        sp.map(|x| x.1),
+        Target::Above(0.0),
+    );
+    let b = bulk_nums(&e.run("bulk", &p)?)?;
+    let r0 = ph.pointer("/final/r0").and_then(|v| v.as_f64());
+    let lam = b.params().map(|x| x.lambda());
+    let ratio = r0.zip(lam).map(|(r, l)| r / l);
+    let rel = b.kappa.map(|k| 0.5 * (k.1 / k.0).abs());
+    e.claim(
+        "radius_over_lambda",
+        "final radius r0 / λ (λ from the bulk run)",
+        ratio,
+        ratio.zip(rel).map(|(r, q)| r * q),
+        Target::Above(3.0),
+    );
+    e.note(format!(
+        "phase: {} ({}); P_H = {:.3} ± {:.3} ε/σ², λ = {}",
+        ph.pointer("/phase/phase").and_then(|v| v.as_str()).unwrap_or("undecided"),
+        ph.pointer("/phase/reason").and_then(|v| v.as_str()).unwrap_or(""),
+        b.p_h.0,
+        b.p_h.1,
+        lam.map_or("—".into(), |l| format!("{l:.2} σ"))
+    ));
+    Ok(())
+}
+
+// ---------------------------------------------------------------- Fig. 2a
+
+fn fig2a_groups(s: Scale) -> Vec<Group> {
+    let p: &[(f64, f64, f64)] = match s {
+        Scale::Test => &[(12.0, 2.0, 0.0), (16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
+        Scale::Quick => &[(12.0, 2.0, 0.0), (16.4, 2.0, 0.0), (20.0, 2.0, 0.0), (15.0, 2.0, 42.1)],
+        Scale::Full => &[
+            (10.0, 1.0, 0.0),
+            (12.0, 2.0, 0.0),
+            (14.0, 2.0, 0.0),
+            (16.4, 2.0, 0.0),
+            (20.0, 2.0, 0.0),
+            (15.0, 2.0, 42.1),
+            (12.0, 1.0, 40.0),
+            (16.0, 1.0, 40.0),
+        ],
+    };
+    vec![colony_group("colonies", s, pts(p))]
+}
+
+fn fig2a_eval(e: &mut Eval) -> Result<()> {
+    let points = e.group("colonies")?.points.clone();
+    let mut series = Vec::new();
+    for p in &points {
+        let run = e.run("colonies", &p.name)?;
+        let s = run.series()?;
+        let (Some(t), Some(n)) = (s.col("t"), s.col("cells")) else {
+            continue;
+        };
+        series.push((format!("G* = {}, v0* = {}", gp(p), vp(p)), t, n));
+        let ph = run.phases()?;
+        let phase = ph.pointer("/phase/phase").and_then(|v| v.as_str()).unwrap_or("");
+        let uncertain = ph.pointer("/phase/uncertain").and_then(|v| v.as_bool()).unwrap_or(true);
+        let a = crate::data::est_at(&ph, &["alpha", "value"]);
+        let grows = matches!(phase, "II" | "III") && !uncertain;
+        e.note(format!(
+            "G* = {}, v0* = {}: phase {}{}, α = {}",
+            gp(p),
+            vp(p),
+            if phase.is_empty() { "undecided" } else { phase },
+            if uncertain { " (uncertain)" } else { "" },
+            a.map_or("—".into(), |a| format!("{:.2} ± {:.2}", a.0, a.1))
+        ));
+        if grows || (gp(p) - 16.4).abs() < 1e-9 {
+            e.claim(
+                "N_t2",
+                format!("exponent α of N ∝ t^α, G* = {}, v0* = {}", gp(p), vp(p)),
+                a.map(|x| x.0),
+                a.map(|x| x.1),
+                Target::Equals {
+                    value: 2.0,
+                    tol: 0.15,
+                    resolution: 0.3,
+                },
+            );
+        }
+    }
+    if series.is_empty() {
+        return Err(PaperError::fig(&e.fig, "no run has a time series"));
+    }
+    contour::growth_loglog("Fig. 2a: cells N(t) with the t² guide", &series)
+        .save_png(e.plot_path("fig2a_n_of_t.png"))?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------- Fig. 2b
+
+fn fig2b_grid(s: Scale) -> (Vec<f64>, Vec<f64>) {
+    match s {
+        Scale::Test => (vec![10.0, 18.0], vec![0.0, 50.0]),
+        Scale::Quick => (vec![8.0, 12.0, 16.0, 20.0], vec![0.0, 40.0, 80.0]),
+        Scale::Full => (
+            vec![6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0, 20.0],
+            vec![0.0, 20.0, 40.0, 60.0, 80.0, 100.0],
+        ),
+    }
+}
+
+fn fig2b_groups(s: Scale) -> Vec<Group> {
+    let (g, v) = fig2b_grid(s);
+    let mut p = Vec::new();
+    for &gi in &g {
+        for &vi in &v {
+            p.push((gi, 1.0, vi));
+        }
+    }
+    vec![
+        strip_group("strips", s, pts(&p)),
+        bulk_group("bulk", s, pts(&p), true),
+    ]
+}
+
+fn fig2b_eval(e: &mut Eval) -> Result<()> {
+    let (gs, vs) = fig2b_grid(e.scale);
+    let points = e.group("strips")?.points.clone();
+    let mut ph_grid = vec![vec![f64::NAN; gs.len()]; vs.len()];
+    let mut v_grid = vec![vec![f64::NAN; gs.len()]; vs.len()];
+    let labels = ["I finite", "II growing under tension", "III growing under pressure", "IV scattered", "uncertain or undecided"];
+    let mut cats: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); labels.len()];
+    let (mut pos, mut pos_iii, mut ii_tension, mut decided) = (0usize, 0usize, 0usize, 0usize);
+    let mut rows = Vec::new();
+    for p in &points {
+        let (g, v0) = (gp(p), vp(p));
+        let (Some(i), Some(j)) = (
+            gs.iter().position(|x| (x - g).abs() < 1e-9),
+            vs.iter().position(|x| (x - v0).abs() < 1e-9),
+        ) else {
+            continue;
+        };
+        let run = e.run("strips", &p.name)?;
+        let ph = run.phases()?;
+        let b = bulk_nums(&e.run("bulk", &p.name)?)?;
+        ph_grid[j][i] = b.p_h.0;
+        let sp = crate::data::est_at(&ph, &["speed", "value"]);
+        v_grid[j][i] = sp.map_or(f64::NAN, |s| s.0);
+        let phase = ph.pointer("/phase/phase").and_then(|v| v.as_str()).unwrap_or("");
+        let uncertain = ph.pointer("/phase/uncertain").and_then(|v| v.as_bool()).unwrap_or(true);
+        let k = match (phase, uncertain) {
+            (_, true) | ("", _) => 4,
+            ("I", _) => 0,
+            ("II", _) => 1,
+            ("III", _) => 2,
+            _ => 3,
+        };
+        cats[k].0.push(g);
+        cats[k].1.push(v0);
+        if k < 4 {
+            decided += 1;
+            if b.p_h.0 > 2.0 * b.p_h.1 {
+                pos += 1;
+                pos_iii += usize::from(k == 2);
+            }
+            if k == 1 && b.p_h.0 < -2.0 * b.p_h.1 {
+                ii_tension += 1;
+            }
+        }
+        rows.push(vec![g, v0, b.p_h.0, b.p_h.1, v_grid[j][i], k as f64]);
+    }
+    let colors = [Rgb(31, 119, 180), Rgb(214, 39, 40), Rgb(148, 103, 189), Rgb(44, 160, 44), Rgb(170, 170, 170)];
+    let mut plot = CategoricalPlot::new("Fig. 2b: phases of growth at ε* = 1 (quasi-1d strips)")
+        .labels("G*", "v0*")
+        .marker(colony_plot::Marker::Pixels(9));
+    for (k, (x, y)) in cats.into_iter().enumerate() {
+        plot = plot.category_with(Category {
+            label: labels[k].into(),
+            color: Some(colors[k]),
+            x,
+            y,
+        });
+    }
+    plot = plot
+        .curve(Curve {
+            label: "P_H = 0 (bulk runs)".into(),
+            color: Rgb(31, 119, 180),
+            dashed: false,
+            lines: contour::marching_squares(&gs, &vs, &ph_grid, 0.0),
+        })
+        .curve(Curve {
+            label: "P_H = P_H^C (theory: v(x0) = 0)".into(),
+            color: Rgb(255, 127, 14),
+            dashed: true,
+            lines: contour::marching_squares(&gs, &vs, &v_grid, 0.0),
+        });
+    plot.save_png(e.plot_path("fig2b_phases.png"))?;
+    e.table("fig2b.csv", "G,v0,P_H,P_H_err,speed,phase_index(0=I..3=IV,4=uncertain)", &rows)?;
+    e.note("The critical line is the contour of the measured front speed v(x0) = 0: by v(x0) = (P_H − P_H^C)·s it is where P_H = P_H^C of the theory.");
+    e.claim(
+        "positive_grows",
+        "decided points with P_H > 0 (2σ) that grow under pressure (III)",
+        (pos > 0).then(|| pos_iii as f64 / pos as f64),
+        None,
+        Target::Fraction { n: pos },
+    );
+    e.claim(
+        "phase_II_exists",
+        "decided points growing under tension (II with P_H < 0 at 2σ)",
+        (decided > 0).then_some(ii_tension as f64),
+        Some(0.0),
+        Target::Above(0.5),
+    );
+    Ok(())
+}
+
+// ---------------------------------------------------------------- Fig. 6
+
+fn fig6_points(s: Scale) -> Vec<(f64, f64, f64)> {
+    match s {
+        Scale::Test => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
+        Scale::Quick => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0), (24.0, 2.0, 0.0)],
+        Scale::Full => vec![
+            (16.4, 2.0, 0.0),
+            (20.0, 2.0, 0.0),
+            (24.0, 2.0, 0.0),
+            (15.0, 2.0, 42.1),
+            (17.8, 2.0, 42.1),
+        ],
+    }
+}
+
+fn fig6_groups(s: Scale) -> Vec<Group> {
+    let p = fig6_points(s);
+    vec![colony_group("colonies", s, pts(&p)), strip_group("strips", s, pts(&p))]
+}
+
+fn fig6_eval(e: &mut Eval) -> Result<()> {
+    let points = e.group("colonies")?.points.clone();
+    let (mut sx, mut sxe, mut sy, mut sye) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut diffs = Vec::new();
+    let mut nb_series = Vec::new();
+    let mut rows = Vec::new();
+    for (k, p) in points.iter().enumerate() {
+        let c = e.run("colonies", &p.name)?;
+        let s = e.run("strips", &p.name)?;
+        let dr = c.estimate(&["speed", "value"])?;
+        let dx = s.estimate(&["speed", "value"])?;
+        if let (Some(a), Some(b)) = (dx, dr) {
+            sx.push(a.0);
+            sxe.push(a.1);
+            sy.push(b.0);
+            sye.push(b.1);
+            diffs.push((b.0 - a.0, (a.1 * a.1 + b.1 * b.1).sqrt()));
+            rows.push(vec![gp(p), vp(p), a.0, a.1, b.0, b.1]);
+        }
+        let t = c.series()?;
+        if let (Some(n), Some(nb)) = (t.col("cells"), t.col("boundary_cells")) {
+            nb_series.push((format!("G* = {}, v0* = {}", gp(p), vp(p)), n, nb, k));
+        }
+        if vp(p) == 0.0 && (gp(p) - 16.4).abs() < 1e-9 {
+            let b = c.estimate(&["beta", "value"])?;
+            e.claim(
+                "Nb_sqrtN",
+                "exponent β of N_b ∝ N^β, non-motile colony G* = 16.4",
+                b.map(|x| x.0),
+                b.map(|x| x.1),
+                Target::Equals {
+                    value: 0.5,
+                    tol: 0.05,
+                    resolution: 0.15,
+                },
+            );
+        }
+    }
+    if !sx.is_empty() {
+        let lo = sx.iter().chain(&sy).cloned().fold(f64::INFINITY, f64::min);
+        let hi = sx.iter().chain(&sy).cloned().fold(f64::NEG_INFINITY, f64::max);
+        let pad = 0.1 * (hi - lo).abs().max(0.1);
+        let mut plot = LinePlot::new("Fig. 6a: 2D expansion speed dr0/dt against quasi-1d dx0/dt")
+            .x_label("dx0/dt (strip) [σ·k_a]")
+            .y_label("dr0/dt (colony) [σ·k_a]")
+            .series(
+                Series::new("dr0/dt = dx0/dt", vec![lo - pad, hi + pad], vec![lo - pad, hi + pad])
+                    .style(LineStyle::Dashed)
+                    .color(Rgb(120, 120, 120)),
+            );
+        // Horizontal error bars as a second series on the same points would hide the
+        // vertical ones; the strip errors are in fig6.csv.
+        plot = plot.series(
+            Series::new("runs (error: colony)", sx.clone(), sy.clone())
+                .style(LineStyle::Points)
+                .error_bars(sye.clone())
+                .width(4),
+        );
+        plot.save_png(e.plot_path("fig6a_speeds.png"))?;
+    }
+    if !nb_series.is_empty() {
+        let mut plot = LinePlot::new("Fig. 6b: boundary cells N_b against N, with N^½")
+            .x_label("cells N")
+            .y_label("boundary cells N_b")
+            .log_x(true)
+            .log_y(true);
+        let mut nmax: f64 = 1.0;
+        let mut nmin: f64 = f64::INFINITY;
+        let mut anchor = None;
+        for (label, n, nb, k) in &nb_series {
+            plot = plot.series(
+                Series::new(label.clone(), n.clone(), nb.clone())
+                    .style(LineStyle::Points)
+                    .color(palette(*k)),
+            );
+            for (a, b) in n.iter().zip(nb) {
+                if *a > 0.0 && *b > 0.0 {
+                    // Through the largest colony: the claim is about large N.
+                    if *a >= nmax {
+                        anchor = Some(b / a.sqrt());
+                    }
+                    nmax = nmax.max(*a);
+                    nmin = nmin.min(*a);
+                }
+            }
+        }
+        if let Some(c) = anchor
+            && nmax > nmin
+        {
+            let g: Vec<f64> = (0..=10).map(|i| nmin * (nmax / nmin).powf(i as f64 / 10.0)).collect();
+            let h: Vec<f64> = g.iter().map(|n| c * n.sqrt()).collect();
+            plot = plot.series(Series::new("∝ N^½", g, h).style(LineStyle::Dashed).color(Rgb(90, 90, 90)));
+        }
+        plot.save_png(e.plot_path("fig6b_boundary.png"))?;
+    }
+    e.table("fig6.csv", "G,v0,dx0_dt,dx0_dt_err,dr0_dt,dr0_dt_err", &rows)?;
+    let m = fit::weighted_mean(&diffs);
+    e.claim(
+        "speeds_equal",
+        "weighted mean of dr0/dt − dx0/dt [σ·k_a]",
+        m.map(|x| x.0),
+        m.map(|x| x.1),
+        Target::Equals {
+            value: 0.0,
+            tol: 0.2,
+            resolution: 0.5,
+        },
+    );
+    Ok(())
+}
+
+// ---------------------------------------------------------------- the list
+
+/// Every figure of the paper, implemented or not.
+pub fn all() -> Vec<Figure> {
+    vec![
+        Figure {
+            id: "1ab",
+            title: "Fig. 1a/b: non-motile colony under tension",
+            paper: "A non-motile colony (ε* = 2, G* = 16.4) grows indefinitely, roughly circular, with a tensile centre built up from the boundary.",
+            claims: &[
+                ("centre_tension", "the centre of the colony is under tension (P < 0)"),
+                ("keeps_growing", "it keeps growing: dr0/dt > 0"),
+                ("radius_over_lambda", "it is grown to several screening lengths λ"),
+            ],
+            groups: Some(fig1ab_groups),
+            evaluate: Some(fig1ab_eval),
+        },
+        Figure {
+            id: "1cd",
+            title: "Fig. 1c/d: motile colony with fingers",
+            paper: "A motile colony (ε* = 2, G* = 15, v0* = 42.1) grows with finger-like protrusions and large tension inside.",
+            claims: &[("fingering", "the boundary is fingered (roughness above a circle's)")],
+            groups: None,
+            evaluate: None,
+        },
+        Figure {
+            id: "1e",
+            title: "Fig. 1e: motile strip in physical units",
+            paper: "A motile strip (ε* = 2, G* = 17.8, v0* = 238.5) with σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J: motility 40 µm/h, largest retrograde flow 1 µm/h, expansion 0.1 µm/h.",
+            claims: &[("speed_0.1", "expansion speed about 0.1 µm/h")],
+            groups: None,
+            evaluate: None,
+        },
+        Figure {
+            id: "2a",
+            title: "Fig. 2a: N(t) of several colonies",
+            paper: "Colonies that grow to infinite size have N ∝ t² asymptotically, motile or not; weak ones stop at a finite size.",
+            claims: &[("N_t2", "N ∝ t² for colonies that keep growing (α = 2)")],
+            groups: Some(fig2a_groups),
+            evaluate: Some(fig2a_eval),
+        },
+        Figure {
+            id: "2b",
+            title: "Fig. 2b: phase diagram over G* and v0* at ε* = 1",
+            paper: "Phases I–IV over (G*, v0*) with the P_H = 0 contour and the critical line P_H = P_H^C; between them colonies grow under tension.",
+            claims: &[
+                ("positive_grows", "P_H > 0 ⇒ infinite growth under pressure (phase III)"),
+                ("phase_II_exists", "some colonies with P_H < 0 grow to infinite size (phase II)"),
+            ],
+            groups: Some(fig2b_groups),
+            evaluate: Some(fig2b_eval),
+        },
+        Figure {
+            id: "3",
+            title: "Fig. 3: non-motile strips against the piecewise theory",
+            paper: "Pressure builds up from the front to P_H exponentially; the piecewise theory with independently measured bulk parameters and Δx* = 0.7 matches without fitting.",
+            claims: &[
+                ("bulk_tension", "P_x → P_H < 0 in the bulk of a non-motile strip at ε* = 2, G* = 16.4"),
+                ("bulk_is_P_H", "the strip's bulk pressure is the bulk P_H"),
+                ("theory_profile", "the piecewise theory matches the measured P_x (χ²/bin < 2)"),
+            ],
+            groups: Some(fig3_groups),
+            evaluate: Some(fig3_eval),
+        },
+        Figure {
+            id: "4",
+            title: "Fig. 4: motile strips",
+            paper: "Polarization peaks at the edge; pressure follows the motile theory; the tension T is quadratic in v0 and linear in G.",
+            claims: &[("T_quadratic_v0", "T quadratic in v0"), ("T_linear_G", "T linear in G")],
+            groups: None,
+            evaluate: None,
+        },
+        Figure {
+            id: "5",
+            title: "Fig. 5: expansion speed against motility",
+            paper: "The expansion speed is quadratic in v0 at G* = 11.4 and 8.6; the largest tension −P_H^C at which colonies grow rises with v0.",
+            claims: &[("speed_quadratic_v0", "speed quadratic in v0")],
+            groups: None,
+            evaluate: None,
+        },
+        Figure {
+            id: "6",
+            title: "Fig. 6: 2D colonies against quasi-1d strips",
+            paper: "The 2D expansion speed dr0/dt equals the strip's dx0/dt; N_b ∝ N^½.",
+            claims: &[
+                ("speeds_equal", "dr0/dt ≈ dx0/dt"),
+                ("Nb_sqrtN", "N_b ∝ N^½"),
+            ],
+            groups: Some(fig6_groups),
+            evaluate: Some(fig6_eval),
+        },
+        Figure {
+            id: "supp",
+            title: "Supplementary: P_H against v0, speed against G",
+            paper: "P_H is nearly quadratic in v0; the expansion speed is linear in G.",
+            claims: &[("speed_linear_G", "speed linear in G"), ("P_H_quadratic_v0", "P_H nearly quadratic in v0")],
+            groups: None,
+            evaluate: None,
+        },
+    ]
+}

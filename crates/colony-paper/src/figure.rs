@@ -1,0 +1,420 @@
+//! The framework: a figure is groups of runs (each group one sweep directory, each run one
+//! sweep point), an evaluation that turns the finished runs into plots, tables and claim
+//! verdicts, and a record (`FIG/figure.json`) that the report is written from.
+//!
+//! ```text
+//! OUT/paper.json              the scale of this directory (one scale per directory)
+//! OUT/FIG/runs/GROUP/         a `colony sweep` directory (points/NAME/run/ ...)
+//! OUT/FIG/*.png, *.csv        the figure's plots and tables
+//! OUT/FIG/figure.json         claims with verdicts, runs with their cost, notes
+//! ```
+
+use crate::data::Run;
+use crate::error::{PaperError, Result};
+use crate::verdict::{Target, Verdict, judge};
+use colony_sweep::point::{self, PointState};
+use colony_sweep::spec::{Axis, PointSpec, Spec};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scale {
+    /// Seconds per figure: the test suite runs every figure's whole pipeline.
+    Test,
+    /// At most about 20 minutes per figure on 2 cores.
+    Quick,
+    /// The paper's sizes and times, for a cluster.
+    Full,
+}
+
+impl Scale {
+    pub fn parse(s: &str) -> Option<Scale> {
+        match s {
+            "test" => Some(Scale::Test),
+            "quick" => Some(Scale::Quick),
+            "full" => Some(Scale::Full),
+            _ => None,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Scale::Test => "test",
+            Scale::Quick => "quick",
+            Scale::Full => "full",
+        }
+    }
+    pub const ALL: [Scale; 3] = [Scale::Test, Scale::Quick, Scale::Full];
+}
+
+/// One run: a point name and the config keys it sets on the group's base.
+#[derive(Clone, Debug)]
+pub struct Pt {
+    pub name: String,
+    pub set: Vec<(String, toml::Value)>,
+}
+
+impl Pt {
+    /// A point setting (G*, ε*, v0*).
+    pub fn gev(name: impl Into<String>, g: f64, eps: f64, v0: f64) -> Pt {
+        Pt {
+            name: name.into(),
+            set: vec![
+                ("model.G".into(), toml::Value::Float(g)),
+                ("model.epsilon".into(), toml::Value::Float(eps)),
+                ("model.v0".into(), toml::Value::Float(v0)),
+            ],
+        }
+    }
+    pub fn get(&self, path: &str) -> Option<f64> {
+        self.set.iter().find(|(p, _)| p == path).and_then(|(_, v)| {
+            v.as_float()
+                .or_else(|| v.as_integer().map(|i| i as f64))
+        })
+    }
+}
+
+/// A set of runs sharing a base config: one sweep directory.
+#[derive(Clone, Debug)]
+pub struct Group {
+    pub name: String,
+    /// The base config (TOML); points set keys on it.
+    pub base: String,
+    pub points: Vec<Pt>,
+    /// `colony` subcommands run on each finished run (e.g. a bulk measurement).
+    pub analysis: Vec<String>,
+    /// Estimated particle-steps of one point (for `paper list`; measured ones go to the report).
+    pub est_particle_steps: f64,
+}
+
+/// A figure of the paper.
+pub struct Figure {
+    pub id: &'static str,
+    pub title: &'static str,
+    /// What the paper shows, in one sentence.
+    pub paper: &'static str,
+    /// The claims it tests: (id, statement).
+    pub claims: &'static [(&'static str, &'static str)],
+    /// None: not yet implemented (listed honestly, never faked).
+    pub groups: Option<fn(Scale) -> Vec<Group>>,
+    pub evaluate: Option<fn(&mut Eval) -> Result<()>>,
+}
+
+impl Figure {
+    pub fn implemented(&self) -> bool {
+        self.groups.is_some() && self.evaluate.is_some()
+    }
+    pub fn groups(&self, s: Scale) -> Vec<Group> {
+        self.groups.map(|g| g(s)).unwrap_or_default()
+    }
+    /// (runs, particle-steps) estimated at a scale.
+    pub fn cost(&self, s: Scale) -> (usize, f64) {
+        self.groups(s).iter().fold((0, 0.0), |(n, ps), g| {
+            (
+                n + g.points.len(),
+                ps + g.est_particle_steps * g.points.len() as f64,
+            )
+        })
+    }
+}
+
+/// Particle-steps per second of one core assumed by the estimates (the README's slow-day
+/// bench figure on a shared 2-core VM).
+pub const EST_RATE: f64 = 1.0e6;
+
+/// One claim's outcome.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ClaimResult {
+    pub id: String,
+    pub claim: String,
+    /// What was measured, in words with its unit.
+    pub quantity: String,
+    pub value: Option<f64>,
+    pub error: Option<f64>,
+    pub target: String,
+    pub verdict: Verdict,
+    pub reason: String,
+}
+
+/// One run's parameters and cost, for the report.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub group: String,
+    pub point: String,
+    pub params: String,
+    pub status: String,
+    pub cells: Option<u64>,
+    pub t_ka: Option<f64>,
+    pub wall_s: f64,
+    pub particle_steps: f64,
+}
+
+/// `FIG/figure.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FigureRecord {
+    pub id: String,
+    pub title: String,
+    pub paper: String,
+    pub scale: Scale,
+    pub plots: Vec<String>,
+    pub tables: Vec<String>,
+    pub claims: Vec<ClaimResult>,
+    pub runs: Vec<RunRecord>,
+    pub notes: Vec<String>,
+}
+
+pub const FIGURE_JSON: &str = "figure.json";
+pub const PAPER_JSON: &str = "paper.json";
+pub const RUNS_DIR: &str = "runs";
+
+/// What an evaluation works with and collects.
+pub struct Eval {
+    pub fig: String,
+    pub scale: Scale,
+    /// OUT/FIG: plots and tables go here.
+    pub dir: PathBuf,
+    pub groups: Vec<Group>,
+    pub plots: Vec<String>,
+    pub tables: Vec<String>,
+    pub claims: Vec<ClaimResult>,
+    pub notes: Vec<String>,
+    claim_defs: &'static [(&'static str, &'static str)],
+}
+
+impl Eval {
+    /// The finished run of a point.
+    pub fn run(&self, group: &str, point: &str) -> Result<Run> {
+        let dir = self.dir.join(RUNS_DIR).join(group);
+        let plan = colony_sweep::Plan::load(&dir)?;
+        let i = plan.find(point)?;
+        Run::load(point, &plan.point_dir(&dir, i).join(point::RUN_DIR))
+    }
+
+    pub fn group(&self, name: &str) -> Result<&Group> {
+        self.groups
+            .iter()
+            .find(|g| g.name == name)
+            .ok_or_else(|| PaperError::fig(&self.fig, format!("no group `{name}`")))
+    }
+
+    /// A path in the figure directory for a file `name`, recorded as a plot.
+    pub fn plot_path(&mut self, name: &str) -> PathBuf {
+        self.plots.push(name.to_string());
+        self.dir.join(name)
+    }
+
+    /// Writes a CSV table into the figure directory.
+    pub fn table(&mut self, name: &str, header: &str, rows: &[Vec<f64>]) -> Result<()> {
+        let mut s = format!("{header}\n");
+        for r in rows {
+            let cells: Vec<String> = r.iter().map(|v| format!("{v}")).collect();
+            s.push_str(&cells.join(","));
+            s.push('\n');
+        }
+        let p = self.dir.join(name);
+        std::fs::write(&p, s).map_err(|e| PaperError::io(&p, e))?;
+        self.tables.push(name.to_string());
+        Ok(())
+    }
+
+    /// Judges claim `id` (declared by the figure) on a measured value.
+    pub fn claim(
+        &mut self,
+        id: &str,
+        quantity: impl Into<String>,
+        value: Option<f64>,
+        error: Option<f64>,
+        target: Target,
+    ) {
+        let claim = self
+            .claim_defs
+            .iter()
+            .find(|(c, _)| *c == id)
+            .map(|(_, t)| t.to_string())
+            .unwrap_or_else(|| id.to_string());
+        let (verdict, reason) = judge(&target, value, error);
+        self.claims.push(ClaimResult {
+            id: id.to_string(),
+            claim,
+            quantity: quantity.into(),
+            value,
+            error,
+            target: target.describe(),
+            verdict,
+            reason,
+        });
+    }
+
+    pub fn note(&mut self, s: impl Into<String>) {
+        self.notes.push(s.into());
+    }
+}
+
+fn sweep_spec(fig: &str, g: &Group) -> Result<Spec> {
+    let cfg = colony_core::Config::from_toml_str(&g.base)
+        .map_err(|e| PaperError::fig(fig, format!("group {}: {e}", g.name)))?;
+    let base: toml::Table = toml::from_str(&cfg.to_toml_string())
+        .map_err(|e| PaperError::fig(fig, format!("group {}: {e}", g.name)))?;
+    let mut axes: Vec<Axis> = Vec::new();
+    for p in &g.points {
+        for (path, _) in &p.set {
+            if !axes.iter().any(|a| &a.path == path) {
+                axes.push(Axis {
+                    path: path.clone(),
+                    label: path.rsplit('.').next().unwrap_or(path).to_string(),
+                    values: Vec::new(),
+                });
+            }
+        }
+    }
+    Ok(Spec {
+        name: format!("paper-{fig}-{}", g.name),
+        source: format!("colony paper {fig}"),
+        text: format!("# runs of group {} of figure {fig}; planned by `colony paper`\n", g.name),
+        base,
+        axes,
+        analysis: g.analysis.clone(),
+        threads: 1,
+        explicit: Some(
+            g.points
+                .iter()
+                .map(|p| PointSpec {
+                    name: p.name.clone(),
+                    params: p.set.clone(),
+                })
+                .collect(),
+        ),
+    })
+}
+
+/// Records the scale of `out`, refusing a directory made at another scale.
+pub fn claim_dir(out: &Path, scale: Scale) -> Result<()> {
+    let f = out.join(PAPER_JSON);
+    if f.exists() {
+        let v = crate::data::read_json(&f)?;
+        let have = v.get("scale").and_then(|s| s.as_str()).unwrap_or("?");
+        if have != scale.name() {
+            return Err(PaperError::dir(
+                out,
+                format!(
+                    "holds figures at scale `{have}`, not `{}`: use another --out",
+                    scale.name()
+                ),
+            ));
+        }
+        return Ok(());
+    }
+    std::fs::create_dir_all(out).map_err(|e| PaperError::io(out, e))?;
+    let v = serde_json::json!({"format": "colony-paper/1", "scale": scale.name()});
+    point::write_atomic(&f, v.to_string().as_bytes())?;
+    Ok(())
+}
+
+/// The scale `out` was made at.
+pub fn dir_scale(out: &Path) -> Result<Scale> {
+    let v = crate::data::read_json(&out.join(PAPER_JSON))?;
+    v.get("scale")
+        .and_then(|s| s.as_str())
+        .and_then(Scale::parse)
+        .ok_or_else(|| PaperError::dir(out, "paper.json names no scale"))
+}
+
+/// Plans (or extends) every group of a figure; returns the sweep directories.
+pub fn plan(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<PathBuf>> {
+    if !fig.implemented() {
+        return Err(PaperError::NotImplemented(fig.id.into()));
+    }
+    claim_dir(out, scale)?;
+    let mut dirs = Vec::new();
+    for g in fig.groups(scale) {
+        let spec = sweep_spec(fig.id, &g)?;
+        let d = out.join(fig.id).join(RUNS_DIR).join(&g.name);
+        colony_sweep::plan(&spec, &d)?;
+        dirs.push(d);
+    }
+    Ok(dirs)
+}
+
+/// Points of a figure not done yet (pending, running or failed).
+pub fn unfinished(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<String>> {
+    let mut left = Vec::new();
+    for g in fig.groups(scale) {
+        let d = out.join(fig.id).join(RUNS_DIR).join(&g.name);
+        let plan = colony_sweep::Plan::load(&d)?;
+        for p in &plan.points {
+            let st = point::state(&plan.point_dir(&d, p.index), &plan.analysis);
+            if !matches!(st, PointState::Done(_)) {
+                left.push(format!("{}/{} ({})", g.name, p.name, st.label()));
+            }
+        }
+    }
+    Ok(left)
+}
+
+/// Evaluates a figure whose runs are all done: plots, tables, claims, FIG/figure.json.
+pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> {
+    let Some(ev) = fig.evaluate else {
+        return Err(PaperError::NotImplemented(fig.id.into()));
+    };
+    let left = unfinished(fig, scale, out)?;
+    if !left.is_empty() {
+        return Err(PaperError::fig(
+            fig.id,
+            format!("{} run(s) not done: {}", left.len(), left.join(", ")),
+        ));
+    }
+    let dir = out.join(fig.id);
+    let mut e = Eval {
+        fig: fig.id.to_string(),
+        scale,
+        dir: dir.clone(),
+        groups: fig.groups(scale),
+        plots: Vec::new(),
+        tables: Vec::new(),
+        claims: Vec::new(),
+        notes: Vec::new(),
+        claim_defs: fig.claims,
+    };
+    ev(&mut e)?;
+    let mut runs = Vec::new();
+    for g in &e.groups {
+        for p in &g.points {
+            let r = e.run(&g.name, &p.name)?;
+            let (wall_s, particle_steps) = r.cost();
+            let params: Vec<String> = p
+                .set
+                .iter()
+                .map(|(k, v)| format!("{}={v}", k.rsplit('.').next().unwrap_or(k)))
+                .collect();
+            runs.push(RunRecord {
+                group: g.name.clone(),
+                point: p.name.clone(),
+                params: params.join(" "),
+                status: r
+                    .summary
+                    .get("status")
+                    .and_then(|s| s.as_str())
+                    .unwrap_or("?")
+                    .to_string(),
+                cells: r.summary.get("cells").and_then(|v| v.as_u64()),
+                t_ka: r.num("t_ka_final"),
+                wall_s,
+                particle_steps,
+            });
+        }
+    }
+    let rec = FigureRecord {
+        id: fig.id.into(),
+        title: fig.title.into(),
+        paper: fig.paper.into(),
+        scale,
+        plots: e.plots,
+        tables: e.tables,
+        claims: e.claims,
+        runs,
+        notes: e.notes,
+    };
+    let json = serde_json::to_string_pretty(&rec).map_err(|e| PaperError::parse(&dir, e))?;
+    point::write_atomic(&dir.join(FIGURE_JSON), json.as_bytes())?;
+    Ok(rec)
+}
