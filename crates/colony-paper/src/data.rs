@@ -67,7 +67,10 @@ impl Run {
             && let Some(c) = b.get("cost")
         {
             w += c.get("wall_s").and_then(Value::as_f64).unwrap_or(0.0);
-            ps += c.get("particle_steps").and_then(Value::as_f64).unwrap_or(0.0);
+            ps += c
+                .get("particle_steps")
+                .and_then(Value::as_f64)
+                .unwrap_or(0.0);
         }
         (w, ps)
     }

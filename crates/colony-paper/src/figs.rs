@@ -257,10 +257,15 @@ fn bulk_nums(r: &Run) -> Result<BulkNums> {
         n("/homeostatic/p_h/error").unwrap_or(f64::NAN),
     );
     let rho = n("/homeostatic/rho_h/value").unwrap_or(f64::NAN);
-    let kappa = n("/theory_input/kappa").map(|k| (k, n("/theory_input/kappa_error").unwrap_or(f64::NAN)));
+    let kappa =
+        n("/theory_input/kappa").map(|k| (k, n("/theory_input/kappa_error").unwrap_or(f64::NAN)));
     let gamma = n("/params_simulation_units/gamma_b")
         .or_else(|| n("/theory_input/gamma"))
-        .or_else(|| r.summary.pointer("/params/gamma_b").and_then(|v| v.as_f64()))
+        .or_else(|| {
+            r.summary
+                .pointer("/params/gamma_b")
+                .and_then(|v| v.as_f64())
+        })
         .unwrap_or(f64::NAN);
     let k_a = n("/theory_input/k_a").unwrap_or(0.01);
     Ok(BulkNums {
@@ -357,7 +362,11 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
         let strip_p = run.estimate(&["bulk_pressure"])?;
         let label = format!("G* = {g}");
         let sx: Vec<f64> = x.iter().map(|x| x + shift).collect();
-        p_plot = p_plot.series(Series::new(label.clone(), sx.clone(), v.clone()).band(err.clone()).color(col));
+        p_plot = p_plot.series(
+            Series::new(label.clone(), sx.clone(), v.clone())
+                .band(err.clone())
+                .color(col),
+        );
         // Lab v_out is outward; v_x = sign(x)·v_out.
         let (vx, vv, ve) = xs(&vel);
         let vxs: Vec<f64> = vx.iter().map(|x| x + shift).collect();
@@ -371,7 +380,11 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
         let front = run.profile("front_P_x.csv")?;
         let (fx, fv, fe) = xs(&front);
         if bulk.p_h.0 < 0.0 {
-            f_plot = f_plot.series(Series::new(label.clone(), fx.clone(), fv).band(fe).color(col));
+            f_plot = f_plot.series(
+                Series::new(label.clone(), fx.clone(), fv)
+                    .band(fe)
+                    .color(col),
+            );
         }
         // The piecewise theory from the independent bulk numbers and Δx* = 0.7.
         let theory_note: String;
@@ -383,16 +396,24 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
             match th {
                 Ok(th) => {
                     let n = 200;
-                    let tx: Vec<f64> = (0..=n).map(|i| -x0 + 2.0 * x0 * i as f64 / n as f64).collect();
+                    let tx: Vec<f64> = (0..=n)
+                        .map(|i| -x0 + 2.0 * x0 * i as f64 / n as f64)
+                        .collect();
                     let tp: Vec<f64> = tx.iter().map(|&x| th.p_x(x)).collect();
                     let tv: Vec<f64> = tx.iter().map(|&x| th.v(x) / bulk.k_a).collect();
                     let txs: Vec<f64> = tx.iter().map(|x| x + shift).collect();
-                    p_plot = p_plot.series(Series::new("", txs.clone(), tp).style(LineStyle::Dashed).color(col));
-                    v_plot = v_plot.series(Series::new("", txs, tv).style(LineStyle::Dashed).color(col));
+                    p_plot = p_plot.series(
+                        Series::new("", txs.clone(), tp)
+                            .style(LineStyle::Dashed)
+                            .color(col),
+                    );
+                    v_plot =
+                        v_plot.series(Series::new("", txs, tv).style(LineStyle::Dashed).color(col));
                     if bulk.p_h.0 < 0.0 {
                         let d: Vec<f64> = (0..=n).map(|i| x0 * i as f64 / n as f64).collect();
                         let dp: Vec<f64> = d.iter().map(|&d| th.p_x(x0 - d)).collect();
-                        f_plot = f_plot.series(Series::new("", d, dp).style(LineStyle::Dashed).color(col));
+                        f_plot = f_plot
+                            .series(Series::new("", d, dp).style(LineStyle::Dashed).color(col));
                     }
                     // χ² per bin of the measured P_x about the theory, inside the strip.
                     let z: Vec<f64> = x
@@ -405,7 +426,11 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
                     if !z.is_empty() {
                         chi.push((g, z.iter().sum::<f64>() / z.len() as f64, z.len()));
                     }
-                    theory_note = format!("Δk = {:.4} k_a, λ = {:.2} σ", th.dk() / bulk.k_a, b.lambda());
+                    theory_note = format!(
+                        "Δk = {:.4} k_a, λ = {:.2} σ",
+                        th.dk() / bulk.k_a,
+                        b.lambda()
+                    );
                 }
                 Err(err) => theory_note = format!("no theory: {err}"),
             }
@@ -438,7 +463,12 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
                 strip_p.map(|x| x.1),
                 Target::Below(0.0),
             );
-            let d = strip_p.map(|s| (s.0 - bulk.p_h.0, (s.1 * s.1 + bulk.p_h.1 * bulk.p_h.1).sqrt()));
+            let d = strip_p.map(|s| {
+                (
+                    s.0 - bulk.p_h.0,
+                    (s.1 * s.1 + bulk.p_h.1 * bulk.p_h.1).sqrt(),
+                )
+            });
             e.claim(
                 "bulk_is_P_H",
                 "strip bulk P − bulk P_H at G* = 16.4 [ε/σ²]",
@@ -455,7 +485,11 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
     }
     p_plot.save_png(e.plot_path("fig3a_pressure.png"))?;
     v_plot.save_png(e.plot_path("fig3a_velocity.png"))?;
-    if f_plot.clone().save_png(e.dir.join("fig3b_front.png")).is_ok() {
+    if f_plot
+        .clone()
+        .save_png(e.dir.join("fig3b_front.png"))
+        .is_ok()
+    {
         e.plots.push("fig3b_front.png".into());
     } else {
         e.note("Fig. 3b: no point with negative P_H to zoom on");
@@ -502,20 +536,30 @@ fn colony_figures(e: &mut Eval, run: &Run, tag: &str, title: &str) -> Result<()>
         .filter(|f| !f.1.is_empty())
         .collect();
     if !sel.is_empty() {
-        contour::superimposed_snapshots(&format!("{title}: snapshots coloured by time"), "t·k_a", &sel)
-            .save_png(e.plot_path(&format!("{tag}_snapshots.png")))?;
+        contour::superimposed_snapshots(
+            &format!("{title}: snapshots coloured by time"),
+            "t·k_a",
+            &sel,
+        )
+        .save_png(e.plot_path(&format!("{tag}_snapshots.png")))?;
     }
     let pr = run.profile("radial_P_r.csv")?;
     let pp = run.profile("radial_P.csv")?;
     let (x, v, err) = xs(&pr);
     let (x2, v2, e2) = xs(&pp);
-    LinePlot::new(format!("{title}: radial stress profile over the measurement window"))
-        .x_label("r [σ]")
-        .y_label("stress [ε/σ²]")
-        .series(Series::new("P_r = −σ_rr", x, v).band(err))
-        .series(Series::new("P = −(σ_rr + σ_θθ)/2", x2, v2).band(e2).style(LineStyle::Dashed))
-        .hline(0.0, None)
-        .save_png(e.plot_path(&format!("{tag}_stress.png")))?;
+    LinePlot::new(format!(
+        "{title}: radial stress profile over the measurement window"
+    ))
+    .x_label("r [σ]")
+    .y_label("stress [ε/σ²]")
+    .series(Series::new("P_r = −σ_rr", x, v).band(err))
+    .series(
+        Series::new("P = −(σ_rr + σ_θθ)/2", x2, v2)
+            .band(e2)
+            .style(LineStyle::Dashed),
+    )
+    .hline(0.0, None)
+    .save_png(e.plot_path(&format!("{tag}_stress.png")))?;
     Ok(())
 }
 
@@ -554,8 +598,12 @@ fn fig1ab_eval(e: &mut Eval) -> Result<()> {
     );
     e.note(format!(
         "phase: {} ({}); P_H = {:.3} ± {:.3} ε/σ², λ = {}",
-        ph.pointer("/phase/phase").and_then(|v| v.as_str()).unwrap_or("undecided"),
-        ph.pointer("/phase/reason").and_then(|v| v.as_str()).unwrap_or(""),
+        ph.pointer("/phase/phase")
+            .and_then(|v| v.as_str())
+            .unwrap_or("undecided"),
+        ph.pointer("/phase/reason")
+            .and_then(|v| v.as_str())
+            .unwrap_or(""),
         b.p_h.0,
         b.p_h.1,
         lam.map_or("—".into(), |l| format!("{l:.2} σ"))
@@ -568,7 +616,12 @@ fn fig1ab_eval(e: &mut Eval) -> Result<()> {
 fn fig2a_groups(s: Scale) -> Vec<Group> {
     let p: &[(f64, f64, f64)] = match s {
         Scale::Test => &[(12.0, 2.0, 0.0), (16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
-        Scale::Quick => &[(12.0, 2.0, 0.0), (16.4, 2.0, 0.0), (20.0, 2.0, 0.0), (15.0, 2.0, 42.1)],
+        Scale::Quick => &[
+            (12.0, 2.0, 0.0),
+            (16.4, 2.0, 0.0),
+            (20.0, 2.0, 0.0),
+            (15.0, 2.0, 42.1),
+        ],
         Scale::Full => &[
             (10.0, 1.0, 0.0),
             (12.0, 2.0, 0.0),
@@ -594,8 +647,14 @@ fn fig2a_eval(e: &mut Eval) -> Result<()> {
         };
         series.push((format!("G* = {}, v0* = {}", gp(p), vp(p)), t, n));
         let ph = run.phases()?;
-        let phase = ph.pointer("/phase/phase").and_then(|v| v.as_str()).unwrap_or("");
-        let uncertain = ph.pointer("/phase/uncertain").and_then(|v| v.as_bool()).unwrap_or(true);
+        let phase = ph
+            .pointer("/phase/phase")
+            .and_then(|v| v.as_str())
+            .unwrap_or("");
+        let uncertain = ph
+            .pointer("/phase/uncertain")
+            .and_then(|v| v.as_bool())
+            .unwrap_or(true);
         let a = crate::data::est_at(&ph, &["alpha", "value"]);
         let grows = matches!(phase, "II" | "III") && !uncertain;
         e.note(format!(
@@ -660,7 +719,13 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
     let points = e.group("strips")?.points.clone();
     let mut ph_grid = vec![vec![f64::NAN; gs.len()]; vs.len()];
     let mut v_grid = vec![vec![f64::NAN; gs.len()]; vs.len()];
-    let labels = ["I finite", "II growing under tension", "III growing under pressure", "IV scattered", "uncertain or undecided"];
+    let labels = [
+        "I finite",
+        "II growing under tension",
+        "III growing under pressure",
+        "IV scattered",
+        "uncertain or undecided",
+    ];
     let mut cats: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); labels.len()];
     let (mut pos, mut pos_iii, mut ii_tension, mut decided) = (0usize, 0usize, 0usize, 0usize);
     let mut rows = Vec::new();
@@ -678,8 +743,14 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
         ph_grid[j][i] = b.p_h.0;
         let sp = crate::data::est_at(&ph, &["speed", "value"]);
         v_grid[j][i] = sp.map_or(f64::NAN, |s| s.0);
-        let phase = ph.pointer("/phase/phase").and_then(|v| v.as_str()).unwrap_or("");
-        let uncertain = ph.pointer("/phase/uncertain").and_then(|v| v.as_bool()).unwrap_or(true);
+        let phase = ph
+            .pointer("/phase/phase")
+            .and_then(|v| v.as_str())
+            .unwrap_or("");
+        let uncertain = ph
+            .pointer("/phase/uncertain")
+            .and_then(|v| v.as_bool())
+            .unwrap_or(true);
         let k = match (phase, uncertain) {
             (_, true) | ("", _) => 4,
             ("I", _) => 0,
@@ -701,9 +772,20 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
         }
         rows.push(vec![g, v0, b.p_h.0, b.p_h.1, v_grid[j][i], k as f64]);
     }
-    let colors = [Rgb(31, 119, 180), Rgb(214, 39, 40), Rgb(148, 103, 189), Rgb(44, 160, 44), Rgb(170, 170, 170)];
+    let colors = [
+        Rgb(31, 119, 180),
+        Rgb(214, 39, 40),
+        Rgb(148, 103, 189),
+        Rgb(44, 160, 44),
+        Rgb(170, 170, 170),
+    ];
+    // Room above the grid for the legend, so it covers no point.
+    let (g0, g1) = (gs[0], gs[gs.len() - 1]);
+    let (v0lo, v0hi) = (vs[0], vs[vs.len() - 1]);
+    let (pg, pv) = (0.08 * (g1 - g0).max(1.0), 0.08 * (v0hi - v0lo).max(1.0));
     let mut plot = CategoricalPlot::new("Fig. 2b: phases of growth at ε* = 1 (quasi-1d strips)")
         .labels("G*", "v0*")
+        .view((g0 - pg, g1 + pg), (v0lo - pv, v0hi + 8.0 * pv))
         .marker(colony_plot::Marker::Pixels(9));
     for (k, (x, y)) in cats.into_iter().enumerate() {
         plot = plot.category_with(Category {
@@ -727,7 +809,11 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
             lines: contour::marching_squares(&gs, &vs, &v_grid, 0.0),
         });
     plot.save_png(e.plot_path("fig2b_phases.png"))?;
-    e.table("fig2b.csv", "G,v0,P_H,P_H_err,speed,phase_index(0=I..3=IV,4=uncertain)", &rows)?;
+    e.table(
+        "fig2b.csv",
+        "G,v0,P_H,P_H_err,speed,phase_index(0=I..3=IV,4=uncertain)",
+        &rows,
+    )?;
     e.note("The critical line is the contour of the measured front speed v(x0) = 0: by v(x0) = (P_H − P_H^C)·s it is where P_H = P_H^C of the theory.");
     e.claim(
         "positive_grows",
@@ -764,7 +850,10 @@ fn fig6_points(s: Scale) -> Vec<(f64, f64, f64)> {
 
 fn fig6_groups(s: Scale) -> Vec<Group> {
     let p = fig6_points(s);
-    vec![colony_group("colonies", s, pts(&p)), strip_group("strips", s, pts(&p))]
+    vec![
+        colony_group("colonies", s, pts(&p)),
+        strip_group("strips", s, pts(&p)),
+    ]
 }
 
 fn fig6_eval(e: &mut Eval) -> Result<()> {
@@ -807,15 +896,23 @@ fn fig6_eval(e: &mut Eval) -> Result<()> {
     }
     if !sx.is_empty() {
         let lo = sx.iter().chain(&sy).cloned().fold(f64::INFINITY, f64::min);
-        let hi = sx.iter().chain(&sy).cloned().fold(f64::NEG_INFINITY, f64::max);
+        let hi = sx
+            .iter()
+            .chain(&sy)
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
         let pad = 0.1 * (hi - lo).abs().max(0.1);
         let mut plot = LinePlot::new("Fig. 6a: 2D expansion speed dr0/dt against quasi-1d dx0/dt")
             .x_label("dx0/dt (strip) [σ·k_a]")
             .y_label("dr0/dt (colony) [σ·k_a]")
             .series(
-                Series::new("dr0/dt = dx0/dt", vec![lo - pad, hi + pad], vec![lo - pad, hi + pad])
-                    .style(LineStyle::Dashed)
-                    .color(Rgb(120, 120, 120)),
+                Series::new(
+                    "dr0/dt = dx0/dt",
+                    vec![lo - pad, hi + pad],
+                    vec![lo - pad, hi + pad],
+                )
+                .style(LineStyle::Dashed)
+                .color(Rgb(120, 120, 120)),
             );
         // Horizontal error bars as a second series on the same points would hide the
         // vertical ones; the strip errors are in fig6.csv.
@@ -856,13 +953,23 @@ fn fig6_eval(e: &mut Eval) -> Result<()> {
         if let Some(c) = anchor
             && nmax > nmin
         {
-            let g: Vec<f64> = (0..=10).map(|i| nmin * (nmax / nmin).powf(i as f64 / 10.0)).collect();
+            let g: Vec<f64> = (0..=10)
+                .map(|i| nmin * (nmax / nmin).powf(i as f64 / 10.0))
+                .collect();
             let h: Vec<f64> = g.iter().map(|n| c * n.sqrt()).collect();
-            plot = plot.series(Series::new("∝ N^½", g, h).style(LineStyle::Dashed).color(Rgb(90, 90, 90)));
+            plot = plot.series(
+                Series::new("∝ N^½", g, h)
+                    .style(LineStyle::Dashed)
+                    .color(Rgb(90, 90, 90)),
+            );
         }
         plot.save_png(e.plot_path("fig6b_boundary.png"))?;
     }
-    e.table("fig6.csv", "G,v0,dx0_dt,dx0_dt_err,dr0_dt,dr0_dt_err", &rows)?;
+    e.table(
+        "fig6.csv",
+        "G,v0,dx0_dt,dx0_dt_err,dr0_dt,dr0_dt_err",
+        &rows,
+    )?;
     let m = fit::weighted_mean(&diffs);
     e.claim(
         "speeds_equal",
@@ -888,9 +995,15 @@ pub fn all() -> Vec<Figure> {
             title: "Fig. 1a/b: non-motile colony under tension",
             paper: "A non-motile colony (ε* = 2, G* = 16.4) grows indefinitely, roughly circular, with a tensile centre built up from the boundary.",
             claims: &[
-                ("centre_tension", "the centre of the colony is under tension (P < 0)"),
+                (
+                    "centre_tension",
+                    "the centre of the colony is under tension (P < 0)",
+                ),
                 ("keeps_growing", "it keeps growing: dr0/dt > 0"),
-                ("radius_over_lambda", "it is grown to several screening lengths λ"),
+                (
+                    "radius_over_lambda",
+                    "it is grown to several screening lengths λ",
+                ),
             ],
             groups: Some(fig1ab_groups),
             evaluate: Some(fig1ab_eval),
@@ -899,7 +1012,10 @@ pub fn all() -> Vec<Figure> {
             id: "1cd",
             title: "Fig. 1c/d: motile colony with fingers",
             paper: "A motile colony (ε* = 2, G* = 15, v0* = 42.1) grows with finger-like protrusions and large tension inside.",
-            claims: &[("fingering", "the boundary is fingered (roughness above a circle's)")],
+            claims: &[(
+                "fingering",
+                "the boundary is fingered (roughness above a circle's)",
+            )],
             groups: None,
             evaluate: None,
         },
@@ -924,8 +1040,14 @@ pub fn all() -> Vec<Figure> {
             title: "Fig. 2b: phase diagram over G* and v0* at ε* = 1",
             paper: "Phases I–IV over (G*, v0*) with the P_H = 0 contour and the critical line P_H = P_H^C; between them colonies grow under tension.",
             claims: &[
-                ("positive_grows", "P_H > 0 ⇒ infinite growth under pressure (phase III)"),
-                ("phase_II_exists", "some colonies with P_H < 0 grow to infinite size (phase II)"),
+                (
+                    "positive_grows",
+                    "P_H > 0 ⇒ infinite growth under pressure (phase III)",
+                ),
+                (
+                    "phase_II_exists",
+                    "some colonies with P_H < 0 grow to infinite size (phase II)",
+                ),
             ],
             groups: Some(fig2b_groups),
             evaluate: Some(fig2b_eval),
@@ -935,9 +1057,15 @@ pub fn all() -> Vec<Figure> {
             title: "Fig. 3: non-motile strips against the piecewise theory",
             paper: "Pressure builds up from the front to P_H exponentially; the piecewise theory with independently measured bulk parameters and Δx* = 0.7 matches without fitting.",
             claims: &[
-                ("bulk_tension", "P_x → P_H < 0 in the bulk of a non-motile strip at ε* = 2, G* = 16.4"),
+                (
+                    "bulk_tension",
+                    "P_x → P_H < 0 in the bulk of a non-motile strip at ε* = 2, G* = 16.4",
+                ),
                 ("bulk_is_P_H", "the strip's bulk pressure is the bulk P_H"),
-                ("theory_profile", "the piecewise theory matches the measured P_x (χ²/bin < 2)"),
+                (
+                    "theory_profile",
+                    "the piecewise theory matches the measured P_x (χ²/bin < 2)",
+                ),
             ],
             groups: Some(fig3_groups),
             evaluate: Some(fig3_eval),
@@ -946,17 +1074,29 @@ pub fn all() -> Vec<Figure> {
             id: "4",
             title: "Fig. 4: motile strips",
             paper: "Polarization peaks at the edge; pressure follows the motile theory; the tension T is quadratic in v0 and linear in G.",
-            claims: &[("T_quadratic_v0", "T quadratic in v0"), ("T_linear_G", "T linear in G")],
+            claims: &[
+                ("T_quadratic_v0", "T quadratic in v0"),
+                ("T_linear_G", "T linear in G"),
+            ],
             groups: None,
             evaluate: None,
         },
         Figure {
             id: "5",
-            title: "Fig. 5: expansion speed against motility",
+            title: "Fig. 5a: expansion speed against motility (5b not yet implemented)",
             paper: "The expansion speed is quadratic in v0 at G* = 11.4 and 8.6; the largest tension −P_H^C at which colonies grow rises with v0.",
-            claims: &[("speed_quadratic_v0", "speed quadratic in v0")],
-            groups: None,
-            evaluate: None,
+            claims: &[
+                (
+                    "speed_quadratic_v0",
+                    "the expansion speed is quadratic in v0 (χ²/dof < 2)",
+                ),
+                (
+                    "speed_rises_v0",
+                    "the speed rises with v0 (positive quadratic term)",
+                ),
+            ],
+            groups: Some(fig5_groups),
+            evaluate: Some(fig5_eval),
         },
         Figure {
             id: "6",
@@ -973,9 +1113,236 @@ pub fn all() -> Vec<Figure> {
             id: "supp",
             title: "Supplementary: P_H against v0, speed against G",
             paper: "P_H is nearly quadratic in v0; the expansion speed is linear in G.",
-            claims: &[("speed_linear_G", "speed linear in G"), ("P_H_quadratic_v0", "P_H nearly quadratic in v0")],
-            groups: None,
-            evaluate: None,
+            claims: &[
+                (
+                    "speed_linear_G",
+                    "the expansion speed is linear in G (χ²/dof < 2)",
+                ),
+                (
+                    "P_H_quadratic_v0",
+                    "P_H is nearly quadratic in v0 (χ²/dof < 2)",
+                ),
+            ],
+            groups: Some(supp_groups),
+            evaluate: Some(supp_eval),
         },
     ]
+}
+
+// ---------------------------------------------------------------- 1-D sweeps (Fig. 5a, supplementary)
+
+/// Values of a polynomial fit along the span of `x`, for a plot.
+fn fit_curve(f: &fit::PolyFit, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let fx: Vec<f64> = (0..=50).map(|i| lo + (hi - lo) * i as f64 / 50.0).collect();
+    let fy = fx.iter().map(|&v| f.eval(v)).collect();
+    (fx, fy)
+}
+
+/// Fits `degree` to (x, y ± e) and judges "the data follow it" by χ²/dof < 2 (error
+/// √(2/dof)); returns the fit for the plot.
+fn judge_fit(
+    e: &mut Eval,
+    claim: &str,
+    what: &str,
+    x: &[f64],
+    y: &[f64],
+    err: &[f64],
+    degree: usize,
+) -> Option<fit::PolyFit> {
+    let f = fit::poly(x, y, Some(err), degree);
+    let dof = x.len().saturating_sub(degree + 1);
+    e.claim(
+        claim,
+        format!("χ²/dof of a degree-{degree} fit of {what} ({dof} dof)"),
+        f.as_ref().map(|f| f.chi2_dof),
+        f.as_ref()
+            .map(|f| f.chi2_dof * (2.0 / dof.max(1) as f64).sqrt()),
+        Target::Below(2.0),
+    );
+    if let Some(f) = &f {
+        let c: Vec<String> = f
+            .coef
+            .iter()
+            .zip(&f.err)
+            .enumerate()
+            .map(|(k, (c, s))| format!("c{k} = {c:.4} ± {s:.4}"))
+            .collect();
+        e.note(format!("{what}: fit {}", c.join(", ")));
+    }
+    f
+}
+
+/// Speeds ± errors of the strips of a group, in point order.
+fn speeds(e: &Eval, group: &str, pts: &[Pt]) -> Result<Vec<Option<Est>>> {
+    pts.iter()
+        .map(|p| e.run(group, &p.name)?.estimate(&["speed", "value"]))
+        .collect()
+}
+
+fn fig5_v0(s: Scale) -> Vec<f64> {
+    match s {
+        Scale::Test => vec![0.0, 30.0, 60.0, 90.0],
+        Scale::Quick => vec![0.0, 20.0, 40.0, 60.0, 80.0],
+        Scale::Full => vec![0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0, 105.0],
+    }
+}
+
+fn fig5_groups(s: Scale) -> Vec<Group> {
+    let mut p = Vec::new();
+    for g in [11.4, 8.6] {
+        for &v in &fig5_v0(s) {
+            p.push((g, 1.0, v));
+        }
+    }
+    vec![strip_group("strips", s, pts(&p))]
+}
+
+fn fig5_eval(e: &mut Eval) -> Result<()> {
+    let points = e.group("strips")?.points.clone();
+    let mut data = Vec::new();
+    let mut fits = Vec::new();
+    let mut rows = Vec::new();
+    for g in [11.4, 8.6] {
+        let sel: Vec<Pt> = points
+            .iter()
+            .filter(|p| (gp(p) - g).abs() < 1e-9)
+            .cloned()
+            .collect();
+        let sp = speeds(e, "strips", &sel)?;
+        let (mut x, mut y, mut er) = (Vec::new(), Vec::new(), Vec::new());
+        for (p, s) in sel.iter().zip(&sp) {
+            if let Some((v, err)) = s {
+                x.push(vp(p));
+                y.push(*v);
+                er.push(*err);
+                rows.push(vec![g, vp(p), *v, *err]);
+            }
+        }
+        let f = judge_fit(
+            e,
+            "speed_quadratic_v0",
+            &format!("speed against v0* at G* = {g}"),
+            &x,
+            &y,
+            &er,
+            2,
+        );
+        let c2 = f.as_ref().map(|f| (f.coef[2], f.err[2]));
+        e.claim(
+            "speed_rises_v0",
+            format!("quadratic coefficient of speed(v0*) at G* = {g}"),
+            c2.map(|c| c.0),
+            c2.map(|c| c.1),
+            Target::Above(0.0),
+        );
+        fits.push(f.map(|f| {
+            let (fx, fy) = fit_curve(&f, &x);
+            (format!("quadratic fit, G* = {g}"), fx, fy)
+        }));
+        data.push((format!("G* = {g}"), x, y, er));
+    }
+    contour::sweep_1d(
+        "Fig. 5a: expansion speed of motile strips against v0* (ε* = 1)",
+        "v0*",
+        "dx0/dt [σ·k_a]",
+        &data,
+        &fits,
+    )
+    .hline(0.0, None)
+    .save_png(e.plot_path("fig5a_speed_v0.png"))?;
+    e.table("fig5a.csv", "G,v0,speed,speed_err", &rows)?;
+    e.note("Fig. 5b (the largest tension −P_H^C at which colonies still grow, against v0) is not yet implemented.");
+    Ok(())
+}
+
+fn supp_g(s: Scale) -> Vec<f64> {
+    match s {
+        Scale::Test => vec![12.0, 16.4, 20.0],
+        Scale::Quick => vec![12.0, 14.0, 16.4, 18.0, 20.0, 22.0],
+        Scale::Full => vec![10.0, 12.0, 14.0, 16.4, 18.0, 20.0, 22.0, 24.0],
+    }
+}
+
+fn supp_groups(s: Scale) -> Vec<Group> {
+    let g: Vec<(f64, f64, f64)> = supp_g(s).iter().map(|&g| (g, 2.0, 0.0)).collect();
+    let v: Vec<(f64, f64, f64)> = fig5_v0(s).iter().map(|&v| (16.4, 2.0, v)).collect();
+    vec![
+        strip_group("strips", s, pts(&g)),
+        bulk_group("bulk", s, pts(&v), true),
+    ]
+}
+
+fn supp_eval(e: &mut Eval) -> Result<()> {
+    let gpts = e.group("strips")?.points.clone();
+    let sp = speeds(e, "strips", &gpts)?;
+    let (mut x, mut y, mut er) = (Vec::new(), Vec::new(), Vec::new());
+    for (p, s) in gpts.iter().zip(&sp) {
+        if let Some((v, err)) = s {
+            x.push(gp(p));
+            y.push(*v);
+            er.push(*err);
+        }
+    }
+    let f = judge_fit(
+        e,
+        "speed_linear_G",
+        "strip speed against G*",
+        &x,
+        &y,
+        &er,
+        1,
+    );
+    let fit = f.map(|f| {
+        let (fx, fy) = fit_curve(&f, &x);
+        ("linear fit".to_string(), fx, fy)
+    });
+    let rows: Vec<Vec<f64>> = (0..x.len()).map(|i| vec![x[i], y[i], er[i]]).collect();
+    contour::sweep_1d(
+        "Supplementary: strip expansion speed against G* (ε* = 2, v0* = 0)",
+        "G*",
+        "dx0/dt [σ·k_a]",
+        &[("strips".into(), x, y, er)],
+        &[fit],
+    )
+    .hline(0.0, None)
+    .save_png(e.plot_path("supp_speed_G.png"))?;
+    e.table("supp_speed_G.csv", "G,speed,speed_err", &rows)?;
+
+    let vpts = e.group("bulk")?.points.clone();
+    let (mut x, mut y, mut er) = (Vec::new(), Vec::new(), Vec::new());
+    for p in &vpts {
+        let b = bulk_nums(&e.run("bulk", &p.name)?)?;
+        if b.p_h.0.is_finite() && b.p_h.1.is_finite() {
+            x.push(vp(p));
+            y.push(b.p_h.0);
+            er.push(b.p_h.1);
+        }
+    }
+    let f = judge_fit(
+        e,
+        "P_H_quadratic_v0",
+        "bulk P_H against v0*",
+        &x,
+        &y,
+        &er,
+        2,
+    );
+    let fit = f.map(|f| {
+        let (fx, fy) = fit_curve(&f, &x);
+        ("quadratic fit".to_string(), fx, fy)
+    });
+    let rows: Vec<Vec<f64>> = (0..x.len()).map(|i| vec![x[i], y[i], er[i]]).collect();
+    contour::sweep_1d(
+        "Supplementary: homeostatic pressure P_H against v0* (ε* = 2, G* = 16.4)",
+        "v0*",
+        "P_H [ε/σ²]",
+        &[("bulk runs".into(), x, y, er)],
+        &[fit],
+    )
+    .hline(0.0, None)
+    .save_png(e.plot_path("supp_P_H_v0.png"))?;
+    e.table("supp_P_H_v0.csv", "v0,P_H,P_H_err", &rows)?;
+    Ok(())
 }

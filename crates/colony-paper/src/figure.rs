@@ -67,10 +67,10 @@ impl Pt {
         }
     }
     pub fn get(&self, path: &str) -> Option<f64> {
-        self.set.iter().find(|(p, _)| p == path).and_then(|(_, v)| {
-            v.as_float()
-                .or_else(|| v.as_integer().map(|i| i as f64))
-        })
+        self.set
+            .iter()
+            .find(|(p, _)| p == path)
+            .and_then(|(_, v)| v.as_float().or_else(|| v.as_integer().map(|i| i as f64)))
     }
 }
 
@@ -270,7 +270,10 @@ fn sweep_spec(fig: &str, g: &Group) -> Result<Spec> {
     Ok(Spec {
         name: format!("paper-{fig}-{}", g.name),
         source: format!("colony paper {fig}"),
-        text: format!("# runs of group {} of figure {fig}; planned by `colony paper`\n", g.name),
+        text: format!(
+            "# runs of group {} of figure {fig}; planned by `colony paper`\n",
+            g.name
+        ),
         base,
         axes,
         analysis: g.analysis.clone(),

@@ -60,7 +60,9 @@ pub fn poly(x: &[f64], y: &[f64], yerr: Option<&[f64]>, degree: usize) -> Option
     } else {
         chi2_dof.max(1.0)
     };
-    let err = (0..m).map(|k| (inv[k][k] * scale).max(0.0).sqrt()).collect();
+    let err = (0..m)
+        .map(|k| (inv[k][k] * scale).max(0.0).sqrt())
+        .collect();
     Some(PolyFit {
         coef: f.coef,
         err,

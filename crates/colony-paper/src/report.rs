@@ -67,7 +67,10 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
         "{} figure(s), {runs} runs, {wall:.0} s of run time in all (summed over runs), {ps:.3e} particle-steps.\n",
         recs.len()
     );
-    let _ = writeln!(s, "## Claims\n\n| figure | claim | measured | value | target | verdict | why |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "## Claims\n\n| figure | claim | measured | value | target | verdict | why |\n|---|---|---|---|---|---|---|"
+    );
     for r in &recs {
         for c in &r.claims {
             counts[match c.verdict {
@@ -99,7 +102,11 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
             let _ = writeln!(s, "![{p}]({}/{p})\n", r.id);
         }
         if !r.tables.is_empty() {
-            let t: Vec<String> = r.tables.iter().map(|t| format!("[{t}]({}/{t})", r.id)).collect();
+            let t: Vec<String> = r
+                .tables
+                .iter()
+                .map(|t| format!("[{t}]({}/{t})", r.id))
+                .collect();
             let _ = writeln!(s, "Tables: {}\n", t.join(", "));
         }
         for n in &r.notes {

@@ -65,15 +65,27 @@ pub fn judge(target: &Target, value: Option<f64>, error: Option<f64>) -> (Verdic
         return if *n == 0 {
             (Verdict::Inconclusive, "no case could be decided".into())
         } else if v >= 0.8 {
-            (Verdict::Agrees, format!("{:.0}% of {n} cases follow it", 100.0 * v))
+            (
+                Verdict::Agrees,
+                format!("{:.0}% of {n} cases follow it", 100.0 * v),
+            )
         } else if v < 0.5 {
-            (Verdict::Disagrees, format!("only {:.0}% of {n} cases follow it", 100.0 * v))
+            (
+                Verdict::Disagrees,
+                format!("only {:.0}% of {n} cases follow it", 100.0 * v),
+            )
         } else {
-            (Verdict::Inconclusive, format!("{:.0}% of {n} cases follow it", 100.0 * v))
+            (
+                Verdict::Inconclusive,
+                format!("{:.0}% of {n} cases follow it", 100.0 * v),
+            )
         };
     }
     let Some(e) = error.filter(|e| e.is_finite() && *e >= 0.0) else {
-        return (Verdict::Inconclusive, format!("{v:.4} has no error estimate"));
+        return (
+            Verdict::Inconclusive,
+            format!("{v:.4} has no error estimate"),
+        );
     };
     match *target {
         Target::Equals {
@@ -86,7 +98,10 @@ pub fn judge(target: &Target, value: Option<f64>, error: Option<f64>) -> (Verdic
             if d > Z * s {
                 (
                     Verdict::Disagrees,
-                    format!("{:.1} combined errors from {x}", d / s.max(f64::MIN_POSITIVE)),
+                    format!(
+                        "{:.1} combined errors from {x}",
+                        d / s.max(f64::MIN_POSITIVE)
+                    ),
                 )
             } else if e > resolution {
                 (
@@ -94,7 +109,10 @@ pub fn judge(target: &Target, value: Option<f64>, error: Option<f64>) -> (Verdic
                     format!("error {e:.3} larger than the {resolution} needed to decide"),
                 )
             } else {
-                (Verdict::Agrees, format!("within {Z} combined errors of {x}"))
+                (
+                    Verdict::Agrees,
+                    format!("within {Z} combined errors of {x}"),
+                )
             }
         }
         Target::Below(x) | Target::Above(x) => {
@@ -109,9 +127,15 @@ pub fn judge(target: &Target, value: Option<f64>, error: Option<f64>) -> (Verdic
             let follows = if below { z <= -Z } else { z >= Z };
             let against = if below { z >= Z } else { z <= -Z };
             if follows {
-                (Verdict::Agrees, format!("{:.1} errors on the claimed side of {x}", z.abs()))
+                (
+                    Verdict::Agrees,
+                    format!("{:.1} errors on the claimed side of {x}", z.abs()),
+                )
             } else if against {
-                (Verdict::Disagrees, format!("{:.1} errors on the wrong side of {x}", z.abs()))
+                (
+                    Verdict::Disagrees,
+                    format!("{:.1} errors on the wrong side of {x}", z.abs()),
+                )
             } else {
                 (
                     Verdict::Inconclusive,
@@ -161,7 +185,10 @@ mod tests {
     fn missing_numbers_never_agree() {
         let t = eq(0.5, 0.0, 1.0);
         assert_eq!(judge(&t, None, Some(0.1)).0, Verdict::Inconclusive);
-        assert_eq!(judge(&t, Some(f64::NAN), Some(0.1)).0, Verdict::Inconclusive);
+        assert_eq!(
+            judge(&t, Some(f64::NAN), Some(0.1)).0,
+            Verdict::Inconclusive
+        );
         assert_eq!(judge(&t, Some(0.5), None).0, Verdict::Inconclusive);
         assert_eq!(
             judge(&Target::Fraction { n: 0 }, Some(1.0), None).0,
@@ -171,8 +198,14 @@ mod tests {
 
     #[test]
     fn fractions_of_cases() {
-        assert_eq!(judge(&Target::Fraction { n: 5 }, Some(1.0), None).0, Verdict::Agrees);
-        assert_eq!(judge(&Target::Fraction { n: 5 }, Some(0.2), None).0, Verdict::Disagrees);
+        assert_eq!(
+            judge(&Target::Fraction { n: 5 }, Some(1.0), None).0,
+            Verdict::Agrees
+        );
+        assert_eq!(
+            judge(&Target::Fraction { n: 5 }, Some(0.2), None).0,
+            Verdict::Disagrees
+        );
         assert_eq!(
             judge(&Target::Fraction { n: 5 }, Some(0.6), None).0,
             Verdict::Inconclusive

@@ -151,7 +151,10 @@ mod tests {
         // z = x − 1.5: the zero contour is x = 1.5 across every row of cells.
         let xs = [0.0, 1.0, 2.0, 3.0];
         let ys = [0.0, 1.0, 2.0];
-        let z: Vec<Vec<f64>> = ys.iter().map(|_| xs.iter().map(|x| x - 1.5).collect()).collect();
+        let z: Vec<Vec<f64>> = ys
+            .iter()
+            .map(|_| xs.iter().map(|x| x - 1.5).collect())
+            .collect();
         let segs = marching_squares(&xs, &ys, &z, 0.0);
         assert_eq!(segs.len(), 2);
         for s in &segs {
@@ -162,4 +165,35 @@ mod tests {
         let z_nan = vec![vec![f64::NAN; 4]; 3];
         assert!(marching_squares(&xs, &ys, &z_nan, 0.0).is_empty());
     }
+}
+
+/// A measured quantity against one swept parameter: points with error bars, one series per
+/// entry of `data` (label, x, y, error), each with an optional fitted curve (x, y) drawn
+/// dashed in the same colour.
+pub fn sweep_1d(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    data: &[(String, Vec<f64>, Vec<f64>, Vec<f64>)],
+    fits: &[Option<(String, Vec<f64>, Vec<f64>)>],
+) -> LinePlot {
+    let mut p = LinePlot::new(title).x_label(x_label).y_label(y_label);
+    for (k, (label, x, y, e)) in data.iter().enumerate() {
+        let c = crate::palette(k);
+        p = p.series(
+            Series::new(label.clone(), x.clone(), y.clone())
+                .style(LineStyle::Points)
+                .error_bars(e.clone())
+                .width(4)
+                .color(c),
+        );
+        if let Some(Some((fl, fx, fy))) = fits.get(k) {
+            p = p.series(
+                Series::new(fl.clone(), fx.clone(), fy.clone())
+                    .style(LineStyle::Dashed)
+                    .color(c),
+            );
+        }
+    }
+    p
 }

@@ -663,7 +663,11 @@ impl LinePlot {
                 for seg in &p.segments[i] {
                     for &(x, y, e) in seg {
                         let lo = y - e;
-                        let lo = if self.log_y && lo <= 0.0 { y0 } else { lo.max(y0) };
+                        let lo = if self.log_y && lo <= 0.0 {
+                            y0
+                        } else {
+                            lo.max(y0)
+                        };
                         chart
                             .draw_series(std::iter::once(PathElement::new(
                                 vec![(x, lo), (x, (y + e).min(y1))],

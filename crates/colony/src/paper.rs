@@ -160,11 +160,20 @@ pub fn run(a: PaperArgs) -> Result<()> {
                 let id = f.id;
                 let mut on = |e: &Event| match e {
                     Event::Started { name, .. } => eprintln!("fig {id}: {name} started"),
-                    Event::Done { name, status, seconds, .. } => {
+                    Event::Done {
+                        name,
+                        status,
+                        seconds,
+                        ..
+                    } => {
                         eprintln!("fig {id}: {name} {status} in {seconds:.1} s")
                     }
-                    Event::Failed { name, error, .. } => eprintln!("fig {id}: {name} FAILED: {error}"),
-                    Event::Busy { name, .. } => eprintln!("fig {id}: {name} is run by another process"),
+                    Event::Failed { name, error, .. } => {
+                        eprintln!("fig {id}: {name} FAILED: {error}")
+                    }
+                    Event::Busy { name, .. } => {
+                        eprintln!("fig {id}: {name} is run by another process")
+                    }
                 };
                 let opts = LocalOptions {
                     jobs: a.jobs,

@@ -8,10 +8,7 @@ use common::{colony, json, ok};
 fn every_figure_at_test_scale_then_rerun_skips() {
     let t = tempfile::tempdir().unwrap();
     let out = t.path().join("paper");
-    let o = colony()
-        .args(["paper", "list"])
-        .output()
-        .unwrap();
+    let o = colony().args(["paper", "list"]).output().unwrap();
     let list = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(o.status.success());
     for f in colony_paper::figs::all() {
@@ -34,7 +31,10 @@ fn every_figure_at_test_scale_then_rerun_skips() {
         for p in plots {
             let p = p.as_str().unwrap();
             assert!(dir.join(p).is_file(), "{} missing", p);
-            assert!(report.contains(&format!("({}/{p})", f.id)), "report lacks {p}");
+            assert!(
+                report.contains(&format!("({}/{p})", f.id)),
+                "report lacks {p}"
+            );
         }
         for tb in rec["tables"].as_array().unwrap() {
             assert!(dir.join(tb.as_str().unwrap()).is_file());

@@ -1,0 +1,69 @@
+//! The figure definitions at every scale plan into valid sweep directories (every config is
+//! checked by the engine's validation), so `quick` and `full` are known to start even
+//! though the test suite only runs `test`.
+
+use colony_paper::figure::{self, Scale};
+use colony_paper::{Target, Verdict, judge};
+
+#[test]
+fn every_scale_plans_valid_configs() {
+    for s in Scale::ALL {
+        let t = tempfile::tempdir().unwrap();
+        for f in colony_paper::figs::all() {
+            if !f.implemented() {
+                assert!(figure::plan(&f, s, t.path()).is_err());
+                continue;
+            }
+            let dirs = figure::plan(&f, s, t.path()).unwrap();
+            assert!(!dirs.is_empty());
+            for d in &dirs {
+                colony_sweep::Plan::load(d)
+                    .unwrap()
+                    .validate_points(d)
+                    .unwrap();
+            }
+            // Planning again keeps everything (rerunning skips what is done).
+            assert_eq!(figure::plan(&f, s, t.path()).unwrap(), dirs);
+            let (n, ps) = f.cost(s);
+            assert!(n > 0 && ps > 0.0);
+            assert_eq!(figure::unfinished(&f, s, t.path()).unwrap().len(), n);
+        }
+    }
+    // Larger scales cost more.
+    for f in colony_paper::figs::all().iter().filter(|f| f.implemented()) {
+        assert!(f.cost(Scale::Test).1 < f.cost(Scale::Quick).1);
+        assert!(f.cost(Scale::Quick).1 < f.cost(Scale::Full).1);
+    }
+}
+
+#[test]
+fn contradicting_numbers_disagree() {
+    // The claims of the figures, fed numbers that contradict them.
+    let tension = Target::Below(0.0);
+    assert_eq!(judge(&tension, Some(2.4), Some(0.2)).0, Verdict::Disagrees);
+    let t2 = Target::Equals {
+        value: 2.0,
+        tol: 0.15,
+        resolution: 0.3,
+    };
+    assert_eq!(judge(&t2, Some(1.0), Some(0.05)).0, Verdict::Disagrees);
+    let sqrt = Target::Equals {
+        value: 0.5,
+        tol: 0.05,
+        resolution: 0.15,
+    };
+    assert_eq!(judge(&sqrt, Some(0.9), Some(0.05)).0, Verdict::Disagrees);
+    assert_eq!(judge(&sqrt, Some(0.52), Some(0.05)).0, Verdict::Agrees);
+    assert_eq!(
+        judge(&Target::Fraction { n: 4 }, Some(0.25), None).0,
+        Verdict::Disagrees
+    );
+}
+
+#[test]
+fn a_directory_keeps_its_scale() {
+    let t = tempfile::tempdir().unwrap();
+    figure::claim_dir(t.path(), Scale::Test).unwrap();
+    assert!(figure::claim_dir(t.path(), Scale::Quick).is_err());
+    assert_eq!(figure::dir_scale(t.path()).unwrap(), Scale::Test);
+}
