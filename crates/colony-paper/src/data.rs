@@ -16,6 +16,9 @@ pub struct Run {
 /// A value with its error.
 pub type Est = (f64, f64);
 
+/// One trajectory frame: t·k_a and the particle coordinates.
+pub type Frame = (f64, Vec<f64>, Vec<f64>);
+
 impl Run {
     pub fn load(name: &str, dir: &Path) -> Result<Run> {
         Ok(Run {
@@ -76,7 +79,7 @@ impl Run {
     }
 
     /// Particle positions of every frame of the trajectory: (t·k_a, x, y).
-    pub fn frames(&self) -> Result<Vec<(f64, Vec<f64>, Vec<f64>)>> {
+    pub fn frames(&self) -> Result<Vec<Frame>> {
         let t = colony_core::gsd_io::Trajectory::open(&self.dir.join("trajectory.gsd"))?;
         let ka_dt = self.dt_ka();
         let mut out = Vec::new();

@@ -135,7 +135,7 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
     let missing: Vec<&str> = crate::figs::all()
         .iter()
         .filter(|f| !recs.iter().any(|r| r.id == f.id))
-        .map(|f| if f.implemented() { f.id } else { f.id })
+        .map(|f| f.id)
         .collect();
     if !missing.is_empty() {
         let _ = writeln!(

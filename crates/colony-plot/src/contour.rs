@@ -167,6 +167,11 @@ mod tests {
     }
 }
 
+/// One measured series of a [`sweep_1d`] plot: label, x, y, error of y.
+pub type Measured1d = (String, Vec<f64>, Vec<f64>, Vec<f64>);
+/// A fitted curve of a [`sweep_1d`] plot: label, x, y.
+pub type Curve1d = (String, Vec<f64>, Vec<f64>);
+
 /// A measured quantity against one swept parameter: points with error bars, one series per
 /// entry of `data` (label, x, y, error), each with an optional fitted curve (x, y) drawn
 /// dashed in the same colour.
@@ -174,8 +179,8 @@ pub fn sweep_1d(
     title: &str,
     x_label: &str,
     y_label: &str,
-    data: &[(String, Vec<f64>, Vec<f64>, Vec<f64>)],
-    fits: &[Option<(String, Vec<f64>, Vec<f64>)>],
+    data: &[Measured1d],
+    fits: &[Option<Curve1d>],
 ) -> LinePlot {
     let mut p = LinePlot::new(title).x_label(x_label).y_label(y_label);
     for (k, (label, x, y, e)) in data.iter().enumerate() {
