@@ -4,10 +4,14 @@
 //!
 //! ```text
 //! OUT/paper.json              the scale of this directory (one scale per directory)
-//! OUT/FIG/runs/GROUP/         a `colony sweep` directory (points/NAME/run/ ...)
+//! OUT/runs/KIND-HASH/         a `colony sweep` directory (points/NAME/run/ ...) per distinct
+//!                             base config and analysis: figures that need the same run share it
 //! OUT/FIG/*.png, *.csv        the figure's plots and tables
 //! OUT/FIG/figure.json         claims with verdicts, runs with their cost, notes
 //! ```
+//!
+//! A shared directory is planned with the points of every figure at its scale (re-planning
+//! only ever adds points), but a figure runs only the points it needs.
 
 use crate::data::Run;
 use crate::error::{PaperError, Result};
@@ -173,6 +177,8 @@ pub struct Eval {
     pub scale: Scale,
     /// OUT/FIG: plots and tables go here.
     pub dir: PathBuf,
+    /// OUT: the shared runs live in OUT/runs/.
+    pub out: PathBuf,
     pub groups: Vec<Group>,
     pub plots: Vec<String>,
     pub tables: Vec<String>,
@@ -184,7 +190,10 @@ pub struct Eval {
 impl Eval {
     /// The finished run of a point.
     pub fn run(&self, group: &str, point: &str) -> Result<Run> {
-        let dir = self.dir.join(RUNS_DIR).join(group);
+        let dir = self
+            .out
+            .join(RUNS_DIR)
+            .join(run_dir_name(self.group(group)?));
         let plan = colony_sweep::Plan::load(&dir)?;
         let i = plan.find(point)?;
         Run::load(point, &plan.point_dir(&dir, i).join(point::RUN_DIR))
@@ -250,7 +259,8 @@ impl Eval {
     }
 }
 
-fn sweep_spec(fig: &str, g: &Group) -> Result<Spec> {
+fn sweep_spec(name: &str, g: &Group) -> Result<Spec> {
+    let fig = name;
     let cfg = colony_core::Config::from_toml_str(&g.base)
         .map_err(|e| PaperError::fig(fig, format!("group {}: {e}", g.name)))?;
     let base: toml::Table = toml::from_str(&cfg.to_toml_string())
@@ -322,36 +332,115 @@ pub fn dir_scale(out: &Path) -> Result<Scale> {
         .ok_or_else(|| PaperError::dir(out, "paper.json names no scale"))
 }
 
-/// Plans (or extends) every group of a figure; returns the sweep directories.
+/// FNV-1a: a hash that stays the same across Rust releases (directory names depend on it).
+fn fnv(s: &str) -> u64 {
+    s.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The shared sweep directory of a group: its geometry and a hash of its base and analyses.
+pub fn run_dir_name(g: &Group) -> String {
+    let kind = toml::from_str::<toml::Table>(&g.base)
+        .ok()
+        .and_then(|t| {
+            t.get("geometry")
+                .and_then(|x| x.get("kind"))
+                .and_then(|k| k.as_str())
+                .map(String::from)
+        })
+        .unwrap_or_else(|| "runs".into());
+    format!(
+        "{kind}-{:08x}",
+        fnv(&format!("{}\n{}", g.base, g.analysis.join("\n"))) & 0xffff_ffff
+    )
+}
+
+/// Every group of every implemented figure at `scale` with the same run directory as `g`,
+/// merged: the union of their points (by name), in a stable order.
+fn union_group(g: &Group, scale: Scale) -> Group {
+    let key = run_dir_name(g);
+    let mut u = g.clone();
+    u.points.clear();
+    for f in crate::figs::all().iter().filter(|f| f.implemented()) {
+        for o in f.groups(scale) {
+            if run_dir_name(&o) == key {
+                for p in o.points {
+                    if !u.points.iter().any(|q| q.name == p.name) {
+                        u.points.push(p);
+                    }
+                }
+            }
+        }
+    }
+    for p in &g.points {
+        if !u.points.iter().any(|q| q.name == p.name) {
+            u.points.push(p.clone());
+        }
+    }
+    u
+}
+
+/// Plans (or extends) the run directories of a figure's groups; returns them.
 pub fn plan(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<PathBuf>> {
     if !fig.implemented() {
         return Err(PaperError::NotImplemented(fig.id.into()));
     }
     claim_dir(out, scale)?;
-    let mut dirs = Vec::new();
+    let mut dirs: Vec<PathBuf> = Vec::new();
     for g in fig.groups(scale) {
-        let spec = sweep_spec(fig.id, &g)?;
-        let d = out.join(fig.id).join(RUNS_DIR).join(&g.name);
+        let name = run_dir_name(&g);
+        let d = out.join(RUNS_DIR).join(&name);
+        if dirs.contains(&d) {
+            continue;
+        }
+        let u = union_group(&g, scale);
+        let spec = sweep_spec(&name, &u)?;
         colony_sweep::plan(&spec, &d)?;
         dirs.push(d);
     }
     Ok(dirs)
 }
 
-/// Points of a figure not done yet (pending, running or failed).
-pub fn unfinished(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<String>> {
+/// A run a figure needs: its sweep directory, point index and a label.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Needed {
+    pub dir: PathBuf,
+    pub index: usize,
+    pub label: String,
+    pub state: &'static str,
+}
+
+/// The runs of a figure that are not done (pending, interrupted, running or failed).
+pub fn needed(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<Needed>> {
     let mut left = Vec::new();
     for g in fig.groups(scale) {
-        let d = out.join(fig.id).join(RUNS_DIR).join(&g.name);
+        let name = run_dir_name(&g);
+        let d = out.join(RUNS_DIR).join(&name);
         let plan = colony_sweep::Plan::load(&d)?;
-        for p in &plan.points {
-            let st = point::state(&plan.point_dir(&d, p.index), &plan.analysis);
-            if !matches!(st, PointState::Done(_)) {
-                left.push(format!("{}/{} ({})", g.name, p.name, st.label()));
+        for p in &g.points {
+            let i = plan.find(&p.name)?;
+            let st = point::state(&plan.point_dir(&d, i), &plan.analysis);
+            let item = Needed {
+                dir: d.clone(),
+                index: i,
+                label: format!("{}/{}", name, p.name),
+                state: st.label(),
+            };
+            if !matches!(st, PointState::Done(_)) && !left.contains(&item) {
+                left.push(item);
             }
         }
     }
     Ok(left)
+}
+
+/// Labels of the runs of a figure not done yet.
+pub fn unfinished(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<String>> {
+    Ok(needed(fig, scale, out)?
+        .into_iter()
+        .map(|n| format!("{} ({})", n.label, n.state))
+        .collect())
 }
 
 /// Evaluates a figure whose runs are all done: plots, tables, claims, FIG/figure.json.
@@ -367,10 +456,12 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
         ));
     }
     let dir = out.join(fig.id);
+    std::fs::create_dir_all(&dir).map_err(|e| PaperError::io(&dir, e))?;
     let mut e = Eval {
         fig: fig.id.to_string(),
         scale,
         dir: dir.clone(),
+        out: out.to_path_buf(),
         groups: fig.groups(scale),
         plots: Vec::new(),
         tables: Vec::new(),
@@ -390,7 +481,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
                 .map(|(k, v)| format!("{}={v}", k.rsplit('.').next().unwrap_or(k)))
                 .collect();
             runs.push(RunRecord {
-                group: g.name.clone(),
+                group: run_dir_name(g),
                 point: p.name.clone(),
                 params: params.join(" "),
                 status: r
@@ -420,4 +511,21 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
     let json = serde_json::to_string_pretty(&rec).map_err(|e| PaperError::parse(&dir, e))?;
     point::write_atomic(&dir.join(FIGURE_JSON), json.as_bytes())?;
     Ok(rec)
+}
+
+/// (distinct runs, estimated particle-steps) of every implemented figure at `scale`, each
+/// shared run counted once.
+pub fn total_cost(scale: Scale) -> (usize, f64) {
+    let mut seen = std::collections::HashSet::new();
+    let mut ps = 0.0;
+    for f in crate::figs::all().iter().filter(|f| f.implemented()) {
+        for g in f.groups(scale) {
+            for p in &g.points {
+                if seen.insert((run_dir_name(&g), p.name.clone())) {
+                    ps += g.est_particle_steps;
+                }
+            }
+        }
+    }
+    (seen.len(), ps)
 }

@@ -54,18 +54,23 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
          inconclusive when the error is too large to decide). A disagreement is a result: \
          at scale `test` the runs are far too short and small for any claim to be expected to hold.\n"
     );
-    let (mut wall, mut ps, mut runs) = (0.0, 0.0, 0);
+    // Figures share runs: count each once.
+    let mut seen = std::collections::HashSet::new();
+    let (mut wall, mut ps) = (0.0, 0.0);
     for r in &recs {
         for x in &r.runs {
-            wall += x.wall_s;
-            ps += x.particle_steps;
-            runs += 1;
+            if seen.insert((x.group.clone(), x.point.clone())) {
+                wall += x.wall_s;
+                ps += x.particle_steps;
+            }
         }
     }
     let _ = writeln!(
         s,
-        "{} figure(s), {runs} runs, {wall:.0} s of run time in all (summed over runs), {ps:.3e} particle-steps.\n",
-        recs.len()
+        "{} figure(s), {} distinct runs (figures share identical runs), {wall:.0} s of run time \
+         summed over runs (one core each), {ps:.3e} particle-steps.\n",
+        recs.len(),
+        seen.len()
     );
     let _ = writeln!(
         s,

@@ -4,9 +4,11 @@
 use anyhow::{Context, Result, bail};
 use colony_paper::figure::{self, EST_RATE};
 use colony_paper::{Scale, report};
-use colony_sweep::local::{Event, LocalOptions, run_local};
+use colony_sweep::point::{PointOptions, PointOutcome, run_point};
 use colony_sweep::slurm::{SlurmOptions, submit};
-use std::path::PathBuf;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 #[derive(clap::Args)]
 pub struct PaperArgs {
@@ -58,7 +60,12 @@ fn list() {
                     .groups(s)
                     .iter()
                     .map(|g| {
-                        let names: Vec<&str> = g.points.iter().map(|p| p.name.as_str()).collect();
+                        let mut names: Vec<&str> =
+                            g.points.iter().take(6).map(|p| p.name.as_str()).collect();
+                        let more = g.points.len().saturating_sub(6);
+                        if more > 0 {
+                            names.push("…");
+                        }
                         format!("{}: {}", g.name, names.join(", "))
                     })
                     .collect();
@@ -73,6 +80,16 @@ fn list() {
         for (id, c) in f.claims {
             println!("      claim {id}: {c}");
         }
+    }
+    println!("all implemented figures (shared runs counted once; estimates until measured):");
+    for s in Scale::ALL {
+        let (n, ps) = figure::total_cost(s);
+        println!(
+            "      {:<5} {n} runs, ~{ps:.1e} particle-steps, ~{:.1} core-h, ~{:.1} h with --jobs 2",
+            s.name(),
+            ps / EST_RATE / 3600.0,
+            ps / EST_RATE / 3600.0 / 2.0
+        );
     }
 }
 
@@ -127,71 +144,60 @@ pub fn run(a: PaperArgs) -> Result<()> {
     }
     let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
     let t0 = std::time::Instant::now();
+    // Plan every figure first, then run what any of them needs in one pool, so shared runs
+    // run once and both cores stay busy across figures.
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    let mut todo: Vec<figure::Needed> = Vec::new();
+    for f in &figs {
+        for d in figure::plan(f, scale, &out)? {
+            if !dirs.contains(&d) {
+                dirs.push(d);
+            }
+        }
+        for n in figure::needed(f, scale, &out)? {
+            if !todo.contains(&n) {
+                todo.push(n);
+            }
+        }
+    }
+    if a.slurm {
+        for d in &dirs {
+            let r = submit(
+                d,
+                &SlurmOptions {
+                    time: a.time.clone(),
+                    partition: a.partition.clone(),
+                    account: a.account.clone(),
+                    dry_run: a.dry_run,
+                    exe: exe.clone(),
+                    ..Default::default()
+                },
+            )?;
+            for s in &r.submissions {
+                println!(
+                    "{} run(s) of {} {}",
+                    s.points.len(),
+                    d.display(),
+                    match &s.job_id {
+                        Some(id) => format!("submitted as job {id}"),
+                        None => format!("written to {}, not submitted", s.script),
+                    }
+                );
+            }
+        }
+    } else {
+        let failed = run_pool(&todo, a.jobs, &exe);
+        if !failed.is_empty() {
+            bail!(
+                "{} run(s) failed: {}; `colony sweep status DIR` shows why, `colony sweep run-point DIR NAME --retry-failed` reruns one",
+                failed.len(),
+                failed.join("; ")
+            );
+        }
+    }
     let mut waiting = 0;
     for f in &figs {
         let tf = std::time::Instant::now();
-        let dirs = figure::plan(f, scale, &out)?;
-        for d in &dirs {
-            if a.slurm {
-                let r = submit(
-                    d,
-                    &SlurmOptions {
-                        time: a.time.clone(),
-                        partition: a.partition.clone(),
-                        account: a.account.clone(),
-                        dry_run: a.dry_run,
-                        exe: exe.clone(),
-                        ..Default::default()
-                    },
-                )?;
-                for s in &r.submissions {
-                    println!(
-                        "fig {}: {} run(s) of {} {}",
-                        f.id,
-                        s.points.len(),
-                        d.display(),
-                        match &s.job_id {
-                            Some(id) => format!("submitted as job {id}"),
-                            None => format!("written to {}, not submitted", s.script),
-                        }
-                    );
-                }
-            } else {
-                let id = f.id;
-                let mut on = |e: &Event| match e {
-                    Event::Started { name, .. } => eprintln!("fig {id}: {name} started"),
-                    Event::Done {
-                        name,
-                        status,
-                        seconds,
-                        ..
-                    } => {
-                        eprintln!("fig {id}: {name} {status} in {seconds:.1} s")
-                    }
-                    Event::Failed { name, error, .. } => {
-                        eprintln!("fig {id}: {name} FAILED: {error}")
-                    }
-                    Event::Busy { name, .. } => {
-                        eprintln!("fig {id}: {name} is run by another process")
-                    }
-                };
-                let opts = LocalOptions {
-                    jobs: a.jobs,
-                    threads: None,
-                    retry_failed: false,
-                    exe: exe.clone(),
-                };
-                let r = run_local(d, &opts, &mut on)?;
-                if r.failed + r.skipped_failed > 0 {
-                    bail!(
-                        "fig {}: {} run(s) failed; `colony sweep status {}` shows why",
-                        f.id,
-                        r.failed + r.skipped_failed,
-                        d.display()
-                    );
-                }
-            }
-        }
         let left = figure::unfinished(f, scale, &out)?;
         if !left.is_empty() {
             waiting += left.len();
@@ -199,12 +205,16 @@ pub fn run(a: PaperArgs) -> Result<()> {
             continue;
         }
         let rec = figure::evaluate(f, scale, &out)?;
+        let (wall, ps) = rec
+            .runs
+            .iter()
+            .fold((0.0, 0.0), |(w, p), r| (w + r.wall_s, p + r.particle_steps));
         println!(
-            "fig {} ({} s): {} plot(s), {} run(s)",
+            "fig {}: {} plot(s), {} run(s) with {wall:.1} s of run time and {ps:.2e} particle-steps; evaluated in {:.1} s",
             f.id,
-            format_args!("{:.1}", tf.elapsed().as_secs_f64()),
             rec.plots.len(),
-            rec.runs.len()
+            rec.runs.len(),
+            tf.elapsed().as_secs_f64()
         );
         for c in &rec.claims {
             println!(
@@ -234,4 +244,66 @@ pub fn run(a: PaperArgs) -> Result<()> {
         c[2]
     );
     Ok(())
+}
+
+/// Runs the points `jobs` at a time (each through `run_point`, which holds the point's lock
+/// and spawns the simulation); returns the failures.
+fn run_pool(todo: &[figure::Needed], jobs: usize, exe: &Path) -> Vec<String> {
+    let queue = Mutex::new(todo.iter().collect::<VecDeque<_>>());
+    let failed = Mutex::new(Vec::new());
+    let total = todo.len();
+    let done = Mutex::new(0usize);
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(total.max(1)) {
+            s.spawn(|| {
+                loop {
+                    let Some(n) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
+                        break;
+                    };
+                    eprintln!("{} started", n.label);
+                    let t = std::time::Instant::now();
+                    let opts = PointOptions {
+                        exe: exe.to_path_buf(),
+                        threads: None,
+                        retry_failed: false,
+                    };
+                    let msg = match run_point(&n.dir, n.index, &opts) {
+                        Ok(PointOutcome::Done { status, .. }) => format!("{status}"),
+                        Ok(PointOutcome::AlreadyDone) => "already done".into(),
+                        Ok(PointOutcome::Busy) => "run by another process".into(),
+                        Ok(PointOutcome::SkippedFailed(e)) => {
+                            let m = format!("{}: failed before ({e})", n.label);
+                            if let Ok(mut f) = failed.lock() {
+                                f.push(m);
+                            }
+                            "failed before".into()
+                        }
+                        Ok(PointOutcome::Failed { stage, error, .. }) => {
+                            if let Ok(mut f) = failed.lock() {
+                                f.push(format!("{} ({stage}): {error}", n.label));
+                            }
+                            format!("FAILED in {stage}")
+                        }
+                        Err(e) => {
+                            if let Ok(mut f) = failed.lock() {
+                                f.push(format!("{}: {e}", n.label));
+                            }
+                            "FAILED".into()
+                        }
+                    };
+                    let k = done.lock().map(|mut d| {
+                        *d += 1;
+                        *d
+                    });
+                    eprintln!(
+                        "[{}/{total}] {} {msg} in {:.1} s",
+                        k.unwrap_or(0),
+                        n.label,
+                        t.elapsed().as_secs_f64()
+                    );
+                }
+            });
+        }
+    });
+    failed.into_inner().unwrap_or_default()
 }
