@@ -505,7 +505,8 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
         "theory_profile",
         "χ² per bin of measured P_x about the piecewise theory",
         mean,
-        mean.map(|m| m * (2.0 / n as f64).sqrt()),
+        // The spread of χ²/n itself when the theory holds: √(2/n).
+        mean.map(|_| (2.0 / n.max(1) as f64).sqrt()),
         Target::Below(2.0),
     );
     Ok(())
@@ -1158,7 +1159,7 @@ fn judge_fit(
         format!("χ²/dof of a degree-{degree} fit of {what} ({dof} dof)"),
         f.as_ref().map(|f| f.chi2_dof),
         f.as_ref()
-            .map(|f| f.chi2_dof * (2.0 / dof.max(1) as f64).sqrt()),
+            .map(|_| (2.0 / dof.max(1) as f64).sqrt()),
         Target::Below(2.0),
     );
     if let Some(f) = &f {
