@@ -1013,20 +1013,32 @@ pub fn all() -> Vec<Figure> {
             id: "1cd",
             title: "Fig. 1c/d: motile colony with fingers",
             paper: "A motile colony (ε* = 2, G* = 15, v0* = 42.1) grows with finger-like protrusions and large tension inside.",
-            claims: &[(
-                "fingering",
-                "the boundary is fingered (roughness above a circle's)",
-            )],
-            groups: None,
-            evaluate: None,
+            claims: &[
+                (
+                    "motile_tension",
+                    "the motile colony is under tension inside (P < 0)",
+                ),
+                (
+                    "fingering",
+                    "its boundary is fingered: rougher than the non-motile colony's",
+                ),
+            ],
+            groups: Some(fig1cd_groups),
+            evaluate: Some(fig1cd_eval),
         },
         Figure {
             id: "1e",
             title: "Fig. 1e: motile strip in physical units",
             paper: "A motile strip (ε* = 2, G* = 17.8, v0* = 238.5) with σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J: motility 40 µm/h, largest retrograde flow 1 µm/h, expansion 0.1 µm/h.",
-            claims: &[("speed_0.1", "expansion speed about 0.1 µm/h")],
-            groups: None,
-            evaluate: None,
+            claims: &[
+                (
+                    "speed_0.1",
+                    "expansion speed about 0.1 µm/h (the paper's number, within a factor 1.5)",
+                ),
+                ("retrograde_1", "largest retrograde flow about 1 µm/h"),
+            ],
+            groups: Some(fig1e_groups),
+            evaluate: Some(fig1e_eval),
         },
         Figure {
             id: "2a",
@@ -1158,8 +1170,7 @@ fn judge_fit(
         claim,
         format!("χ²/dof of a degree-{degree} fit of {what} ({dof} dof)"),
         f.as_ref().map(|f| f.chi2_dof),
-        f.as_ref()
-            .map(|_| (2.0 / dof.max(1) as f64).sqrt()),
+        f.as_ref().map(|_| (2.0 / dof.max(1) as f64).sqrt()),
         Target::Below(2.0),
     );
     if let Some(f) = &f {
@@ -1346,4 +1357,249 @@ fn supp_eval(e: &mut Eval) -> Result<()> {
     .save_png(e.plot_path("supp_P_H_v0.png"))?;
     e.table("supp_P_H_v0.csv", "v0,P_H,P_H_err", &rows)?;
     Ok(())
+}
+
+// ---------------------------------------------------------------- Fig. 1c/d and 1e
+
+/// Boundary roughness of a frame: the outermost radius from the centre of mass in each of
+/// M angular sectors (32, fewer for small colonies: at least 6 particles a sector), r(θ); returns (std r / mean r, amplitude of the largest angular
+/// Fourier mode m ≥ 2 relative to the mean). A circle gives (≈ 0, ≈ 0), fingers raise both.
+pub fn roughness(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
+    let m_sec = (x.len() / 6).clamp(8, 32);
+    if x.len() < 3 * m_sec {
+        return None;
+    }
+    roughness_m(x, y, m_sec)
+}
+
+fn roughness_m(x: &[f64], y: &[f64], m_sec: usize) -> Option<(f64, f64)> {
+    #[allow(non_snake_case)]
+    let M = m_sec;
+    let n = x.len() as f64;
+    let (cx, cy) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let mut r = vec![0.0f64; M];
+    for (a, b) in x.iter().zip(y) {
+        let (dx, dy) = (a - cx, b - cy);
+        let th = dy.atan2(dx) + std::f64::consts::PI;
+        let k = ((th / (2.0 * std::f64::consts::PI) * M as f64) as usize).min(M - 1);
+        r[k] = r[k].max((dx * dx + dy * dy).sqrt());
+    }
+    if r.contains(&0.0) {
+        return None;
+    }
+    let mean = r.iter().sum::<f64>() / M as f64;
+    let sd = (r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / M as f64).sqrt();
+    let mode = (2..=M / 2)
+        .map(|m| {
+            let (mut c, mut s) = (0.0, 0.0);
+            for (k, v) in r.iter().enumerate() {
+                let th = 2.0 * std::f64::consts::PI * (k as f64 + 0.5) / M as f64;
+                c += v * (m as f64 * th).cos();
+                s += v * (m as f64 * th).sin();
+            }
+            2.0 * (c * c + s * s).sqrt() / M as f64
+        })
+        .fold(0.0, f64::max);
+    Some((sd / mean, mode / mean))
+}
+
+/// Mean ± standard error of the roughness over the last half of the frames.
+fn late_roughness(run: &Run) -> Result<Option<Est>> {
+    let frames = run.frames()?;
+    let half = frames.len() / 2;
+    let v: Vec<f64> = frames[half..]
+        .iter()
+        .filter_map(|f| roughness(&f.1, &f.2).map(|r| r.0))
+        .collect();
+    if v.len() < 2 {
+        return Ok(v.first().map(|&x| (x, f64::NAN)));
+    }
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt();
+    Ok(Some((m, sd / (v.len() as f64).sqrt())))
+}
+
+fn fig1cd_groups(s: Scale) -> Vec<Group> {
+    // The non-motile colony of Fig. 1a (a shared run) is the reference for the roughness.
+    let p = [(15.0, 2.0, 42.1), (16.4, 2.0, 0.0)];
+    vec![colony_group("colonies", s, pts(&p))]
+}
+
+fn fig1cd_eval(e: &mut Eval) -> Result<()> {
+    let motile = e.run("colonies", &pname(15.0, 2.0, 42.1))?;
+    let still = e.run("colonies", &pname(16.4, 2.0, 0.0))?;
+    colony_figures(
+        e,
+        &motile,
+        "fig1cd",
+        "Fig. 1c/d, ε* = 2, G* = 15, v0* = 42.1",
+    )?;
+    let ph = motile.phases()?;
+    let bp = crate::data::est_at(&ph, &["bulk_pressure"]);
+    e.claim(
+        "motile_tension",
+        "pressure of the centre of the motile colony [ε/σ²]",
+        bp.map(|x| x.0),
+        bp.map(|x| x.1),
+        Target::Below(0.0),
+    );
+    let rm = late_roughness(&motile)?;
+    let rs = late_roughness(&still)?;
+    e.note(format!(
+        "boundary roughness std(r)/mean(r) of r(θ) over 32 sectors, late frames: motile {}, non-motile {}",
+        rm.map_or("—".into(), |r| format!("{:.3} ± {:.3}", r.0, r.1)),
+        rs.map_or("—".into(), |r| format!("{:.3} ± {:.3}", r.0, r.1)),
+    ));
+    let d = rm
+        .zip(rs)
+        .map(|(a, b)| (a.0 - b.0, (a.1 * a.1 + b.1 * b.1).sqrt()));
+    e.claim(
+        "fingering",
+        "boundary roughness, motile − non-motile colony",
+        d.map(|x| x.0),
+        d.map(|x| x.1),
+        Target::Above(0.0),
+    );
+    // The roughness of every frame of both colonies, as a table.
+    let mut rows = Vec::new();
+    for (k, run) in [&motile, &still].into_iter().enumerate() {
+        for f in run.frames()? {
+            if let Some((r, m)) = roughness(&f.1, &f.2) {
+                rows.push(vec![k as f64, f.0, f.1.len() as f64 / 2.0, r, m]);
+            }
+        }
+    }
+    e.table(
+        "fig1cd_roughness.csv",
+        "run(0=motile;1=non-motile),t_ka,cells,std_r_over_mean_r,largest_mode_m>=2_over_mean_r",
+        &rows,
+    )?;
+    Ok(())
+}
+
+/// σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J (the paper's Fig. 1e).
+const UM: f64 = 20.0;
+const UM_PER_H: f64 = 20.0 / 120.0;
+const MN_PER_M: f64 = 2e-12 / (20e-6 * 20e-6) * 1e3;
+
+fn fig1e_groups(s: Scale) -> Vec<Group> {
+    let mut g = strip_group("strip", s, pts(&[(17.8, 2.0, 238.5)]));
+    // A scattering strip grows to thousands of cells; stop it early (status max_cells).
+    let z = strip_size(s);
+    let cells = (z.ly * z.width * 0.6 * 4.0).round().max(500.0);
+    g.base = g.base.replace(
+        &format!(
+            "max_cells = {}",
+            (z.ly * z.width * 0.6 * 20.0).round().max(2000.0)
+        ),
+        &format!("max_cells = {cells}"),
+    );
+    vec![g]
+}
+
+fn fig1e_eval(e: &mut Eval) -> Result<()> {
+    let run = e.run("strip", &pname(17.8, 2.0, 238.5))?;
+    let ph = run.phases()?;
+    let front = run.profile("front_P_x.csv")?;
+    let vel = run.profile("front_v_out.csv")?;
+    let (d, p, pe) = xs(&front);
+    let (dv, v, ve) = xs(&vel);
+    let scale = |a: &[f64], f: f64| a.iter().map(|x| x * f).collect::<Vec<f64>>();
+    LinePlot::new("Fig. 1e: motile strip (ε* = 2, G* = 17.8, v0* = 238.5) in physical units")
+        .x_label("distance from the front, positive inside [µm]")
+        .y_label("normal stress −P_x [mN/m]")
+        .series(
+            Series::new("stress σ_xx = −P_x", scale(&d, UM), scale(&p, -MN_PER_M))
+                .band(scale(&pe, MN_PER_M)),
+        )
+        .hline(0.0, None)
+        .save_png(e.plot_path("fig1e_stress.png"))?;
+    LinePlot::new("Fig. 1e: outward velocity of the motile strip in physical units")
+        .x_label("distance from the front, positive inside [µm]")
+        .y_label("outward velocity [µm/h]")
+        .series(
+            Series::new("v·n", scale(&dv, UM), scale(&v, UM_PER_H))
+                .band(scale(&ve, UM_PER_H))
+                .style(LineStyle::Dotted),
+        )
+        .hline(0.0, None)
+        .save_png(e.plot_path("fig1e_velocity.png"))?;
+    let sp =
+        crate::data::est_at(&ph, &["speed", "value"]).map(|(a, b)| (a * UM_PER_H, b * UM_PER_H));
+    let rg = crate::data::est_at(&ph, &["retrograde", "value"])
+        .map(|(a, b)| (a * UM_PER_H, b * UM_PER_H));
+    let motility = 238.5 * UM_PER_H;
+    e.note(format!(
+        "units: σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J: σ·k_a = {UM_PER_H:.4} µm/h, ε/σ² = {MN_PER_M} mN/m; motility v0 = {motility:.1} µm/h (paper: 40 µm/h)"
+    ));
+    e.note(format!(
+        "phase: {}",
+        ph.pointer("/phase/reason")
+            .and_then(|v| v.as_str())
+            .unwrap_or("undecided")
+    ));
+    e.claim(
+        "speed_0.1",
+        "expansion speed [µm/h]",
+        sp.map(|x| x.0),
+        sp.map(|x| x.1),
+        Target::Equals {
+            value: 0.1,
+            tol: 0.05,
+            resolution: 0.1,
+        },
+    );
+    e.claim(
+        "retrograde_1",
+        "largest retrograde flow [µm/h]",
+        rg.map(|x| x.0),
+        rg.map(|x| x.1),
+        Target::Equals {
+            value: 1.0,
+            tol: 0.5,
+            resolution: 0.5,
+        },
+    );
+    let rows: Vec<Vec<f64>> = front
+        .iter()
+        .map(|r| vec![r[0] * UM, -r[1] * MN_PER_M, r[2] * MN_PER_M])
+        .collect();
+    e.table(
+        "fig1e_stress_physical.csv",
+        "distance_um,sigma_xx_mN_per_m,error",
+        &rows,
+    )?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_disk_is_smooth_and_fingers_are_rough() {
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        let (mut fx, mut fy) = (Vec::new(), Vec::new());
+        for i in 0..40 {
+            for j in 0..40 {
+                let (a, b) = (i as f64 - 19.5, j as f64 - 19.5);
+                let r = (a * a + b * b).sqrt();
+                let th = b.atan2(a);
+                if r < 15.0 {
+                    x.push(a);
+                    y.push(b);
+                }
+                // Six fingers: the edge radius swings between 9 and 19.
+                if r < 14.0 + 5.0 * (6.0 * th).cos() {
+                    fx.push(a);
+                    fy.push(b);
+                }
+            }
+        }
+        let (smooth, _) = roughness(&x, &y).unwrap();
+        let (rough, mode) = roughness(&fx, &fy).unwrap();
+        assert!(smooth < 0.05, "{smooth}");
+        assert!(rough > 0.15 && mode > 0.2, "{rough} {mode}");
+        assert!(roughness(&x[..10], &y[..10]).is_none());
+    }
 }

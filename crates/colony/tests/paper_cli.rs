@@ -60,6 +60,26 @@ fn every_figure_at_test_scale_then_rerun_skips() {
         }
     }
 
+    // Runs of 0.1 t·k_a are far below min_phase_duration: no phase counts.
+    let mut checked = 0;
+    for d in std::fs::read_dir(out.join("runs")).unwrap().flatten() {
+        let pts = d.path().join("points");
+        for p in std::fs::read_dir(&pts).unwrap().flatten() {
+            let f = p.path().join("run/analysis/phases.json");
+            if !f.exists() {
+                continue;
+            }
+            let ph = json(&f);
+            assert!(ph["phase"]["numbers"]["phase_rule"].is_string(), "{f:?}");
+            let extinct = ph["final"]["cells"] == 0;
+            if ph["phase"]["phase"].is_string() && !extinct {
+                assert_eq!(ph["phase"]["uncertain"], true, "{f:?}");
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 10);
+
     // A rerun finds every run done: nothing starts, the report is written again.
     let err = ok(colony()
         .args(["paper", "all", "--scale", "test", "--out"])
