@@ -1085,14 +1085,14 @@ pub fn all() -> Vec<Figure> {
         },
         Figure {
             id: "4",
-            title: "Fig. 4: motile strips",
+            title: "Fig. 4: motile strips (the motile-theory overlay of 4b not yet implemented)",
             paper: "Polarization peaks at the edge; pressure follows the motile theory; the tension T is quadratic in v0 and linear in G.",
             claims: &[
                 ("T_quadratic_v0", "T quadratic in v0"),
                 ("T_linear_G", "T linear in G"),
             ],
-            groups: None,
-            evaluate: None,
+            groups: Some(fig4_groups),
+            evaluate: Some(fig4_eval),
         },
         Figure {
             id: "5",
@@ -1602,4 +1602,172 @@ mod tests {
         assert!(rough > 0.15 && mode > 0.2, "{rough} {mode}");
         assert!(roughness(&x[..10], &y[..10]).is_none());
     }
+}
+
+// ---------------------------------------------------------------- Fig. 4
+
+/// v0* of the T(v0) sweep (Fig. 5a's, so the runs are shared) and G* of the T(G) sweep.
+fn fig4_g(s: Scale) -> Vec<f64> {
+    match s {
+        Scale::Test => vec![8.6, 11.4, 14.2],
+        Scale::Quick => vec![8.6, 11.4, 14.2, 17.0],
+        Scale::Full => vec![8.6, 10.0, 11.4, 12.8, 14.2, 15.6, 17.0],
+    }
+}
+
+/// The v0* at which T(G) is taken: one of Fig. 5a's values.
+fn fig4_v0_for_g(s: Scale) -> f64 {
+    match s {
+        Scale::Test => 60.0,
+        Scale::Quick | Scale::Full => 60.0,
+    }
+}
+
+fn fig4_groups(s: Scale) -> Vec<Group> {
+    let mut p: Vec<(f64, f64, f64)> = fig5_v0(s).iter().map(|&v| (11.4, 1.0, v)).collect();
+    for g in fig4_g(s) {
+        if (g - 11.4f64).abs() > 1e-9 {
+            p.push((g, 1.0, fig4_v0_for_g(s)));
+        }
+    }
+    vec![strip_group("strips", s, pts(&p))]
+}
+
+fn fig4_eval(e: &mut Eval) -> Result<()> {
+    let points = e.group("strips")?.points.clone();
+    let vfix = fig4_v0_for_g(e.scale);
+    let mut pol = LinePlot::new("Fig. 4a: polarization ⟨p·n⟩ against the distance from the front")
+        .x_label("distance from the front, positive inside [σ]")
+        .y_label("polarization ⟨p·n⟩");
+    let mut pres = LinePlot::new(
+        "Fig. 4b: pressure P_x of motile strips (motile theory overlay not yet implemented)",
+    )
+    .x_label("distance from the front, positive inside [σ]")
+    .y_label("P_x [ε/σ²]")
+    .hline(0.0, None);
+    let (mut tv, mut tg) = (Vec::new(), Vec::new());
+    let mut k = 0;
+    for p in &points {
+        let run = e.run("strips", &p.name)?;
+        let t = run.estimate(&["tension_T"])?;
+        let on_v = (gp(p) - 11.4).abs() < 1e-9;
+        if on_v {
+            if let Some(t) = t {
+                tv.push((vp(p), t.0, t.1));
+            }
+            if vp(p) > 0.0 {
+                let (x, y, er) = xs(&run.profile("front_polarization.csv")?);
+                let c = palette(k);
+                pol = pol.series(
+                    Series::new(format!("v0* = {}", vp(p)), x, y)
+                        .band(er)
+                        .color(c),
+                );
+                let (x, y, er) = xs(&run.profile("front_P_x.csv")?);
+                pres = pres.series(
+                    Series::new(format!("v0* = {}", vp(p)), x, y)
+                        .band(er)
+                        .color(c),
+                );
+                k += 1;
+            }
+        }
+        if (vp(p) - vfix).abs() < 1e-9
+            && let Some(t) = t
+        {
+            tg.push((gp(p), t.0, t.1));
+        }
+    }
+    if k > 0 {
+        pol.save_png(e.plot_path("fig4a_polarization.png"))?;
+        pres.save_png(e.plot_path("fig4b_pressure.png"))?;
+    }
+    // Friction and motility parts of the traction balance at the largest v0.
+    if let Some(p) = points.iter().filter(|p| (gp(p) - 11.4).abs() < 1e-9).last() {
+        let run = e.run("strips", &p.name)?;
+        let tb =
+            crate::data::Table::read(&run.dir.join("analysis").join("front_traction_balance.csv"))?;
+        if let (Some(x), Some(vir), Some(fr), Some(mo)) = (
+            tb.col("bin_centre"),
+            tb.col("virial"),
+            tb.col("friction"),
+            tb.col("motility"),
+        ) {
+            LinePlot::new(format!(
+                "Fig. 4c: traction balance at G* = 11.4, v0* = {}: friction and motility parts",
+                vp(p)
+            ))
+            .x_label("distance from the front, positive inside [σ]")
+            .y_label("[ε/σ²]")
+            .series(Series::new("virial P_x", x.clone(), vir))
+            .series(Series::new("friction part", x.clone(), fr).style(LineStyle::Dashed))
+            .series(Series::new("motility part", x, mo).style(LineStyle::Dotted))
+            .hline(0.0, None)
+            .save_png(e.plot_path("fig4c_traction.png"))?;
+        }
+    }
+    let col = |v: &[(f64, f64, f64)], i: usize| {
+        v.iter().map(|r| [r.0, r.1, r.2][i]).collect::<Vec<f64>>()
+    };
+    let (x, y, er) = (col(&tv, 0), col(&tv, 1), col(&tv, 2));
+    let pos: Vec<(f64, f64)> = x
+        .iter()
+        .zip(&y)
+        .filter(|(a, b)| **a > 0.0 && **b > 0.0)
+        .map(|(a, b)| (*a, *b))
+        .collect();
+    let (px, py): (Vec<f64>, Vec<f64>) = pos.into_iter().unzip();
+    let pl = if px.len() >= 3 {
+        fit::power_law(&px, &py)
+    } else {
+        None
+    };
+    e.claim(
+        "T_quadratic_v0",
+        "exponent of T ∝ v0^p at G* = 11.4 (ε* = 1)",
+        pl.map(|p| p.0),
+        pl.map(|p| p.1),
+        Target::Equals {
+            value: 2.0,
+            tol: 0.2,
+            resolution: 0.4,
+        },
+    );
+    let fq = fit::poly(&x, &y, Some(&er), 2);
+    contour::sweep_1d(
+        "Fig. 4d: motility tension T against v0* (G* = 11.4, ε* = 1)",
+        "v0*",
+        "T [ε/σ²]",
+        &[("strips".into(), x.clone(), y.clone(), er.clone())],
+        &[fq.map(|f| {
+            let (fx, fy) = fit_curve(&f, &x);
+            ("quadratic fit".to_string(), fx, fy)
+        })],
+    )
+    .save_png(e.plot_path("fig4d_T_v0.png"))?;
+    let (x, y, er) = (col(&tg, 0), col(&tg, 1), col(&tg, 2));
+    let f = judge_fit(
+        e,
+        "T_linear_G",
+        &format!("T against G* at v0* = {vfix}"),
+        &x,
+        &y,
+        &er,
+        1,
+    );
+    contour::sweep_1d(
+        &format!("Fig. 4e: motility tension T against G* (v0* = {vfix}, ε* = 1)"),
+        "G*",
+        "T [ε/σ²]",
+        &[("strips".into(), x.clone(), y.clone(), er.clone())],
+        &[f.map(|f| {
+            let (fx, fy) = fit_curve(&f, &x);
+            ("linear fit".to_string(), fx, fy)
+        })],
+    )
+    .save_png(e.plot_path("fig4e_T_G.png"))?;
+    let mut rows: Vec<Vec<f64>> = tv.iter().map(|r| vec![11.4, r.0, r.1, r.2]).collect();
+    rows.extend(tg.iter().map(|r| vec![r.0, vfix, r.1, r.2]));
+    e.table("fig4_tension.csv", "G,v0,T,T_err", &rows)?;
+    Ok(())
 }

@@ -96,12 +96,12 @@ fn every_figure_at_test_scale_then_rerun_skips() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("scale"));
 
-    // A figure not yet implemented is refused, not faked.
+    // A figure the paper does not have is refused with the way to list them.
     let o = colony()
-        .args(["paper", "4", "--scale", "test", "--out"])
+        .args(["paper", "7", "--scale", "test", "--out"])
         .arg(&out)
         .output()
         .unwrap();
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("not yet implemented"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("paper list"));
 }
