@@ -1572,38 +1572,6 @@ fn fig1e_eval(e: &mut Eval) -> Result<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_disk_is_smooth_and_fingers_are_rough() {
-        let (mut x, mut y) = (Vec::new(), Vec::new());
-        let (mut fx, mut fy) = (Vec::new(), Vec::new());
-        for i in 0..40 {
-            for j in 0..40 {
-                let (a, b) = (i as f64 - 19.5, j as f64 - 19.5);
-                let r = (a * a + b * b).sqrt();
-                let th = b.atan2(a);
-                if r < 15.0 {
-                    x.push(a);
-                    y.push(b);
-                }
-                // Six fingers: the edge radius swings between 9 and 19.
-                if r < 14.0 + 5.0 * (6.0 * th).cos() {
-                    fx.push(a);
-                    fy.push(b);
-                }
-            }
-        }
-        let (smooth, _) = roughness(&x, &y).unwrap();
-        let (rough, mode) = roughness(&fx, &fy).unwrap();
-        assert!(smooth < 0.05, "{smooth}");
-        assert!(rough > 0.15 && mode > 0.2, "{rough} {mode}");
-        assert!(roughness(&x[..10], &y[..10]).is_none());
-    }
-}
-
 // ---------------------------------------------------------------- Fig. 4
 
 /// v0* of the T(v0) sweep (Fig. 5a's, so the runs are shared) and G* of the T(G) sweep.
@@ -1615,12 +1583,9 @@ fn fig4_g(s: Scale) -> Vec<f64> {
     }
 }
 
-/// The v0* at which T(G) is taken: one of Fig. 5a's values.
-fn fig4_v0_for_g(s: Scale) -> f64 {
-    match s {
-        Scale::Test => 60.0,
-        Scale::Quick | Scale::Full => 60.0,
-    }
+/// The v0* at which T(G) is taken: one of Fig. 5a's values at every scale.
+fn fig4_v0_for_g(_: Scale) -> f64 {
+    60.0
 }
 
 fn fig4_groups(s: Scale) -> Vec<Group> {
@@ -1683,7 +1648,7 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
         pres.save_png(e.plot_path("fig4b_pressure.png"))?;
     }
     // Friction and motility parts of the traction balance at the largest v0.
-    if let Some(p) = points.iter().filter(|p| (gp(p) - 11.4).abs() < 1e-9).last() {
+    if let Some(p) = points.iter().rfind(|p| (gp(p) - 11.4).abs() < 1e-9) {
         let run = e.run("strips", &p.name)?;
         let tb =
             crate::data::Table::read(&run.dir.join("analysis").join("front_traction_balance.csv"))?;
@@ -1770,4 +1735,36 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
     rows.extend(tg.iter().map(|r| vec![r.0, vfix, r.1, r.2]));
     e.table("fig4_tension.csv", "G,v0,T,T_err", &rows)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_disk_is_smooth_and_fingers_are_rough() {
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        let (mut fx, mut fy) = (Vec::new(), Vec::new());
+        for i in 0..40 {
+            for j in 0..40 {
+                let (a, b) = (i as f64 - 19.5, j as f64 - 19.5);
+                let r = (a * a + b * b).sqrt();
+                let th = b.atan2(a);
+                if r < 15.0 {
+                    x.push(a);
+                    y.push(b);
+                }
+                // Six fingers: the edge radius swings between 9 and 19.
+                if r < 14.0 + 5.0 * (6.0 * th).cos() {
+                    fx.push(a);
+                    fy.push(b);
+                }
+            }
+        }
+        let (smooth, _) = roughness(&x, &y).unwrap();
+        let (rough, mode) = roughness(&fx, &fy).unwrap();
+        assert!(smooth < 0.05, "{smooth}");
+        assert!(rough > 0.15 && mode > 0.2, "{rough} {mode}");
+        assert!(roughness(&x[..10], &y[..10]).is_none());
+    }
 }

@@ -256,10 +256,9 @@ fn run_pool(todo: &[figure::Needed], jobs: usize, exe: &Path) -> Vec<String> {
     std::thread::scope(|s| {
         for _ in 0..jobs.min(total.max(1)) {
             s.spawn(|| {
-                loop {
-                    let Some(n) = queue.lock().ok().and_then(|mut q| q.pop_front()) else {
-                        break;
-                    };
+                // The guard is consumed inside and_then: no lock is held while a point runs.
+                let next = || queue.lock().ok().and_then(|mut q| q.pop_front());
+                while let Some(n) = next() {
                     eprintln!("{} started", n.label);
                     let t = std::time::Instant::now();
                     let opts = PointOptions {
@@ -268,7 +267,7 @@ fn run_pool(todo: &[figure::Needed], jobs: usize, exe: &Path) -> Vec<String> {
                         retry_failed: false,
                     };
                     let msg = match run_point(&n.dir, n.index, &opts) {
-                        Ok(PointOutcome::Done { status, .. }) => format!("{status}"),
+                        Ok(PointOutcome::Done { status, .. }) => status,
                         Ok(PointOutcome::AlreadyDone) => "already done".into(),
                         Ok(PointOutcome::Busy) => "run by another process".into(),
                         Ok(PointOutcome::SkippedFailed(e)) => {
