@@ -1212,10 +1212,11 @@ fn fig5_groups(s: Scale) -> Vec<Group> {
             p.push((g, 1.0, v));
         }
     }
-    // Fig. 5b: bulk P_H, ρ, κ of the G* = 11.4 strips (three v0 at test, every v0 otherwise).
+    // Fig. 5b: bulk P_H, ρ, κ of the G* = 11.4 strips (three v0 at test and quick, every v0 at full).
     let vb: Vec<f64> = match s {
         Scale::Test => vec![0.0, 30.0, 60.0],
-        _ => fig5_v0(s),
+        Scale::Quick => vec![0.0, 40.0, 80.0],
+        Scale::Full => fig5_v0(s),
     };
     let b: Vec<(f64, f64, f64)> = vb.iter().map(|&v| (11.4, 1.0, v)).collect();
     vec![
@@ -1542,7 +1543,7 @@ fn fig1cd_eval(e: &mut Eval) -> Result<()> {
     let rm = late_roughness(&motile)?;
     let rs = late_roughness(&still)?;
     e.note(format!(
-        "boundary roughness std(r)/mean(r) of r(θ) over 32 sectors, late frames: motile {}, non-motile {}",
+        "boundary roughness std(r)/mean(r) of the edge radius r(θ) over up to 32 angular sectors, second half of the frames: motile {}, non-motile {}",
         rm.map_or("—".into(), |r| format!("{:.3} ± {:.3}", r.0, r.1)),
         rs.map_or("—".into(), |r| format!("{:.3} ± {:.3}", r.0, r.1)),
     ));
@@ -1626,7 +1627,7 @@ fn fig1e_eval(e: &mut Eval) -> Result<()> {
         .map(|(a, b)| (a * UM_PER_H, b * UM_PER_H));
     let motility = 238.5 * UM_PER_H;
     e.note(format!(
-        "units: σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J: σ·k_a = {UM_PER_H:.4} µm/h, ε/σ² = {MN_PER_M} mN/m; motility v0 = {motility:.1} µm/h (paper: 40 µm/h)"
+        "units: σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J: σ·k_a = {UM_PER_H:.4} µm/h, ε/σ² = {MN_PER_M:.3} mN/m; motility v0 = {motility:.1} µm/h (paper: 40 µm/h)"
     ));
     e.note(format!(
         "phase: {}",
