@@ -187,8 +187,10 @@ fit_window = [{f0}, {f1}]
 fn bulk_group(name: &str, s: Scale, points: Vec<Pt>, p_h_only: bool) -> Group {
     let (l, flags, ps) = match s {
         Scale::Test => (
-            12.0,
-            "--relax-max 0.5 --measure 0.16 --baro-relax 0.05 --baro-measure 0.16 --offsets -0.5,0.3",
+            // The smallest box the cutoff allows with room to shrink; a run cut short by
+            // the box limit leaves a partial (still reported) measurement.
+            10.0,
+            "--relax-max 0.3 --measure 0.16 --baro-relax 0.05 --baro-measure 0.16 --offsets -0.3,0.3",
             1.5e7,
         ),
         Scale::Quick => (
