@@ -1263,6 +1263,13 @@ fn fig5b(e: &mut Eval) -> Result<()> {
     }
     if x.is_empty() {
         e.note("Fig. 5b: no point has both κ and a speed");
+        e.claim(
+            "critical_tension_rises",
+            "slope of −P_H^C against v0* at G* = 11.4 [ε/σ² per v0*]",
+            None,
+            None,
+            Target::Above(0.0),
+        );
         return Ok(());
     }
     let f = fit::poly(&x, &y, Some(&er), 1);

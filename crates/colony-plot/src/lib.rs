@@ -9,6 +9,9 @@
 //! - [`ScatterPlot`]: colony snapshots; points coloured by a scalar through a [`ColorMap`] with a
 //!   colour bar, equal aspect ratio, marker radius in data units.
 //! - [`CategoricalPlot`]: one colour per category with a legend (phase diagrams, cluster maps).
+//!   [`Curve`]s draw lines over it (contours from [`contour::marching_squares`]).
+//! - [`contour`]: marching squares and the figure builders made from the three: superimposed
+//!   snapshots coloured by time, N(t) in log-log with a t² guide, 1-D sweeps with error bars and fits.
 //!
 //! Design choices, and why:
 //! - The font (DejaVu Sans) is embedded and registered with plotters' `ab_glyph` backend, so
