@@ -85,7 +85,9 @@ window = [{w0}, {dur}]
 stress_assignment = "bond"
 "#,
         dur = z.dur,
-        maxc = (cells * 20.0).round().max(2000.0),
+        // A scattering motile strip would grow to thousands of cells: stop it (status
+        // max_cells) at 3× the band, which bounds the cost of every strip.
+        maxc = (cells * 3.0).round().max(500.0),
         ly = z.ly,
         w = z.width,
         traj = z.traj,
@@ -146,7 +148,7 @@ fn colony_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
         r#"[run]
 duration = {dur}
 seed = 1
-max_cells = 50000
+max_cells = {maxc}
 [model]
 G = 16.4
 epsilon = 2.0
@@ -165,6 +167,13 @@ window = [{w0}, {w1}]
 fit_window = [{f0}, {f1}]
 "#,
         dur = z.dur,
+        // A scattering motile colony would grow without bound: stop it (status max_cells)
+        // at about 4× the non-motile colony's final size.
+        maxc = match s {
+            Scale::Test => 500,
+            Scale::Quick => 4000,
+            Scale::Full => 10000,
+        },
         init = z.init,
         traj = z.traj,
         every = if s == Scale::Test { 50 } else { 500 },
@@ -1589,18 +1598,7 @@ const UM_PER_H: f64 = 20.0 / 120.0;
 const MN_PER_M: f64 = 2e-12 / (20e-6 * 20e-6) * 1e3;
 
 fn fig1e_groups(s: Scale) -> Vec<Group> {
-    let mut g = strip_group("strip", s, pts(&[(17.8, 2.0, 238.5)]));
-    // A scattering strip grows to thousands of cells; stop it early (status max_cells).
-    let z = strip_size(s);
-    let cells = (z.ly * z.width * 0.6 * 4.0).round().max(500.0);
-    g.base = g.base.replace(
-        &format!(
-            "max_cells = {}",
-            (z.ly * z.width * 0.6 * 20.0).round().max(2000.0)
-        ),
-        &format!("max_cells = {cells}"),
-    );
-    vec![g]
+    vec![strip_group("strip", s, pts(&[(17.8, 2.0, 238.5)]))]
 }
 
 fn fig1e_eval(e: &mut Eval) -> Result<()> {
