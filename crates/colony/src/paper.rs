@@ -1,0 +1,308 @@
+//! `colony paper`: the paper's figures, one command each, with their claims checked. Every
+//! run is a `colony sweep` point (resumable, run once), locally or through SLURM.
+
+use anyhow::{Context, Result, bail};
+use colony_paper::figure::{self, EST_RATE};
+use colony_paper::{Scale, report};
+use colony_sweep::point::{PointOptions, PointOutcome, run_point};
+use colony_sweep::slurm::{SlurmOptions, submit};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+#[derive(clap::Args)]
+pub struct PaperArgs {
+    /// `list`, `report DIR`, or figure ids (1ab 2a 2b 3 6 ...; `all` for every implemented one).
+    #[arg(required = true)]
+    pub what: Vec<String>,
+    /// test (seconds per figure), quick (≤ about 20 min per figure on 2 cores), full (the paper's sizes).
+    #[arg(long, default_value = "quick")]
+    pub scale: String,
+    /// Output directory (default paper-SCALE); rerunning skips the runs that are done.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at once on this machine.
+    #[arg(long, short, default_value_t = 2)]
+    pub jobs: usize,
+    /// Submit the runs as SLURM job arrays (like `colony sweep slurm`) and return; call
+    /// again when they are done to evaluate.
+    #[arg(long)]
+    pub slurm: bool,
+    /// SLURM time limit per run (sbatch --time).
+    #[arg(long, requires = "slurm")]
+    pub time: Option<String>,
+    #[arg(long, requires = "slurm")]
+    pub partition: Option<String>,
+    #[arg(long, requires = "slurm")]
+    pub account: Option<String>,
+    /// Only write the SLURM scripts.
+    #[arg(long, requires = "slurm")]
+    pub dry_run: bool,
+}
+
+fn scale_of(s: &str) -> Result<Scale> {
+    Scale::parse(s).with_context(|| format!("--scale {s}: choose test, quick or full"))
+}
+
+fn list() {
+    for f in colony_paper::figs::all() {
+        let status = if f.implemented() {
+            "implemented"
+        } else {
+            "not yet implemented"
+        };
+        println!("{:<5} {} [{status}]", f.id, f.title);
+        println!("      {}", f.paper);
+        if f.implemented() {
+            for s in Scale::ALL {
+                let (n, ps) = f.cost(s);
+                let pts: Vec<String> = f
+                    .groups(s)
+                    .iter()
+                    .map(|g| {
+                        let mut names: Vec<&str> =
+                            g.points.iter().take(6).map(|p| p.name.as_str()).collect();
+                        let more = g.points.len().saturating_sub(6);
+                        if more > 0 {
+                            names.push("…");
+                        }
+                        format!("{}: {}", g.name, names.join(", "))
+                    })
+                    .collect();
+                println!(
+                    "      {:<5} {n} runs, ~{ps:.1e} particle-steps, ~{:.1} core-h (estimate at {EST_RATE:.0e}/s); {}",
+                    s.name(),
+                    ps / EST_RATE / 3600.0,
+                    pts.join("; ")
+                );
+            }
+        }
+        for (id, c) in f.claims {
+            println!("      claim {id}: {c}");
+        }
+    }
+    println!("all implemented figures (shared runs counted once; estimates until measured):");
+    for s in Scale::ALL {
+        let (n, ps) = figure::total_cost(s);
+        println!(
+            "      {:<5} {n} runs, ~{ps:.1e} particle-steps, ~{:.1} core-h, ~{:.1} h with --jobs 2",
+            s.name(),
+            ps / EST_RATE / 3600.0,
+            ps / EST_RATE / 3600.0 / 2.0
+        );
+    }
+}
+
+pub fn run(a: PaperArgs) -> Result<()> {
+    match a.what[0].as_str() {
+        "list" => {
+            list();
+            return Ok(());
+        }
+        "report" => {
+            let Some(dir) = a.what.get(1) else {
+                bail!("`colony paper report DIR`: give the directory of the figures");
+            };
+            let (p, c) = report::write(&PathBuf::from(dir))?;
+            println!(
+                "wrote {}: {} claims agree, {} disagree, {} inconclusive",
+                p.display(),
+                c[0],
+                c[1],
+                c[2]
+            );
+            return Ok(());
+        }
+        _ => {}
+    }
+    if a.jobs == 0 || a.jobs > 1024 {
+        bail!("--jobs {}: must be in 1..=1024", a.jobs);
+    }
+    let scale = scale_of(&a.scale)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("paper-{}", scale.name())));
+    let mut figs = Vec::new();
+    for w in &a.what {
+        if w == "all" {
+            figs.extend(
+                colony_paper::figs::all()
+                    .into_iter()
+                    .filter(|f| f.implemented()),
+            );
+        } else {
+            let f = colony_paper::find(w)?;
+            if !f.implemented() {
+                bail!(
+                    "figure {} is not yet implemented (`colony paper list` shows which are)",
+                    f.id
+                );
+            }
+            figs.push(f);
+        }
+    }
+    let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
+    let t0 = std::time::Instant::now();
+    // Plan every figure first, then run what any of them needs in one pool, so shared runs
+    // run once and both cores stay busy across figures.
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    let mut todo: Vec<figure::Needed> = Vec::new();
+    for f in &figs {
+        for d in figure::plan(f, scale, &out)? {
+            if !dirs.contains(&d) {
+                dirs.push(d);
+            }
+        }
+        for n in figure::needed(f, scale, &out)? {
+            if !todo.contains(&n) {
+                todo.push(n);
+            }
+        }
+    }
+    if a.slurm {
+        for d in &dirs {
+            let r = submit(
+                d,
+                &SlurmOptions {
+                    time: a.time.clone(),
+                    partition: a.partition.clone(),
+                    account: a.account.clone(),
+                    dry_run: a.dry_run,
+                    exe: exe.clone(),
+                    ..Default::default()
+                },
+            )?;
+            for s in &r.submissions {
+                println!(
+                    "{} run(s) of {} {}",
+                    s.points.len(),
+                    d.display(),
+                    match &s.job_id {
+                        Some(id) => format!("submitted as job {id}"),
+                        None => format!("written to {}, not submitted", s.script),
+                    }
+                );
+            }
+        }
+    } else {
+        let failed = run_pool(&todo, a.jobs, &exe);
+        if !failed.is_empty() {
+            bail!(
+                "{} run(s) failed: {}; `colony sweep status DIR` shows why, `colony sweep run-point DIR NAME --retry-failed` reruns one",
+                failed.len(),
+                failed.join("; ")
+            );
+        }
+    }
+    let mut waiting = 0;
+    for f in &figs {
+        let tf = std::time::Instant::now();
+        let left = figure::unfinished(f, scale, &out)?;
+        if !left.is_empty() {
+            waiting += left.len();
+            println!("fig {}: {} run(s) not done yet", f.id, left.len());
+            continue;
+        }
+        let rec = figure::evaluate(f, scale, &out)?;
+        let (wall, ps) = rec
+            .runs
+            .iter()
+            .fold((0.0, 0.0), |(w, p), r| (w + r.wall_s, p + r.particle_steps));
+        println!(
+            "fig {}: {} plot(s), {} run(s) with {wall:.1} s of run time and {ps:.2e} particle-steps; evaluated in {:.1} s",
+            f.id,
+            rec.plots.len(),
+            rec.runs.len(),
+            tf.elapsed().as_secs_f64()
+        );
+        for c in &rec.claims {
+            println!(
+                "  {:<13} {}: {} → {}",
+                c.verdict.label(),
+                c.claim,
+                match (c.value, c.error) {
+                    (Some(v), Some(e)) => format!("{v:.4} ± {e:.4}"),
+                    (Some(v), None) => format!("{v:.4}"),
+                    _ => "no value".into(),
+                },
+                c.target
+            );
+        }
+    }
+    if waiting > 0 {
+        println!("{waiting} run(s) not done; run the same command again when they are");
+        return Ok(());
+    }
+    let (p, c) = report::write(&out)?;
+    println!(
+        "wrote {} ({:.0} s): {} claims agree, {} disagree, {} inconclusive",
+        p.display(),
+        t0.elapsed().as_secs_f64(),
+        c[0],
+        c[1],
+        c[2]
+    );
+    Ok(())
+}
+
+/// Runs the points `jobs` at a time (each through `run_point`, which holds the point's lock
+/// and spawns the simulation); returns the failures.
+fn run_pool(todo: &[figure::Needed], jobs: usize, exe: &Path) -> Vec<String> {
+    let queue = Mutex::new(todo.iter().collect::<VecDeque<_>>());
+    let failed = Mutex::new(Vec::new());
+    let total = todo.len();
+    let done = Mutex::new(0usize);
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(total.max(1)) {
+            s.spawn(|| {
+                // The guard is consumed inside and_then: no lock is held while a point runs.
+                let next = || queue.lock().ok().and_then(|mut q| q.pop_front());
+                while let Some(n) = next() {
+                    eprintln!("{} started", n.label);
+                    let t = std::time::Instant::now();
+                    let opts = PointOptions {
+                        exe: exe.to_path_buf(),
+                        threads: None,
+                        retry_failed: false,
+                    };
+                    let msg = match run_point(&n.dir, n.index, &opts) {
+                        Ok(PointOutcome::Done { status, .. }) => status,
+                        Ok(PointOutcome::AlreadyDone) => "already done".into(),
+                        Ok(PointOutcome::Busy) => "run by another process".into(),
+                        Ok(PointOutcome::SkippedFailed(e)) => {
+                            let m = format!("{}: failed before ({e})", n.label);
+                            if let Ok(mut f) = failed.lock() {
+                                f.push(m);
+                            }
+                            "failed before".into()
+                        }
+                        Ok(PointOutcome::Failed { stage, error, .. }) => {
+                            if let Ok(mut f) = failed.lock() {
+                                f.push(format!("{} ({stage}): {error}", n.label));
+                            }
+                            format!("FAILED in {stage}")
+                        }
+                        Err(e) => {
+                            if let Ok(mut f) = failed.lock() {
+                                f.push(format!("{}: {e}", n.label));
+                            }
+                            "FAILED".into()
+                        }
+                    };
+                    let k = done.lock().map(|mut d| {
+                        *d += 1;
+                        *d
+                    });
+                    eprintln!(
+                        "[{}/{total}] {} {msg} in {:.1} s",
+                        k.unwrap_or(0),
+                        n.label,
+                        t.elapsed().as_secs_f64()
+                    );
+                }
+            });
+        }
+    });
+    failed.into_inner().unwrap_or_default()
+}
