@@ -1,0 +1,578 @@
+//! `colony._colony`: the engine of `colony-core` for Python. This layer only moves data
+//! between the engine and numpy; the object model lives in the pure-Python `colony`
+//! package on top of it.
+
+use colony_core::error::ColonyError;
+use colony_core::forces::Isa;
+use colony_core::gsd_io::{self, Trajectory};
+use colony_core::run::{self, Observer, Progress};
+use colony_core::state::{Cells, Particles};
+use colony_core::{Config, Simulation};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
+
+create_exception!(
+    _colony,
+    ConfigError,
+    PyValueError,
+    "A config or state the engine refuses; the text is the CLI's (field, value, allowed range)."
+);
+create_exception!(
+    _colony,
+    TrajectoryError,
+    PyValueError,
+    "A trajectory that cannot be read as asked."
+);
+create_exception!(
+    _colony,
+    BlowUpError,
+    PyRuntimeError,
+    "The simulation blew up (non-finite or runaway state)."
+);
+
+fn to_py(e: ColonyError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        ColonyError::Config(_) | ColonyError::OutOfRange { .. } | ColonyError::Geometry(_) => {
+            ConfigError::new_err(msg)
+        }
+        ColonyError::Trajectory { .. } => TrajectoryError::new_err(msg),
+        ColonyError::BlowUp { .. } => BlowUpError::new_err(msg),
+        ColonyError::Io { .. } => PyOSError::new_err(msg),
+    }
+}
+
+fn measure_err(e: colony_measure::MeasureError) -> PyErr {
+    ConfigError::new_err(e.to_string())
+}
+
+fn flat2(v: impl ExactSizeIterator<Item = [f64; 2]>) -> Vec<f64> {
+    let mut out = Vec::with_capacity(2 * v.len());
+    for x in v {
+        out.extend_from_slice(&x);
+    }
+    out
+}
+
+fn arr2<'py, T: numpy::Element>(
+    py: Python<'py>,
+    flat: Vec<T>,
+    cols: usize,
+) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let n = flat.len() / cols;
+    Ok(PyArray1::from_vec(py, flat).reshape([n, cols])?)
+}
+
+/// Every array of the state, copied, plus the box.
+fn state_dict<'py>(py: Python<'py>, st: &colony_core::State) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let p = &st.particles;
+    let c = &st.cells;
+    d.set_item("particle_id", PyArray1::from_slice(py, &p.id))?;
+    d.set_item("position", arr2(py, flat2(p.pos.iter().copied()), 2)?)?;
+    d.set_item("velocity", arr2(py, flat2(p.vel.iter().copied()), 2)?)?;
+    d.set_item("f_cr", arr2(py, flat2(p.f_cr.iter().copied()), 2)?)?;
+    d.set_item("f_d", arr2(py, flat2(p.f_d.iter().copied()), 2)?)?;
+    d.set_item("cell_index", PyArray1::from_slice(py, &p.cell))?;
+    let cell_id: Vec<u64> = p.cell.iter().map(|&k| c.id[k as usize]).collect();
+    d.set_item("cell_id", PyArray1::from_vec(py, cell_id))?;
+    d.set_item("cells_id", PyArray1::from_slice(py, &c.id))?;
+    d.set_item("cells_a", PyArray1::from_slice(py, &c.a))?;
+    d.set_item("cells_b", PyArray1::from_slice(py, &c.b))?;
+    d.set_item("cells_theta", PyArray1::from_slice(py, &c.theta))?;
+    d.set_item("cells_birth_step", PyArray1::from_slice(py, &c.birth_step))?;
+    d.set_item("cells_parent", PyArray1::from_slice(py, &c.parent))?;
+    d.set_item("cells_generation", PyArray1::from_slice(py, &c.generation))?;
+    d.set_item("box", (st.sim_box.l[0], st.sim_box.l[1]))?;
+    d.set_item("step", st.step)?;
+    d.set_item("next_particle_id", st.next_particle_id)?;
+    d.set_item("next_cell_id", st.next_cell_id)?;
+    d.set_item("n_divisions", st.n_divisions)?;
+    d.set_item("n_apoptoses", st.n_apoptoses)?;
+    Ok(d)
+}
+
+/// The force parts per particle (storage order): pair parts summed with Newton's third
+/// law, particle parts as they are.
+fn force_dict<'py>(py: Python<'py>, sim: &Simulation) -> PyResult<Bound<'py, PyDict>> {
+    let n = sim.state().particles.len();
+    let mut parts = [vec![[0.0f64; 2]; n], vec![[0.0; 2]; n], vec![[0.0; 2]; n]];
+    for t in sim.pair_terms() {
+        let (i, j) = (t.i as usize, t.j as usize);
+        for (acc, f) in parts
+            .iter_mut()
+            .zip([t.conservative, t.dissipative, t.random])
+        {
+            acc[i] = [acc[i][0] + f[0], acc[i][1] + f[1]];
+            acc[j] = [acc[j][0] - f[0], acc[j][1] - f[1]];
+        }
+    }
+    let pt = sim.particle_terms();
+    let d = PyDict::new(py);
+    for (name, v) in ["conservative", "dissipative", "random"]
+        .into_iter()
+        .zip(parts)
+    {
+        d.set_item(name, arr2(py, flat2(v.into_iter()), 2)?)?;
+    }
+    d.set_item("friction", arr2(py, flat2(pt.iter().map(|t| t.friction)), 2)?)?;
+    d.set_item("noise", arr2(py, flat2(pt.iter().map(|t| t.noise)), 2)?)?;
+    d.set_item("motility", arr2(py, flat2(pt.iter().map(|t| t.motility)), 2)?)?;
+    d.set_item("extra", arr2(py, flat2(pt.iter().map(|t| t.extra)), 2)?)?;
+    Ok(d)
+}
+
+fn item<'py>(d: &Bound<'py, PyDict>, k: &str) -> PyResult<Bound<'py, PyAny>> {
+    d.get_item(k)?
+        .ok_or_else(|| ConfigError::new_err(format!("state: missing `{k}`")))
+}
+
+fn bad(k: &str, e: PyErr) -> PyErr {
+    ConfigError::new_err(format!("state `{k}`: {e}"))
+}
+
+fn scalar(d: &Bound<'_, PyDict>, k: &str) -> PyResult<u64> {
+    item(d, k)?.extract::<u64>().map_err(|e| bad(k, e))
+}
+
+fn rows2(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Vec<[f64; 2]>> {
+    let a = item(d, k)?;
+    let a = a.cast::<PyArray2<f64>>().map_err(|e| bad(k, e.into()))?.readonly();
+    let a = a.as_array();
+    if a.ncols() != 2 {
+        return Err(ConfigError::new_err(format!(
+            "state `{k}`: shape ({}, {}), expected (N, 2)",
+            a.nrows(),
+            a.ncols()
+        )));
+    }
+    Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+fn vec1<T: numpy::Element + Copy>(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Vec<T>> {
+    let a = item(d, k)?;
+    let a = a.cast::<PyArray1<T>>().map_err(|e| bad(k, e.into()))?.readonly();
+    Ok(a.as_array().iter().copied().collect())
+}
+
+/// A simulation: its config (for run lengths and outputs) and the engine.
+#[pyclass(module = "colony._colony")]
+struct Engine {
+    cfg: Config,
+    sim: Simulation,
+    /// Bumped whenever the state may have changed (steps, edits): views check it.
+    generation: u64,
+}
+
+impl Engine {
+    fn new(cfg: Config, state: Option<colony_core::State>) -> Result<Self, ColonyError> {
+        let p = cfg.params()?;
+        cfg.total_steps()?;
+        let st = match state {
+            Some(s) => {
+                cfg.check_state_box(&s)?;
+                s
+            }
+            None => colony_core::init::initial_state(&cfg, &p)?,
+        };
+        let mut sim = Simulation::new(p, st)?;
+        // The CLI's kernel choice (every kernel gives the same bits).
+        let isa = std::env::var("COLONY_ISA")
+            .ok()
+            .and_then(|v| Isa::from_name(&v))
+            .unwrap_or_else(Isa::detect);
+        sim.set_isa(isa);
+        Ok(Engine {
+            cfg,
+            sim,
+            generation: 0,
+        })
+    }
+}
+
+/// Observer of a run with outputs: Ctrl-C, the Python callback and the progress display,
+/// each taking the GIL only when due.
+struct PyObserver {
+    check_every: u64,
+    callback: Option<(Py<PyAny>, u64)>,
+    progress: Option<Py<PyAny>>,
+    err: Option<PyErr>,
+    out: PathBuf,
+}
+
+impl Observer for PyObserver {
+    fn progress(&mut self, p: &Progress) {
+        if let Some(f) = &self.progress {
+            Python::attach(|py| {
+                // A failing progress display must not stop the run.
+                let _ = f.call1(py, (p.step, p.total_steps, p.cells));
+            });
+        }
+    }
+
+    fn after_step(&mut self, sim: &Simulation) -> colony_core::Result<()> {
+        let s = sim.state().step;
+        let cb_due = self
+            .callback
+            .as_ref()
+            .is_some_and(|(_, every)| s.is_multiple_of(*every));
+        if !(cb_due || s.is_multiple_of(self.check_every)) {
+            return Ok(());
+        }
+        let r = Python::attach(|py| -> PyResult<()> {
+            py.check_signals()?;
+            if let (true, Some((f, _))) = (cb_due, &self.callback) {
+                let d = state_dict(py, sim.state())?;
+                d.set_item("forces", force_dict(py, sim)?)?;
+                f.call1(py, (d,))?;
+            }
+            Ok(())
+        });
+        r.map_err(|e| {
+            self.err = Some(e);
+            ColonyError::io(
+                &self.out,
+                std::io::Error::new(std::io::ErrorKind::Interrupted, "stopped from Python"),
+            )
+        })
+    }
+}
+
+#[pymethods]
+impl Engine {
+    /// A simulation from TOML text; `path` (when the text came from a file) prefixes
+    /// errors as the CLI does.
+    #[staticmethod]
+    #[pyo3(signature = (text, path=None))]
+    fn from_toml(text: &str, path: Option<PathBuf>) -> PyResult<Self> {
+        let cfg = match &path {
+            Some(p) => Config::from_file(p),
+            None => Config::from_toml_str(text),
+        }
+        .map_err(to_py)?;
+        Engine::new(cfg, None).map_err(to_py)
+    }
+
+    /// A simulation continuing `frame` of a trajectory; the config is `config` (TOML
+    /// text), else the one stored in the trajectory.
+    #[staticmethod]
+    #[pyo3(signature = (path, frame=-1, config=None))]
+    fn from_gsd(path: PathBuf, frame: i64, config: Option<&str>) -> PyResult<Self> {
+        let t = Trajectory::open(&path).map_err(to_py)?;
+        let st = t.read(frame).map_err(to_py)?;
+        let text = match config {
+            Some(c) => c.to_string(),
+            None => t.config().ok_or_else(|| {
+                ConfigError::new_err(format!(
+                    "{}: the trajectory holds no config; give one",
+                    path.display()
+                ))
+            })?,
+        };
+        let cfg = Config::from_toml_str(&text).map_err(to_py)?;
+        Engine::new(cfg, Some(st)).map_err(to_py)
+    }
+
+    #[getter]
+    fn step(&self) -> u64 {
+        self.sim.state().step
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        let p = self.sim.params();
+        self.sim.state().step as f64 * p.dt * p.k_a
+    }
+    #[getter]
+    fn cells(&self) -> usize {
+        self.sim.state().cells.len()
+    }
+    #[getter]
+    fn particles(&self) -> usize {
+        self.sim.state().particles.len()
+    }
+    #[getter]
+    fn generation(&self) -> u64 {
+        self.generation
+    }
+    /// The run length of the config, in steps counted from 0.
+    #[getter]
+    fn total_steps(&self) -> PyResult<u64> {
+        self.cfg.total_steps().map_err(to_py)
+    }
+    #[getter]
+    fn config_toml(&self) -> String {
+        self.cfg.to_toml_string()
+    }
+    /// The validated parameters in simulation units, as JSON.
+    #[getter]
+    fn params_json(&self) -> String {
+        serde_json::to_string(self.sim.params()).unwrap_or_default()
+    }
+
+    /// `n` steps without the GIL. Stops at the first error; the state is then the one
+    /// after the last complete step.
+    fn advance(&mut self, py: Python<'_>, n: u64) -> PyResult<(u64, u64)> {
+        self.generation += 1;
+        let sim = &mut self.sim;
+        py.detach(|| {
+            let (mut div, mut apo) = (0, 0);
+            for _ in 0..n {
+                let i = sim.step()?;
+                div += i.divisions as u64;
+                apo += i.apoptoses as u64;
+            }
+            Ok((div, apo))
+        })
+        .map_err(to_py)
+    }
+
+    /// `colony_core::run::run` to `total` steps into `out`, as `colony run` does (same
+    /// files, same frames, same bits), followed by the `[measure]` measurements when the
+    /// config has them. Returns the summary as JSON and the measurement files.
+    #[pyo3(signature = (out, total, every=None, check_every=100, callback=None, callback_every=0, progress=None, force=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn run_dir(
+        &mut self,
+        py: Python<'_>,
+        out: PathBuf,
+        total: u64,
+        every: Option<u64>,
+        check_every: u64,
+        callback: Option<Py<PyAny>>,
+        callback_every: u64,
+        progress: Option<Py<PyAny>>,
+        force: bool,
+    ) -> PyResult<(String, Vec<PathBuf>)> {
+        let mut cfg = self.cfg.clone();
+        if let Some(e) = every {
+            cfg.output.trajectory_every = e;
+        }
+        let traj = out.join(run::TRAJECTORY);
+        // Continue in place when the directory's last frame is this state.
+        let resume = traj.exists()
+            && Trajectory::open(&traj)
+                .and_then(|t| t.step(t.n_frames().saturating_sub(1)))
+                .is_ok_and(|s| s == self.sim.state().step);
+        if traj.exists() && !resume && !force {
+            return Err(PyOSError::new_err(format!(
+                "{} already holds a run whose last frame is not step {}: give another directory, or force=True to replace it",
+                out.display(),
+                self.sim.state().step
+            )));
+        }
+        if self.sim.state().step >= total {
+            return Err(ConfigError::new_err(format!(
+                "the state is at step {} and the run would end at step {total}: nothing to run",
+                self.sim.state().step
+            )));
+        }
+        self.generation += 1;
+        let threads = rayon::current_num_threads();
+        let mut obs = PyObserver {
+            check_every: check_every.max(1),
+            callback: callback.filter(|_| callback_every > 0).map(|f| (f, callback_every)),
+            progress,
+            err: None,
+            out: out.clone(),
+        };
+        let sim = &mut self.sim;
+        let start = sim.state().step;
+        let res = py.detach(|| -> Result<_, ColonyError> {
+            let mut measure = match cfg.measure {
+                Some(_) => Some(
+                    colony_measure::MeasureObserver::new(&cfg, sim, start, total)
+                        .map_err(|e| ColonyError::Config(e.to_string()))?,
+                ),
+                None => None,
+            };
+            let s = match measure.as_mut() {
+                Some(m) => {
+                    let mut both = colony_measure::FanOut {
+                        first: &mut obs,
+                        second: m,
+                    };
+                    run::run(&cfg, sim, &out, total, resume, threads, &mut both)
+                }
+                None => run::run(&cfg, sim, &out, total, resume, threads, &mut obs),
+            };
+            let s = s?;
+            let files = match measure {
+                Some(m) => m
+                    .finish(sim, &out)
+                    .map_err(|e| ColonyError::Config(e.to_string()))?,
+                None => Vec::new(),
+            };
+            Ok((s, files))
+        });
+        if let Some(e) = obs.err {
+            return Err(e);
+        }
+        let (s, files) = res.map_err(to_py)?;
+        Ok((serde_json::to_string(&s).unwrap_or_default(), files))
+    }
+
+    /// Copies of every state array, with forces brought up to date first.
+    fn arrays<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.sim.prepare().map_err(to_py)?;
+        let d = state_dict(py, self.sim.state())?;
+        d.set_item("forces", force_dict(py, &self.sim)?)?;
+        d.set_item("generation", self.generation)?;
+        Ok(d)
+    }
+
+    /// Replaces the state with the arrays of `d` (the keys of `arrays()`); checked, and
+    /// undone when inconsistent.
+    fn set_state(&mut self, d: &Bound<'_, PyDict>) -> PyResult<()> {
+        let pos = rows2(d, "position")?;
+        let vel = rows2(d, "velocity")?;
+        let n = pos.len();
+        let particles = Particles {
+            id: vec1(d, "particle_id")?,
+            pos,
+            vel,
+            f_cr: vec![[0.0; 2]; n],
+            f_d: vec![[0.0; 2]; n],
+            cell: vec1(d, "cell_index")?,
+        };
+        let cells = Cells {
+            id: vec1(d, "cells_id")?,
+            a: vec1(d, "cells_a")?,
+            b: vec1(d, "cells_b")?,
+            theta: vec1(d, "cells_theta")?,
+            birth_step: vec1(d, "cells_birth_step")?,
+            parent: vec1(d, "cells_parent")?,
+            generation: vec1(d, "cells_generation")?,
+        };
+        let next_p = scalar(d, "next_particle_id")?;
+        let next_c = scalar(d, "next_cell_id")?;
+        let max_p = particles.id.iter().max().map_or(0, |m| m + 1);
+        let max_c = cells.id.iter().max().map_or(0, |m| m + 1);
+        self.generation += 1;
+        self.sim
+            .edit_state(|st| {
+                st.particles = particles;
+                st.cells = cells;
+                // New ids must stay unique.
+                st.next_particle_id = next_p.max(max_p);
+                st.next_cell_id = next_c.max(max_c);
+            })
+            .map_err(to_py)
+    }
+
+    /// Per-particle pair virial W_i = ½ Σ_j r_ij ⊗ F_ij, (N, 4) as [xx, xy, yx, yy].
+    fn per_particle_virial<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.sim.prepare().map_err(to_py)?;
+        let w = self.sim.per_particle_virial();
+        arr2(py, w.into_iter().flatten().collect(), 4)
+    }
+
+    fn potential_energy(&mut self) -> PyResult<f64> {
+        self.sim.prepare().map_err(to_py)?;
+        Ok(self.sim.potential_energy())
+    }
+
+    fn kinetic_temperature(&self) -> f64 {
+        self.sim.kinetic_temperature()
+    }
+
+    /// Pair virial of the current forces [xx, xy, yx, yy] and the pressure (periodic
+    /// boxes) or None.
+    fn virial(&mut self) -> PyResult<([f64; 4], Option<f64>)> {
+        self.sim.prepare().map_err(to_py)?;
+        let v = self.sim.compute_virial();
+        let p = self.sim.state().sim_box.area().map(|a| v.pressure(a));
+        Ok((v.pair, p))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(step={}, cells={}, particles={})",
+            self.sim.state().step,
+            self.sim.state().cells.len(),
+            self.sim.state().particles.len()
+        )
+    }
+}
+
+/// One frame of a trajectory read by colony's own reader.
+#[pyfunction]
+#[pyo3(signature = (path, frame=-1))]
+fn read_frame<'py>(py: Python<'py>, path: PathBuf, frame: i64) -> PyResult<Bound<'py, PyDict>> {
+    let st = gsd_io::read_state(&path, frame).map_err(to_py)?;
+    state_dict(py, &st)
+}
+
+#[pyfunction]
+fn n_frames(path: PathBuf) -> PyResult<u64> {
+    Ok(Trajectory::open(&path).map_err(to_py)?.n_frames())
+}
+
+/// `colony analyze INPUT --out OUT` (with `--no-plots` unless `plots`): writes the
+/// analysis and returns the files written.
+#[pyfunction]
+#[pyo3(signature = (input, out=None, plots=false, start=None, stop=None, stride=1))]
+fn analyze(
+    py: Python<'_>,
+    input: PathBuf,
+    out: Option<PathBuf>,
+    plots: bool,
+    start: Option<i64>,
+    stop: Option<i64>,
+    stride: usize,
+) -> PyResult<(PathBuf, Vec<PathBuf>)> {
+    if stride == 0 {
+        return Err(ConfigError::new_err("stride = 0: at least 1"));
+    }
+    py.detach(|| {
+        let (dir, _) = colony_measure::trajectory::locate(&input).map_err(measure_err)?;
+        let out = match out {
+            Some(o) => o,
+            None => colony_measure::trajectory::default_out(&input).map_err(measure_err)?,
+        };
+        // The options as the CLI builds them: the run's [measure], else the defaults.
+        let cfg_path = dir.join(run::CONFIG);
+        let mut o = if cfg_path.exists() {
+            let cfg = Config::from_file(&cfg_path).map_err(to_py)?;
+            colony_measure::MeasureOptions::from_config(&cfg).map_err(measure_err)?
+        } else {
+            colony_measure::MeasureOptions::default()
+        };
+        o.plots = plots;
+        o.validate().map_err(measure_err)?;
+        let req = colony_measure::TrajectoryRequest {
+            from: start,
+            to: stop,
+            stride,
+            options: Some(o),
+            config: None,
+        };
+        let (_, files) =
+            colony_measure::analyze_and_write(&input, &req, Some(&out)).map_err(measure_err)?;
+        Ok((out, files))
+    })
+}
+
+/// Whether a path holds a colony run directory or trajectory (for error messages).
+#[pyfunction]
+fn locate(input: PathBuf) -> PyResult<(PathBuf, PathBuf)> {
+    colony_measure::trajectory::locate(Path::new(&input)).map_err(measure_err)
+}
+
+#[pymodule]
+fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<Engine>()?;
+    m.add_function(wrap_pyfunction!(read_frame, m)?)?;
+    m.add_function(wrap_pyfunction!(n_frames, m)?)?;
+    m.add_function(wrap_pyfunction!(analyze, m)?)?;
+    m.add_function(wrap_pyfunction!(locate, m)?)?;
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("TrajectoryError", py.get_type::<TrajectoryError>())?;
+    m.add("BlowUpError", py.get_type::<BlowUpError>())?;
+    m.add("VERSION", colony_core::VERSION)?;
+    Ok(())
+}
