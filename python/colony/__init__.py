@@ -1,0 +1,30 @@
+"""colony: growing cell colonies (two-particle cells, DPD, substrate friction, motility).
+
+The engine is the Rust ``colony-core`` crate; this package drives it from Python::
+
+    import colony
+    sim = colony.Simulation.from_toml("crates/colony/configs/strip.toml")
+    sim.run(1000)
+    x = sim.state.position          # read-only numpy array, valid until the next run
+    snap = sim.snapshot()           # an editable copy
+"""
+
+from ._colony import VERSION as __version__
+from ._colony import BlowUpError, ConfigError, TrajectoryError
+from .analysis import analyze, read_frame, n_frames
+from .simulation import Simulation, StaleViewError, StateView
+from .snapshot import Snapshot
+
+__all__ = [
+    "Simulation",
+    "StateView",
+    "Snapshot",
+    "StaleViewError",
+    "ConfigError",
+    "TrajectoryError",
+    "BlowUpError",
+    "analyze",
+    "read_frame",
+    "n_frames",
+    "__version__",
+]

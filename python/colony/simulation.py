@@ -1,0 +1,347 @@
+"""The Simulation object: construction, runs, state views and snapshots."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Callable, Dict, Mapping, Optional, Union
+
+import numpy as np
+
+from . import _colony, _toml
+from .snapshot import Snapshot
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+class StaleViewError(RuntimeError):
+    """A state view used after the simulation stepped or its state was replaced."""
+
+
+def _readonly(d: Dict[str, Any]) -> Dict[str, Any]:
+    for k, v in d.items():
+        if isinstance(v, np.ndarray):
+            v.flags.writeable = False
+        elif isinstance(v, dict):
+            _readonly(v)
+    return d
+
+
+class StateView:
+    """Read-only numpy arrays of the current state, valid until the simulation steps.
+
+    Like HOOMD's local snapshots, a view raises :class:`StaleViewError` once the
+    simulation has run or its state was set. The arrays are read-only *copies* taken
+    on first access (the engine reorders and reallocates its storage while stepping,
+    so borrowing it would leave dangling views); an array already taken stays readable
+    after a run but no longer describes the simulation. Rows are in storage order,
+    which changes between steps: use ``particle_id`` and ``cell_id`` to follow them.
+    """
+
+    def __init__(self, sim: "Simulation"):
+        self._sim = sim
+        self._gen = sim._e.generation
+        self._d: Optional[Dict[str, Any]] = None
+
+    @property
+    def valid(self) -> bool:
+        """Whether the simulation has not changed since this view was made."""
+        return self._sim._e.generation == self._gen
+
+    def _data(self) -> Dict[str, Any]:
+        if not self.valid:
+            raise StaleViewError(
+                "this state view was taken before the simulation stepped or was edited: "
+                "take a new one with sim.state (or keep sim.snapshot() copies)"
+            )
+        if self._d is None:
+            self._d = _readonly(self._sim._e.arrays())
+        return self._d
+
+    # Particles.
+    @property
+    def position(self) -> np.ndarray:
+        """(N, 2) particle positions in σ, wrapped into periodic axes."""
+        return self._data()["position"]
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """(N, 2) particle velocities in σ/τ."""
+        return self._data()["velocity"]
+
+    @property
+    def particle_id(self) -> np.ndarray:
+        """(N,) stable particle ids."""
+        return self._data()["particle_id"]
+
+    @property
+    def cell_id(self) -> np.ndarray:
+        """(N,) stable id of each particle's cell."""
+        return self._data()["cell_id"]
+
+    @property
+    def cell_index(self) -> np.ndarray:
+        """(N,) row of each particle's cell in the cell arrays."""
+        return self._data()["cell_index"]
+
+    # Cells.
+    @property
+    def cells_id(self) -> np.ndarray:
+        """(C,) stable cell ids."""
+        return self._data()["cells_id"]
+
+    @property
+    def polarity(self) -> np.ndarray:
+        """(C,) polarity angle θ of each cell."""
+        return self._data()["cells_theta"]
+
+    @property
+    def polarity_vector(self) -> np.ndarray:
+        """(C, 2) unit polarity vector (cos θ, sin θ)."""
+        t = self.polarity
+        v = np.stack([np.cos(t), np.sin(t)], axis=1)
+        v.flags.writeable = False
+        return v
+
+    @property
+    def box(self):
+        """(Lx, Ly), None for an open axis."""
+        return self._data()["box"]
+
+    # Forces, split by part.
+    @property
+    def forces(self) -> Dict[str, np.ndarray]:
+        """(N, 2) force parts per particle: conservative, dissipative, random (pair
+        forces, Newton's third law applied), friction, noise, motility, extra."""
+        return self._data()["forces"]
+
+    @property
+    def force_conservative(self) -> np.ndarray:
+        return self.forces["conservative"]
+
+    @property
+    def force_dissipative(self) -> np.ndarray:
+        return self.forces["dissipative"]
+
+    @property
+    def force_random(self) -> np.ndarray:
+        return self.forces["random"]
+
+    @property
+    def force_motility(self) -> np.ndarray:
+        return self.forces["motility"]
+
+    def __repr__(self) -> str:
+        state = "valid" if self.valid else "stale"
+        return f"<colony.StateView of {self._sim!r}, {state}>"
+
+
+def _progress_bar(total: int, initial: int):
+    """A tqdm bar if tqdm is installed (notebook flavour in Jupyter), else None."""
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, initial=initial, unit="step", leave=False)
+
+
+def _is_path(src: Any) -> bool:
+    if isinstance(src, os.PathLike):
+        return True
+    return isinstance(src, str) and "\n" not in src and "=" not in src and len(src) < 4096
+
+
+def _config_text(config: Any) -> Optional[str]:
+    if config is None:
+        return None
+    if isinstance(config, Mapping):
+        return _toml.dumps(config)
+    if _is_path(config):
+        return Path(config).read_text()
+    return str(config)
+
+
+class Simulation:
+    """A colony simulation: parameters, state and the engine that steps them.
+
+    Build one with :meth:`from_toml`, :meth:`from_dict` or :meth:`from_gsd`. Config
+    errors raise :class:`colony.ConfigError` with the CLI's text (field, value and
+    allowed range).
+    """
+
+    def __init__(self, engine: "_colony.Engine"):
+        self._e = engine
+        self._view: Optional[StateView] = None
+
+    # Construction.
+    @classmethod
+    def from_toml(cls, src: PathLike) -> "Simulation":
+        """From a TOML config file (a path) or TOML text."""
+        if _is_path(src):
+            p = Path(src)
+            return cls(_colony.Engine.from_toml(p.read_text(), str(p)))
+        return cls(_colony.Engine.from_toml(str(src)))
+
+    @classmethod
+    def from_dict(cls, config: Mapping[str, Any]) -> "Simulation":
+        """From a dict with the TOML config's keys, e.g. ``{"run": {"steps": 100}}``.
+        It is written as TOML and parsed by the same code as a file."""
+        return cls(_colony.Engine.from_toml(_toml.dumps(config)))
+
+    @classmethod
+    def from_gsd(cls, file: PathLike, frame: int = -1, config: Any = None) -> "Simulation":
+        """Continue from ``frame`` of a trajectory (negative counts from the end).
+        ``config`` (path, TOML text or dict) replaces the config stored in the file."""
+        return cls(_colony.Engine.from_gsd(str(file), frame, _config_text(config)))
+
+    # Scalars.
+    @property
+    def step(self) -> int:
+        """Completed steps."""
+        return self._e.step
+
+    @property
+    def time(self) -> float:
+        """Time in units of 1/k_a (t·k_a)."""
+        return self._e.time
+
+    @property
+    def cells(self) -> int:
+        return self._e.cells
+
+    @property
+    def particles(self) -> int:
+        return self._e.particles
+
+    @property
+    def params(self) -> Dict[str, Any]:
+        """The validated parameters in simulation units (σ = ε = m = 1)."""
+        return json.loads(self._e.params_json)
+
+    @property
+    def config(self) -> str:
+        """The config as TOML text, as a run directory's config.toml records it."""
+        return self._e.config_toml
+
+    @property
+    def total_steps(self) -> int:
+        """The config's run length, in steps counted from step 0."""
+        return self._e.total_steps
+
+    def __repr__(self) -> str:
+        return repr(self._e)
+
+    # Runs.
+    def run(
+        self,
+        steps: Optional[int] = None,
+        *,
+        out: Optional[PathLike] = None,
+        every: Optional[int] = None,
+        callback: Optional[Callable[[Snapshot], Any]] = None,
+        callback_every: int = 0,
+        check_every: int = 100,
+        progress: bool = False,
+        force: bool = False,
+    ) -> Optional[Dict[str, Any]]:
+        """Advance ``steps`` steps (default: to the config's run length).
+
+        The GIL is released while stepping. Ctrl-C (and any exception raised by the
+        callback) stops the run between two steps, within ``check_every`` steps: the
+        state is then the consistent state after a completed step and ``run`` can be
+        called again to continue.
+
+        With ``out``, the run writes a run directory exactly as ``colony run --out``
+        does (trajectory.gsd every ``every`` steps, default output.trajectory_every;
+        timeseries.csv; summary.json; the [measure] measurements in analysis/), and
+        returns the summary. Calling it again on the same directory appends.
+
+        ``callback(snapshot)`` is called every ``callback_every`` steps with a
+        :class:`Snapshot` of the state after that step.
+        """
+        start = self.step
+        if steps is None:
+            steps = self.total_steps - start
+        if steps < 0:
+            raise ValueError(f"steps = {steps}: at least 0")
+        if callback is not None and callback_every <= 0:
+            raise ValueError("callback_every must be at least 1 when a callback is given")
+        if steps == 0:
+            return None
+        bar = _progress_bar(start + steps, start) if progress else None
+        try:
+            if out is not None:
+                cb = None
+                if callback is not None:
+                    def cb(d, _f=callback):
+                        _f(Snapshot(_unfreeze(d)))
+                prog = None
+                if bar is not None:
+                    def prog(step, total, cells, _b=bar):
+                        _b.n = step
+                        _b.set_postfix(cells=cells, refresh=False)
+                        _b.refresh()
+                summary, _files = self._e.run_dir(
+                    str(out), start + steps, every, check_every, cb, callback_every, prog, force
+                )
+                return json.loads(summary)
+            end = start + steps
+            chunk = max(1, check_every)
+            while self.step < end:
+                n = min(chunk, end - self.step)
+                if callback is not None:
+                    to_cb = callback_every - self.step % callback_every
+                    n = min(n, to_cb)
+                # Python checks for Ctrl-C when control comes back between chunks.
+                self._e.advance(n)
+                if bar is not None:
+                    bar.update(n)
+                if callback is not None and self.step % callback_every == 0:
+                    callback(Snapshot(_unfreeze(self._e.arrays())))
+            return None
+        finally:
+            if bar is not None:
+                bar.close()
+
+    # State.
+    @property
+    def state(self) -> StateView:
+        """A read-only view of the current state (see :class:`StateView`)."""
+        if self._view is None or not self._view.valid:
+            self._view = StateView(self)
+        return self._view
+
+    def snapshot(self) -> Snapshot:
+        """An editable copy of the state; set it back with ``sim.state = snap``."""
+        return Snapshot(_unfreeze(self._e.arrays()))
+
+    @state.setter
+    def state(self, snap: Snapshot) -> None:
+        self.set_snapshot(snap)
+
+    def set_snapshot(self, snap: Snapshot) -> None:
+        """Replace the state with a (possibly edited) snapshot. The engine checks it
+        (lengths, cell/particle cross references, the box) and keeps the old state
+        when it is refused (:class:`colony.ConfigError`). Forces are recomputed."""
+        self._e.set_state(snap._engine_dict())
+
+    # Measurements of the current state.
+    def per_particle_virial(self) -> np.ndarray:
+        """(N, 4) pair virial W_i = ½ Σ_j r_ij ⊗ F_ij, [xx, xy, yx, yy], storage order."""
+        return self._e.per_particle_virial()
+
+    def potential_energy(self) -> float:
+        return self._e.potential_energy()
+
+    def kinetic_temperature(self) -> float:
+        """k_B T from the velocity fluctuations."""
+        return self._e.kinetic_temperature()
+
+    def virial(self):
+        """(pair virial [xx, xy, yx, yy], pressure or None for open boxes)."""
+        return self._e.virial()
+
+
+def _unfreeze(d: Dict[str, Any]) -> Dict[str, Any]:
+    return d
