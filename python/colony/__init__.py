@@ -14,6 +14,7 @@ from ._colony import BlowUpError, ConfigError, TrajectoryError
 from .analysis import analyze, read_frame, n_frames
 from .simulation import Simulation, StaleViewError, StateView
 from .snapshot import Snapshot
+from . import theory
 
 __all__ = [
     "Simulation",
@@ -26,5 +27,6 @@ __all__ = [
     "analyze",
     "read_frame",
     "n_frames",
+    "theory",
     "__version__",
 ]

@@ -28,6 +28,7 @@ def _readonly(d: Dict[str, Any]) -> Dict[str, Any]:
     return d
 
 
+
 class StateView:
     """Read-only numpy arrays of the current state, valid until the simulation steps.
 
@@ -275,7 +276,7 @@ class Simulation:
                 cb = None
                 if callback is not None:
                     def cb(d, _f=callback):
-                        _f(Snapshot(_unfreeze(d)))
+                        _f(Snapshot(d))
                 prog = None
                 if bar is not None:
                     def prog(step, total, cells, _b=bar):
@@ -298,7 +299,7 @@ class Simulation:
                 if bar is not None:
                     bar.update(n)
                 if callback is not None and self.step % callback_every == 0:
-                    callback(Snapshot(_unfreeze(self._e.arrays())))
+                    callback(Snapshot(self._e.arrays()))
             return None
         finally:
             if bar is not None:
@@ -314,7 +315,7 @@ class Simulation:
 
     def snapshot(self) -> Snapshot:
         """An editable copy of the state; set it back with ``sim.state = snap``."""
-        return Snapshot(_unfreeze(self._e.arrays()))
+        return Snapshot(self._e.arrays())
 
     @state.setter
     def state(self, snap: Snapshot) -> None:
@@ -341,7 +342,3 @@ class Simulation:
     def virial(self):
         """(pair virial [xx, xy, yx, yy], pressure or None for open boxes)."""
         return self._e.virial()
-
-
-def _unfreeze(d: Dict[str, Any]) -> Dict[str, Any]:
-    return d

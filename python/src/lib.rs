@@ -64,7 +64,7 @@ fn arr2<'py, T: numpy::Element>(
     cols: usize,
 ) -> PyResult<Bound<'py, PyArray2<T>>> {
     let n = flat.len() / cols;
-    Ok(PyArray1::from_vec(py, flat).reshape([n, cols])?)
+    PyArray1::from_vec(py, flat).reshape([n, cols])
 }
 
 /// Every array of the state, copied, plus the box.
@@ -119,9 +119,15 @@ fn force_dict<'py>(py: Python<'py>, sim: &Simulation) -> PyResult<Bound<'py, PyD
     {
         d.set_item(name, arr2(py, flat2(v.into_iter()), 2)?)?;
     }
-    d.set_item("friction", arr2(py, flat2(pt.iter().map(|t| t.friction)), 2)?)?;
+    d.set_item(
+        "friction",
+        arr2(py, flat2(pt.iter().map(|t| t.friction)), 2)?,
+    )?;
     d.set_item("noise", arr2(py, flat2(pt.iter().map(|t| t.noise)), 2)?)?;
-    d.set_item("motility", arr2(py, flat2(pt.iter().map(|t| t.motility)), 2)?)?;
+    d.set_item(
+        "motility",
+        arr2(py, flat2(pt.iter().map(|t| t.motility)), 2)?,
+    )?;
     d.set_item("extra", arr2(py, flat2(pt.iter().map(|t| t.extra)), 2)?)?;
     Ok(d)
 }
@@ -141,7 +147,10 @@ fn scalar(d: &Bound<'_, PyDict>, k: &str) -> PyResult<u64> {
 
 fn rows2(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Vec<[f64; 2]>> {
     let a = item(d, k)?;
-    let a = a.cast::<PyArray2<f64>>().map_err(|e| bad(k, e.into()))?.readonly();
+    let a = a
+        .cast::<PyArray2<f64>>()
+        .map_err(|e| bad(k, e.into()))?
+        .readonly();
     let a = a.as_array();
     if a.ncols() != 2 {
         return Err(ConfigError::new_err(format!(
@@ -155,7 +164,10 @@ fn rows2(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Vec<[f64; 2]>> {
 
 fn vec1<T: numpy::Element + Copy>(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Vec<T>> {
     let a = item(d, k)?;
-    let a = a.cast::<PyArray1<T>>().map_err(|e| bad(k, e.into()))?.readonly();
+    let a = a
+        .cast::<PyArray1<T>>()
+        .map_err(|e| bad(k, e.into()))?
+        .readonly();
     Ok(a.as_array().iter().copied().collect())
 }
 
@@ -374,7 +386,9 @@ impl Engine {
         let threads = rayon::current_num_threads();
         let mut obs = PyObserver {
             check_every: check_every.max(1),
-            callback: callback.filter(|_| callback_every > 0).map(|f| (f, callback_every)),
+            callback: callback
+                .filter(|_| callback_every > 0)
+                .map(|f| (f, callback_every)),
             progress,
             err: None,
             out: out.clone(),
@@ -562,6 +576,71 @@ fn locate(input: PathBuf) -> PyResult<(PathBuf, PathBuf)> {
     colony_measure::trajectory::locate(Path::new(&input)).map_err(measure_err)
 }
 
+fn table_dict<'py>(
+    py: Python<'py>,
+    t: &colony_theory::ProfileTable,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("x_minus_x0", PyArray1::from_slice(py, &t.x_minus_x0))?;
+    d.set_item("p_x", PyArray1::from_slice(py, &t.p_x))?;
+    d.set_item("v", PyArray1::from_slice(py, &t.v))?;
+    Ok(d)
+}
+
+/// `colony_theory::predict` on bulk numbers in simulation units: the theory.json
+/// document (as JSON) and the main and delta-strip profile tables.
+#[pyfunction]
+#[pyo3(signature = (p_h, rho, kappa, gamma, k_a, v0=0.0, p_h_error=None, rho_error=None, kappa_error=None, speed=None, dk_dx=None, x0=None, dx=None, depth=None, points=401, label="python"))]
+#[allow(clippy::too_many_arguments)]
+fn theory_predict<'py>(
+    py: Python<'py>,
+    p_h: f64,
+    rho: f64,
+    kappa: f64,
+    gamma: f64,
+    k_a: f64,
+    v0: f64,
+    p_h_error: Option<f64>,
+    rho_error: Option<f64>,
+    kappa_error: Option<f64>,
+    speed: Option<(f64, f64)>,
+    dk_dx: Option<f64>,
+    x0: Option<f64>,
+    dx: Option<f64>,
+    depth: Option<f64>,
+    points: usize,
+    label: &str,
+) -> PyResult<(String, Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let bulk = colony_theory::TheoryInput {
+        p_h,
+        p_h_error,
+        rho,
+        rho_error,
+        kappa,
+        kappa_error,
+        gamma,
+        v0,
+        k_a,
+        units: "simulation".into(),
+    };
+    let mut req = colony_theory::TheoryRequest::new(bulk, label);
+    req.speed = speed;
+    req.dk_dx = dk_dx;
+    req.x0 = x0;
+    if let Some(dx) = dx {
+        req.dx = dx;
+    }
+    req.depth = depth;
+    req.points = points;
+    let r = colony_theory::predict(&req).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let json = serde_json::to_string(&r).unwrap_or_default();
+    Ok((
+        json,
+        table_dict(py, &r.tables.main)?,
+        table_dict(py, &r.tables.delta)?,
+    ))
+}
+
 #[pymodule]
 fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -570,6 +649,7 @@ fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(n_frames, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(locate, m)?)?;
+    m.add_function(wrap_pyfunction!(theory_predict, m)?)?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("TrajectoryError", py.get_type::<TrajectoryError>())?;
     m.add("BlowUpError", py.get_type::<BlowUpError>())?;

@@ -136,3 +136,21 @@ def test_virial_and_energy():
     assert np.isclose(w[:, 0].sum(), pair[0], rtol=1e-9)
     assert p is not None and np.isfinite(p)
     assert np.isfinite(sim.potential_energy())
+
+
+def test_theory_predict():
+    # The bulk numbers of colony-theory's tests/predict.rs (--speed 3.0,0.1 σ·k_a).
+    k_a = 0.01
+    r = colony.theory.predict(-0.5, 0.6, 0.004, 1.0, k_a, p_h_error=0.05, rho_error=0.01,
+                              kappa_error=0.0004, speed=(3.0 * k_a, 0.1 * k_a))
+    s = (0.004 / (4 * 0.6)) ** 0.5 / k_a
+    assert math.isclose(r["dk_dx"]["value"], 3.0 + 0.5 * s, rel_tol=1e-12)
+    assert r["phase"]["phase"] == "II"
+    t = r["table"]
+    assert len(t["x_minus_x0"]) == 401 and np.all(np.isfinite(t["p_x"]))
+
+
+def test_progress_and_repr():
+    sim = small()
+    sim.run(20, progress=True)
+    assert "step=20" in repr(sim)
