@@ -171,6 +171,22 @@ fn vec1<T: numpy::Element + Copy>(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Ve
     Ok(a.as_array().iter().copied().collect())
 }
 
+/// The worker threads of every run. A run is driven from one of them, as `colony run`
+/// drives it from inside its pool: driven from outside, each parallel loop of a step
+/// would wait for a hand-over between threads (about 20% slower on small colonies).
+fn pool() -> &'static rayon::ThreadPool {
+    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        // RAYON_NUM_THREADS, else one thread per core: the CLI's default.
+        rayon::ThreadPoolBuilder::new().build().unwrap_or_else(|_| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap()
+        })
+    })
+}
+
 /// A simulation: its config (for run lengths and outputs) and the engine.
 #[pyclass(module = "colony._colony")]
 struct Engine {
@@ -331,13 +347,15 @@ impl Engine {
         self.generation += 1;
         let sim = &mut self.sim;
         py.detach(|| {
-            let (mut div, mut apo) = (0, 0);
-            for _ in 0..n {
-                let i = sim.step()?;
-                div += i.divisions as u64;
-                apo += i.apoptoses as u64;
-            }
-            Ok((div, apo))
+            pool().install(|| {
+                let (mut div, mut apo) = (0, 0);
+                for _ in 0..n {
+                    let i = sim.step()?;
+                    div += i.divisions as u64;
+                    apo += i.apoptoses as u64;
+                }
+                Ok((div, apo))
+            })
         })
         .map_err(to_py)
     }
@@ -383,7 +401,7 @@ impl Engine {
             )));
         }
         self.generation += 1;
-        let threads = rayon::current_num_threads();
+        let threads = pool().current_num_threads();
         let mut obs = PyObserver {
             check_every: check_every.max(1),
             callback: callback
@@ -395,32 +413,34 @@ impl Engine {
         };
         let sim = &mut self.sim;
         let start = sim.state().step;
-        let res = py.detach(|| -> Result<_, ColonyError> {
-            let mut measure = match cfg.measure {
-                Some(_) => Some(
-                    colony_measure::MeasureObserver::new(&cfg, sim, start, total)
+        let res = py.detach(|| {
+            pool().install(|| -> Result<_, ColonyError> {
+                let mut measure = match cfg.measure {
+                    Some(_) => Some(
+                        colony_measure::MeasureObserver::new(&cfg, sim, start, total)
+                            .map_err(|e| ColonyError::Config(e.to_string()))?,
+                    ),
+                    None => None,
+                };
+                let s = match measure.as_mut() {
+                    Some(m) => {
+                        let mut both = colony_measure::FanOut {
+                            first: &mut obs,
+                            second: m,
+                        };
+                        run::run(&cfg, sim, &out, total, resume, threads, &mut both)
+                    }
+                    None => run::run(&cfg, sim, &out, total, resume, threads, &mut obs),
+                };
+                let s = s?;
+                let files = match measure {
+                    Some(m) => m
+                        .finish(sim, &out)
                         .map_err(|e| ColonyError::Config(e.to_string()))?,
-                ),
-                None => None,
-            };
-            let s = match measure.as_mut() {
-                Some(m) => {
-                    let mut both = colony_measure::FanOut {
-                        first: &mut obs,
-                        second: m,
-                    };
-                    run::run(&cfg, sim, &out, total, resume, threads, &mut both)
-                }
-                None => run::run(&cfg, sim, &out, total, resume, threads, &mut obs),
-            };
-            let s = s?;
-            let files = match measure {
-                Some(m) => m
-                    .finish(sim, &out)
-                    .map_err(|e| ColonyError::Config(e.to_string()))?,
-                None => Vec::new(),
-            };
-            Ok((s, files))
+                    None => Vec::new(),
+                };
+                Ok((s, files))
+            })
         });
         if let Some(e) = obs.err {
             return Err(e);
@@ -542,31 +562,33 @@ fn analyze(
         return Err(ConfigError::new_err("stride = 0: at least 1"));
     }
     py.detach(|| {
-        let (dir, _) = colony_measure::trajectory::locate(&input).map_err(measure_err)?;
-        let out = match out {
-            Some(o) => o,
-            None => colony_measure::trajectory::default_out(&input).map_err(measure_err)?,
-        };
-        // The options as the CLI builds them: the run's [measure], else the defaults.
-        let cfg_path = dir.join(run::CONFIG);
-        let mut o = if cfg_path.exists() {
-            let cfg = Config::from_file(&cfg_path).map_err(to_py)?;
-            colony_measure::MeasureOptions::from_config(&cfg).map_err(measure_err)?
-        } else {
-            colony_measure::MeasureOptions::default()
-        };
-        o.plots = plots;
-        o.validate().map_err(measure_err)?;
-        let req = colony_measure::TrajectoryRequest {
-            from: start,
-            to: stop,
-            stride,
-            options: Some(o),
-            config: None,
-        };
-        let (_, files) =
-            colony_measure::analyze_and_write(&input, &req, Some(&out)).map_err(measure_err)?;
-        Ok((out, files))
+        pool().install(|| {
+            let (dir, _) = colony_measure::trajectory::locate(&input).map_err(measure_err)?;
+            let out = match out {
+                Some(o) => o,
+                None => colony_measure::trajectory::default_out(&input).map_err(measure_err)?,
+            };
+            // The options as the CLI builds them: the run's [measure], else the defaults.
+            let cfg_path = dir.join(run::CONFIG);
+            let mut o = if cfg_path.exists() {
+                let cfg = Config::from_file(&cfg_path).map_err(to_py)?;
+                colony_measure::MeasureOptions::from_config(&cfg).map_err(measure_err)?
+            } else {
+                colony_measure::MeasureOptions::default()
+            };
+            o.plots = plots;
+            o.validate().map_err(measure_err)?;
+            let req = colony_measure::TrajectoryRequest {
+                from: start,
+                to: stop,
+                stride,
+                options: Some(o),
+                config: None,
+            };
+            let (_, files) =
+                colony_measure::analyze_and_write(&input, &req, Some(&out)).map_err(measure_err)?;
+            Ok((out, files))
+        })
     })
 }
 
