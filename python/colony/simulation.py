@@ -148,9 +148,12 @@ def _progress_bar(total: int, initial: int):
 
 
 def _is_path(src: Any) -> bool:
+    """A path object, or a one-line string naming a file (or ending in .toml)."""
     if isinstance(src, os.PathLike):
         return True
-    return isinstance(src, str) and "\n" not in src and "=" not in src and len(src) < 4096
+    if not isinstance(src, str) or "\n" in src or len(src) > 4096:
+        return False
+    return src.endswith(".toml") or Path(src).is_file()
 
 
 def _config_text(config: Any) -> Optional[str]:
@@ -193,8 +196,15 @@ class Simulation:
     @classmethod
     def from_gsd(cls, file: PathLike, frame: int = -1, config: Any = None) -> "Simulation":
         """Continue from ``frame`` of a trajectory (negative counts from the end).
-        ``config`` (path, TOML text or dict) replaces the config stored in the file."""
-        return cls(_colony.Engine.from_gsd(str(file), frame, _config_text(config)))
+        ``config`` (path, TOML text or dict) replaces the config stored in the file.
+        A run directory stands for its trajectory.gsd and, as with ``colony run
+        --restart DIR``, its config.toml."""
+        p = Path(file)
+        if p.is_dir():
+            if config is None and (p / "config.toml").exists():
+                config = p / "config.toml"
+            p = p / "trajectory.gsd"
+        return cls(_colony.Engine.from_gsd(str(p), frame, _config_text(config)))
 
     # Scalars.
     @property

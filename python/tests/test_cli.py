@@ -137,5 +137,7 @@ def test_run_dir_refuses_a_foreign_directory(py_run):
 def test_from_gsd_frame_and_config(cli_run):
     sim = colony.Simulation.from_gsd(cli_run / "trajectory.gsd", frame=1)
     assert sim.step == 100
+    d = colony.Simulation.from_gsd(cli_run)
+    assert d.step == 400 and d.config == (cli_run / "config.toml").read_text()
     with pytest.raises(colony.TrajectoryError):
         colony.Simulation.from_gsd(cli_run / "trajectory.gsd", frame=99)
