@@ -18,8 +18,6 @@ numbers in `docs/figures/bulk-G22-eps2.json`, and looks at the last snapshot. Ab
     ("code", """import json, tempfile
 from pathlib import Path
 import numpy as np
-import matplotlib
-matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import colony
 
@@ -39,7 +37,7 @@ print("colony", colony.__version__)"""),
 }
 sim = colony.Simulation.from_dict(config)
 out = Path(tempfile.mkdtemp()) / "strip"
-summary = sim.run(out=out, progress=True)
+summary = sim.run(out=out)   # progress=True shows a tqdm bar
 print(summary["status"], sim.step, "steps,", sim.cells, "cells,", f"{summary['wall_time_s']:.1f} s")"""),
     ("code", """res = colony.analyze(out)          # the numbers of `colony analyze`
 ph = res["phases"]
@@ -66,7 +64,8 @@ ax[1].set(xlabel="x − x0 (σ)", ylabel="v (σ·k_a)")
 for a in ax:
     a.legend()
 fig.tight_layout()
-fig.savefig(figs / "strip-profiles.png", dpi=100)"""),
+fig.savefig(figs / "strip-profiles.png", dpi=100)
+plt.show()"""),
     ("code", """snap = sim.snapshot()
 fig, ax = plt.subplots(figsize=(6, 3))
 age = sim.step - snap.cells_birth_step[snap.cell_index]
@@ -75,6 +74,7 @@ ax.set_aspect("equal"); ax.set(xlabel="x (σ)", ylabel="y (σ)")
 fig.colorbar(sc, label="cell age (steps)")
 fig.tight_layout()
 fig.savefig(figs / "strip-snapshot.png", dpi=100)
+plt.show()
 try:
     import freud
     box, pts = snap.to_freud()

@@ -16,6 +16,14 @@ from .simulation import Simulation, StaleViewError, StateView
 from .snapshot import Snapshot
 from . import theory
 
+# Shown as colony.ConfigError in tracebacks (they are defined in the compiled module).
+for _cls in (ConfigError, TrajectoryError, BlowUpError):
+    try:
+        _cls.__module__ = "colony"
+    except (AttributeError, TypeError):
+        pass
+del _cls
+
 __all__ = [
     "Simulation",
     "StateView",
