@@ -210,7 +210,11 @@ fn bulk_files_are_read_through_serde() {
     let raw: serde_json::Value = serde_json::from_str(&text).unwrap();
     let p_h = raw["theory_input"]["p_h"].as_f64().unwrap();
     assert!(close(t.p_h, p_h, 1e-15) && t.kappa_error.is_some());
-    assert!(close(t.rho, raw["theory_input"]["rho"].as_f64().unwrap(), 1e-15));
+    assert!(close(
+        t.rho,
+        raw["theory_input"]["rho"].as_f64().unwrap(),
+        1e-15
+    ));
     assert_eq!(f.params_simulation_units.unwrap().g, Some(22.0));
     // Without the theory_input table: the measurement's fields, or what is missing.
     let f: colony_theory::BulkFile = serde_json::from_value(serde_json::json!({
