@@ -142,31 +142,6 @@ pub fn growth_loglog(title: &str, runs: &[(String, Vec<f64>, Vec<f64>)]) -> Line
     plot
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn plane_contour_is_a_straight_line() {
-        // z = x − 1.5: the zero contour is x = 1.5 across every row of cells.
-        let xs = [0.0, 1.0, 2.0, 3.0];
-        let ys = [0.0, 1.0, 2.0];
-        let z: Vec<Vec<f64>> = ys
-            .iter()
-            .map(|_| xs.iter().map(|x| x - 1.5).collect())
-            .collect();
-        let segs = marching_squares(&xs, &ys, &z, 0.0);
-        assert_eq!(segs.len(), 2);
-        for s in &segs {
-            for &(x, _) in s {
-                assert!((x - 1.5).abs() < 1e-12);
-            }
-        }
-        let z_nan = vec![vec![f64::NAN; 4]; 3];
-        assert!(marching_squares(&xs, &ys, &z_nan, 0.0).is_empty());
-    }
-}
-
 /// One measured series of a [`sweep_1d`] plot: label, x, y, error of y.
 pub type Measured1d = (String, Vec<f64>, Vec<f64>, Vec<f64>);
 /// A fitted curve of a [`sweep_1d`] plot: label, x, y.
@@ -201,4 +176,29 @@ pub fn sweep_1d(
         }
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_contour_is_a_straight_line() {
+        // z = x − 1.5: the zero contour is x = 1.5 across every row of cells.
+        let xs = [0.0, 1.0, 2.0, 3.0];
+        let ys = [0.0, 1.0, 2.0];
+        let z: Vec<Vec<f64>> = ys
+            .iter()
+            .map(|_| xs.iter().map(|x| x - 1.5).collect())
+            .collect();
+        let segs = marching_squares(&xs, &ys, &z, 0.0);
+        assert_eq!(segs.len(), 2);
+        for s in &segs {
+            for &(x, _) in s {
+                assert!((x - 1.5).abs() < 1e-12);
+            }
+        }
+        let z_nan = vec![vec![f64::NAN; 4]; 3];
+        assert!(marching_squares(&xs, &ys, &z_nan, 0.0).is_empty());
+    }
 }
