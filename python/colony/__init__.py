@@ -14,7 +14,7 @@ from ._colony import BlowUpError, ConfigError, TrajectoryError
 from .analysis import analyze, read_frame, n_frames
 from .simulation import Simulation, StaleViewError, StateView
 from .snapshot import Snapshot
-from . import theory
+from . import bulk, theory
 
 # Shown as colony.ConfigError in tracebacks (they are defined in the compiled module).
 for _cls in (ConfigError, TrajectoryError, BlowUpError):
@@ -36,5 +36,6 @@ __all__ = [
     "read_frame",
     "n_frames",
     "theory",
+    "bulk",
     "__version__",
 ]

@@ -80,3 +80,12 @@ def theory_predict(
     points: int = 401,
     label: str = "python",
 ) -> Tuple[str, Dict[str, np.ndarray], Dict[str, np.ndarray]]: ...
+
+def bulk_measure(
+    text: str,
+    g: list[float],
+    epsilon: list[float],
+    v0: list[float],
+    out: Optional[str],
+    threads: int,
+) -> list[str]: ...

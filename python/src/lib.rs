@@ -663,6 +663,75 @@ fn theory_predict<'py>(
     ))
 }
 
+/// `colony bulk` from Python: P_H, ρ_H, κ and λ of each (G, ε, v0) point of a bulk config
+/// (TOML text with an optional `[bulk]` table). Writes what the CLI writes into `out`
+/// (one directory per point when there are several) and returns each point's bulk.json.
+#[pyfunction]
+#[pyo3(signature = (text, g=Vec::new(), epsilon=Vec::new(), v0=Vec::new(), out=None, threads=1))]
+fn bulk_measure(
+    py: Python<'_>,
+    text: &str,
+    g: Vec<f64>,
+    epsilon: Vec<f64>,
+    v0: Vec<f64>,
+    out: Option<PathBuf>,
+    threads: usize,
+) -> PyResult<Vec<String>> {
+    use colony_bulk::{BulkError, BulkInput, PointSpec, report};
+    let err = |e: BulkError| match e {
+        BulkError::Core(c) => to_py(c),
+        other => ConfigError::new_err(other.to_string()),
+    };
+    let input = BulkInput::from_toml_str(text).map_err(err)?;
+    let specs = PointSpec::grid(&g, &epsilon, &v0);
+    // Every point is checked before any runs, as the CLI does.
+    for s in &specs {
+        let c = s.apply(&input.config);
+        input.options.validate(&c).map_err(err)?;
+        colony_bulk::options::fixed_area_config(&c, &input.options)
+            .params()
+            .map_err(to_py)?;
+    }
+    let threads = threads.max(1);
+    let t0 = std::time::Instant::now();
+    let points = py.detach(|| {
+        colony_bulk::measure_points(&input.config, &specs, &input.options, threads, &|_| {})
+    });
+    let tmp;
+    let out = match out {
+        Some(o) => o,
+        None => {
+            tmp = std::env::temp_dir().join(format!("colony-bulk-{}", std::process::id()));
+            tmp.clone()
+        }
+    };
+    let inv = report::Invocation {
+        command: "colony.bulk.measure (Python)".into(),
+        threads,
+        wall_s: t0.elapsed().as_secs_f64(),
+    };
+    let single = points.len() == 1;
+    let mut jsons = Vec::new();
+    for p in &points {
+        let dir = if single {
+            out.clone()
+        } else {
+            out.join(&p.label)
+        };
+        report::write_point(&dir, p, &input.options, &inv).map_err(err)?;
+        let f = dir.join("bulk.json");
+        jsons.push(
+            std::fs::read_to_string(&f).map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", f.display()))
+            })?,
+        );
+    }
+    if !single {
+        report::write_summary(&out, &points, &input.options, &inv).map_err(err)?;
+    }
+    Ok(jsons)
+}
+
 #[pymodule]
 fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -672,6 +741,7 @@ fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(locate, m)?)?;
     m.add_function(wrap_pyfunction!(theory_predict, m)?)?;
+    m.add_function(wrap_pyfunction!(bulk_measure, m)?)?;
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("TrajectoryError", py.get_type::<TrajectoryError>())?;
     m.add("BlowUpError", py.get_type::<BlowUpError>())?;
