@@ -62,7 +62,7 @@ ax[1].errorbar(-V["bin_centre"], V["value"], V["error"], fmt="o", ms=3, label="m
 ax[1].plot(t["x_minus_x0"], t["v"], ":", label="theory")  # tables: σ·k_a
 ax[1].set(xlabel="x − x0 (σ)", ylabel="v (σ·k_a)")
 for a in ax:
-    a.legend()
+    a.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)  # above the data
 fig.tight_layout()
 fig.savefig(figs / "strip-profiles.png", dpi=100)
 plt.show()"""),
