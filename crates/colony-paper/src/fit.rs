@@ -1,5 +1,5 @@
-//! Small least-squares fits for the claims: polynomials (weighted when errors are given)
-//! and power laws in log-log, each with parameter errors.
+//! The fits the claims use, on colony-stats' least squares: lines and quadratics
+//! (weighted when errors are given) and power laws in log-log, with parameter errors.
 
 /// Coefficients c[k] of Σ c_k x^k with standard errors.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,57 +16,51 @@ impl PolyFit {
     }
 }
 
-/// Fits a polynomial of `degree`; `yerr` (same length, > 0) weights the points. Errors are
-/// scaled by √(χ²/dof) when that exceeds 1 (scatter beyond the error bars), and always
-/// without weights. None with fewer points than parameters + 1 or a singular system.
+/// Fits a line (`degree` 1) or a quadratic (2) with colony-stats' least squares;
+/// `yerr` (same length, > 0) weights the points, whose errors are then scaled by
+/// √(χ²/dof) when that exceeds 1; without it they come from the residuals. Points with a
+/// non-finite value or error are left out. None with fewer points than parameters + 1, a
+/// singular system or another degree.
 pub fn poly(x: &[f64], y: &[f64], yerr: Option<&[f64]>, degree: usize) -> Option<PolyFit> {
     let m = degree + 1;
-    let pts: Vec<(f64, f64, f64)> = (0..x.len().min(y.len()))
-        .map(|i| (x[i], y[i], yerr.map_or(1.0, |e| e[i])))
-        .filter(|(a, b, e)| a.is_finite() && b.is_finite() && e.is_finite() && *e > 0.0)
+    let keep: Vec<usize> = (0..x.len().min(y.len()))
+        .filter(|&i| {
+            let e = yerr.map_or(1.0, |e| e[i]);
+            x[i].is_finite() && y[i].is_finite() && e.is_finite() && e > 0.0
+        })
         .collect();
-    if pts.len() < m + 1 {
+    if keep.len() < m + 1 {
         return None;
     }
-    let mut a = vec![vec![0.0; m]; m];
-    let mut b = vec![0.0; m];
-    for &(xi, yi, ei) in &pts {
-        let w = 1.0 / (ei * ei);
-        let pw: Vec<f64> = (0..m).map(|k| xi.powi(k as i32)).collect();
-        for r in 0..m {
-            b[r] += w * pw[r] * yi;
-            for c in 0..m {
-                a[r][c] += w * pw[r] * pw[c];
-            }
+    let px: Vec<f64> = keep.iter().map(|&i| x[i]).collect();
+    let py: Vec<f64> = keep.iter().map(|&i| y[i]).collect();
+    let pe: Option<Vec<f64>> = yerr.map(|e| keep.iter().map(|&i| e[i]).collect());
+    let err = |e: colony_stats::Estimate| e.error.unwrap_or(f64::NAN);
+    let (coef, errs, chi2, dof) = match degree {
+        1 => {
+            let f = match &pe {
+                Some(e) => colony_stats::fit::line_fit(&px, &py, &vec![0.0; px.len()], e)?,
+                None => colony_stats::fit::ols(&px, &py)?,
+            };
+            let (i, s) = (f.intercept(), f.slope());
+            (vec![i.value, s.value], vec![err(i), err(s)], f.chi2, f.dof)
         }
-    }
-    let inv = invert(&a)?;
-    let coef: Vec<f64> = (0..m)
-        .map(|r| (0..m).map(|c| inv[r][c] * b[c]).sum())
-        .collect();
-    let f = PolyFit {
-        coef,
-        err: Vec::new(),
-        chi2_dof: 0.0,
+        2 => {
+            let f = colony_stats::fit::quadratic_fit(&px, &py, pe.as_deref())?;
+            let c: Vec<_> = (0..3).map(|k| f.coefficient(k)).collect();
+            (
+                c.iter().map(|e| e.value).collect(),
+                c.into_iter().map(err).collect(),
+                f.chi2,
+                f.dof,
+            )
+        }
+        _ => return None,
     };
-    let chi2: f64 = pts
-        .iter()
-        .map(|&(xi, yi, ei)| ((yi - f.eval(xi)) / ei).powi(2))
-        .sum();
-    let dof = (pts.len() - m) as f64;
-    let chi2_dof = chi2 / dof;
-    let scale = if yerr.is_none() {
-        chi2_dof
-    } else {
-        chi2_dof.max(1.0)
-    };
-    let err = (0..m)
-        .map(|k| (inv[k][k] * scale).max(0.0).sqrt())
-        .collect();
     Some(PolyFit {
-        coef: f.coef,
-        err,
-        chi2_dof,
+        coef,
+        err: errs,
+        chi2_dof: chi2 / dof as f64,
     })
 }
 
@@ -80,42 +74,6 @@ pub fn power_law(x: &[f64], y: &[f64]) -> Option<(f64, f64)> {
         .unzip();
     let f = poly(&lx, &ly, None, 1)?;
     Some((f.coef[1], f.err[1]))
-}
-
-/// Gauss–Jordan inverse of a small symmetric matrix; None when singular.
-fn invert(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
-    let n = a.len();
-    let mut m: Vec<Vec<f64>> = a
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let mut row = r.clone();
-            row.extend((0..n).map(|j| if i == j { 1.0 } else { 0.0 }));
-            row
-        })
-        .collect();
-    for c in 0..n {
-        let p = (c..n).max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))?;
-        let scale = m.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
-        if m[p][c].abs() <= 1e-14 * scale.max(f64::MIN_POSITIVE) {
-            return None;
-        }
-        m.swap(c, p);
-        let d = m[c][c];
-        for v in &mut m[c] {
-            *v /= d;
-        }
-        let pivot = m[c].clone();
-        for (r, row) in m.iter_mut().enumerate() {
-            let f = row[c];
-            if r != c && f != 0.0 {
-                for (x, p) in row.iter_mut().zip(&pivot) {
-                    *x -= f * p;
-                }
-            }
-        }
-    }
-    Some(m.into_iter().map(|r| r[n..].to_vec()).collect())
 }
 
 /// Weighted mean of values with errors: (mean, error).
