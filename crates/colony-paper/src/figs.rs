@@ -304,6 +304,14 @@ fn mean_in(t: &[f64], v: &[f64], w: [f64; 2]) -> Option<f64> {
     (!s.is_empty()).then(|| s.iter().sum::<f64>() / s.len() as f64)
 }
 
+/// Linear interpolation of (x, y) at `at`, x increasing; None outside.
+fn interp(x: &[f64], y: &[f64], at: f64) -> Option<f64> {
+    let i = x.windows(2).position(|w| w[0] <= at && at <= w[1])?;
+    let (x0, x1) = (x[i], x[i + 1]);
+    let f = if x1 > x0 { (at - x0) / (x1 - x0) } else { 0.0 };
+    Some(y[i] + f * (y[i + 1] - y[i]))
+}
+
 fn xs(p: &[[f64; 3]]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (
         p.iter().map(|r| r[0]).collect(),
@@ -1096,9 +1104,13 @@ pub fn all() -> Vec<Figure> {
         },
         Figure {
             id: "4",
-            title: "Fig. 4: motile strips (the motile-theory overlay of 4b not yet implemented)",
+            title: "Fig. 4: motile strips",
             paper: "Polarization peaks at the edge; pressure follows the motile theory; the tension T is quadratic in v0 and linear in G.",
             claims: &[
+                (
+                    "motile_theory_profile",
+                    "P_x follows the motile theory (χ²/bin < 2)",
+                ),
                 ("T_quadratic_v0", "T quadratic in v0"),
                 ("T_linear_G", "T linear in G"),
             ],
@@ -1216,6 +1228,16 @@ fn fig5_v0(s: Scale) -> Vec<f64> {
     }
 }
 
+/// Fig. 5b: bulk P_H, ρ, κ of the G* = 11.4 strips (three v0 at test and quick, every v0 at
+/// full); Fig. 4b's motile theory uses the same runs.
+fn fig5_bulk_v0(s: Scale) -> Vec<f64> {
+    match s {
+        Scale::Test => vec![0.0, 30.0, 60.0],
+        Scale::Quick => vec![0.0, 40.0, 80.0],
+        Scale::Full => fig5_v0(s),
+    }
+}
+
 fn fig5_groups(s: Scale) -> Vec<Group> {
     let mut p = Vec::new();
     for g in [11.4, 8.6] {
@@ -1223,13 +1245,7 @@ fn fig5_groups(s: Scale) -> Vec<Group> {
             p.push((g, 1.0, v));
         }
     }
-    // Fig. 5b: bulk P_H, ρ, κ of the G* = 11.4 strips (three v0 at test and quick, every v0 at full).
-    let vb: Vec<f64> = match s {
-        Scale::Test => vec![0.0, 30.0, 60.0],
-        Scale::Quick => vec![0.0, 40.0, 80.0],
-        Scale::Full => fig5_v0(s),
-    };
-    let b: Vec<(f64, f64, f64)> = vb.iter().map(|&v| (11.4, 1.0, v)).collect();
+    let b: Vec<(f64, f64, f64)> = fig5_bulk_v0(s).iter().map(|&v| (11.4, 1.0, v)).collect();
     vec![
         strip_group("strips", s, pts(&p)),
         bulk_group("bulk", s, pts(&b), false),
@@ -1699,7 +1715,90 @@ fn fig4_groups(s: Scale) -> Vec<Group> {
             p.push((g, 1.0, fig4_v0_for_g(s)));
         }
     }
-    vec![strip_group("strips", s, pts(&p))]
+    // The motile theory of Fig. 4b needs the bulk numbers: Fig. 5b's bulk runs (shared).
+    let b: Vec<(f64, f64, f64)> = fig5_bulk_v0(s).iter().map(|&v| (11.4, 1.0, v)).collect();
+    vec![
+        strip_group("strips", s, pts(&p)),
+        bulk_group("bulk", s, pts(&b), false),
+    ]
+}
+
+/// The motile-front theory (MODEL.md's motile strip) of one strip from its bulk run: F and
+/// λm fitted to the measured polarization, Δk·Δx from the measured speed, P_x over the
+/// distance d from the front. Returns (d, P_x, note).
+fn motile_theory(strip: &Run, bulk: &Run, win0: f64) -> Result<(Vec<f64>, Vec<f64>, String)> {
+    use colony_theory::predict::Profile;
+    use colony_theory::{Geometry, MeasuredRun, MeasuredX0, TheoryRequest, predict};
+    let bf: colony_theory::BulkFile = serde_json::from_value(bulk.bulk()?)
+        .map_err(|e| PaperError::dir(&bulk.dir, format!("bulk.json: {e}")))?;
+    let input = bf
+        .theory_input()
+        .map_err(|e| PaperError::dir(&bulk.dir, e))?;
+    let k_a = input.k_a;
+    // Strip profiles are over the distance d from the front (positive inside): u = −d.
+    let front = |file: &str| -> Result<Profile> {
+        let rows = strip.profile(file)?;
+        let mut p = Profile::default();
+        for r in rows.iter().rev() {
+            p.u.push(-r[0]);
+            p.value.push(r[1]);
+            p.error.push(r[2]);
+        }
+        Ok(p)
+    };
+    let speed = strip
+        .estimate(&["speed", "value"])?
+        .map(|(v, e)| (v * k_a, e * k_a));
+    let x0 = {
+        let s = strip.series()?;
+        match (s.col("t"), s.col("half_width")) {
+            (Some(t), Some(h)) => mean_in(&t, &h, [win0, f64::INFINITY]),
+            _ => None,
+        }
+    };
+    let mut req = TheoryRequest::new(input, strip.name.clone());
+    req.measured = Some(MeasuredRun {
+        geometry: Geometry::Strip,
+        speed,
+        x0: x0.map(|value| MeasuredX0 {
+            value,
+            how: "mean half width after the start-up transient".into(),
+        }),
+        p_x: Some(front("front_P_x.csv")?),
+        v: None,
+        polarization: Some(front("front_polarization.csv")?),
+    });
+    let rep = predict(&req)?;
+    let m = rep.motility.as_ref().ok_or_else(|| {
+        PaperError::dir(
+            &strip.dir,
+            format!(
+                "the polarization fit gave no motility: {}",
+                rep.notes.join("; ")
+            ),
+        )
+    })?;
+    let t = &rep.tables.main;
+    // Increasing d (the table runs from inside out to the front).
+    let mut rows: Vec<(f64, f64)> = t
+        .x_minus_x0
+        .iter()
+        .zip(&t.p_x)
+        .map(|(u, p)| (-u, *p))
+        .collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (d, px): (Vec<f64>, Vec<f64>) = rows.into_iter().unzip();
+    let note = format!(
+        "F = {:.3} ± {:.3} ε/σ³, λm = {:.2} ± {:.2} σ, T = {:.3} ± {:.3} ε/σ² (polarization fit χ²/dof {:.2})",
+        m.f.value,
+        m.f.error.unwrap_or(f64::NAN),
+        m.lambda_m.value,
+        m.lambda_m.error.unwrap_or(f64::NAN),
+        m.t.value,
+        m.t.error.unwrap_or(f64::NAN),
+        m.chi2_reduced
+    );
+    Ok((d, px, note))
 }
 
 fn fig4_eval(e: &mut Eval) -> Result<()> {
@@ -1709,11 +1808,19 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
         .x_label("distance from the front, positive inside [σ]")
         .y_label("polarization ⟨p·n⟩");
     let mut pres = LinePlot::new(
-        "Fig. 4b: pressure P_x of motile strips (motile theory overlay not yet implemented)",
+        "Fig. 4b: pressure P_x of motile strips (solid) and the motile theory (dashed)",
     )
     .x_label("distance from the front, positive inside [σ]")
     .y_label("P_x [ε/σ²]")
     .hline(0.0, None);
+    let win0 = strip_size(e.scale).win0;
+    let bulk_names: Vec<String> = e
+        .group("bulk")?
+        .points
+        .iter()
+        .map(|p| p.name.clone())
+        .collect();
+    let mut chi = (0.0, 0usize);
     let (mut tv, mut tg) = (Vec::new(), Vec::new());
     let mut k = 0;
     for p in &points {
@@ -1733,11 +1840,38 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
                         .color(c),
                 );
                 let (x, y, er) = xs(&run.profile("front_P_x.csv")?);
+                let depth = x.iter().copied().fold(0.0, f64::max);
                 pres = pres.series(
-                    Series::new(format!("v0* = {}", vp(p)), x, y)
-                        .band(er)
+                    Series::new(format!("v0* = {}", vp(p)), x.clone(), y.clone())
+                        .band(er.clone())
                         .color(c),
                 );
+                if bulk_names.contains(&p.name) {
+                    match motile_theory(&run, &e.run("bulk", &p.name)?, win0) {
+                        Ok((d, px, note)) => {
+                            // χ² per bin of the measured P_x about the theory (linear
+                            // interpolation on its fine grid).
+                            for ((xi, yi), ei) in x.iter().zip(&y).zip(&er) {
+                                if let (true, Some(t)) = (*ei > 0.0, interp(&d, &px, *xi)) {
+                                    chi.0 += ((yi - t) / ei).powi(2);
+                                    chi.1 += 1;
+                                }
+                            }
+                            // The theory only over the measured depth.
+                            let (d, px): (Vec<f64>, Vec<f64>) =
+                                d.into_iter().zip(px).filter(|(d, _)| *d <= depth).unzip();
+                            pres = pres
+                                .series(Series::new("", d, px).style(LineStyle::Dashed).color(c));
+                            e.note(format!(
+                                "Fig. 4b, v0* = {}: motile theory with {note}",
+                                vp(p)
+                            ));
+                        }
+                        Err(err) => {
+                            e.note(format!("Fig. 4b, v0* = {}: no motile theory: {err}", vp(p)))
+                        }
+                    }
+                }
                 k += 1;
             }
         }
@@ -1751,6 +1885,15 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
         pol.save_png(e.plot_path("fig4a_polarization.png"))?;
         pres.save_png(e.plot_path("fig4b_pressure.png"))?;
     }
+    let mean = (chi.1 > 0).then(|| chi.0 / chi.1 as f64);
+    e.claim(
+        "motile_theory_profile",
+        "χ² per bin of measured P_x about the motile theory (G* = 11.4, motile points with bulk runs)",
+        mean,
+        // The spread of χ²/n itself when the theory holds: √(2/n).
+        mean.map(|_| (2.0 / chi.1.max(1) as f64).sqrt()),
+        Target::Below(2.0),
+    );
     // Friction and motility parts of the traction balance at the largest v0.
     if let Some(p) = points.iter().rfind(|p| (gp(p) - 11.4).abs() < 1e-9) {
         let run = e.run("strips", &p.name)?;
