@@ -14,7 +14,8 @@ from ._colony import BlowUpError, ConfigError, TrajectoryError
 from .analysis import analyze, read_frame, n_frames
 from .simulation import Simulation, StaleViewError, StateView
 from .snapshot import Snapshot
-from . import bulk, theory
+from .operations import Callback
+from . import bulk, measure, theory, write
 
 # Shown as colony.ConfigError in tracebacks (they are defined in the compiled module).
 for _cls in (ConfigError, TrajectoryError, BlowUpError):
@@ -28,6 +29,9 @@ __all__ = [
     "Simulation",
     "StateView",
     "Snapshot",
+    "Callback",
+    "write",
+    "measure",
     "StaleViewError",
     "ConfigError",
     "TrajectoryError",

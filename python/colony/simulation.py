@@ -10,6 +10,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Union
 import numpy as np
 
 from . import _colony, _toml
+from .operations import Operations
 from .snapshot import Snapshot
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -33,32 +34,47 @@ class StateView:
     """Read-only numpy arrays of the current state, valid until the simulation steps.
 
     Like HOOMD's local snapshots, a view raises :class:`StaleViewError` once the
-    simulation has run or its state was set. The arrays are read-only *copies* taken
-    on first access (the engine reorders and reallocates its storage while stepping,
-    so borrowing it would leave dangling views); an array already taken stays readable
-    after a run but no longer describes the simulation. Rows are in storage order,
-    which changes between steps: use ``particle_id`` and ``cell_id`` to follow them.
+    simulation has run or its state was set. Positions, velocities, ids, cell indices
+    and polarities are *zero-copy* views of the engine's storage (read-only: numpy
+    refuses to make them writeable). An array already taken stays valid memory after a
+    run: before the engine changes storage that a live array still borrows, it hands
+    that storage over to the array and continues on an identical copy (one copy, only
+    then; the run's bits are unchanged), so the array keeps showing the state it was
+    taken from. Force parts and ``cell_id`` are computed on request (copies: the
+    engine stores only force sums). Rows are in storage order, which changes between
+    steps: use ``particle_id`` and ``cell_id`` to follow them.
     """
 
     def __init__(self, sim: "Simulation"):
         self._sim = sim
         self._gen = sim._e.generation
         self._d: Optional[Dict[str, Any]] = None
+        self._forces: Optional[Dict[str, Any]] = None
+        self._cell_id: Optional[np.ndarray] = None
 
     @property
     def valid(self) -> bool:
         """Whether the simulation has not changed since this view was made."""
         return self._sim._e.generation == self._gen
 
-    def _data(self) -> Dict[str, Any]:
+    def _check(self) -> None:
         if not self.valid:
             raise StaleViewError(
                 "this state view was taken before the simulation stepped or was edited: "
                 "take a new one with sim.state (or keep sim.snapshot() copies)"
             )
+
+    def _data(self) -> Dict[str, Any]:
+        self._check()
         if self._d is None:
-            self._d = _readonly(self._sim._e.arrays())
+            self._d = self._sim._e.views()
         return self._d
+
+    def _release(self) -> None:
+        """Drops this view's references (the simulation is about to change)."""
+        self._d = None
+        self._forces = None
+        self._cell_id = None
 
     # Particles.
     @property
@@ -78,8 +94,13 @@ class StateView:
 
     @property
     def cell_id(self) -> np.ndarray:
-        """(N,) stable id of each particle's cell."""
-        return self._data()["cell_id"]
+        """(N,) stable id of each particle's cell (computed: a copy)."""
+        d = self._data()
+        if self._cell_id is None:
+            c = d["cells_id"][d["cell_index"]]
+            c.flags.writeable = False
+            self._cell_id = c
+        return self._cell_id
 
     @property
     def cell_index(self) -> np.ndarray:
@@ -114,8 +135,12 @@ class StateView:
     @property
     def forces(self) -> Dict[str, np.ndarray]:
         """(N, 2) force parts per particle: conservative, dissipative, random (pair
-        forces, Newton's third law applied), friction, noise, motility, extra."""
-        return self._data()["forces"]
+        forces, Newton's third law applied), friction, noise, motility, extra. Computed
+        from the current state on first access (copies)."""
+        self._check()
+        if self._forces is None:
+            self._forces = _readonly(self._sim._e.forces())
+        return self._forces
 
     @property
     def force_conservative(self) -> np.ndarray:
@@ -177,6 +202,15 @@ class Simulation:
     def __init__(self, engine: "_colony.Engine"):
         self._e = engine
         self._view: Optional[StateView] = None
+        #: Attached writers, measurements and callbacks (see :mod:`colony.operations`).
+        self.operations = Operations(self)
+
+    def _changing(self) -> None:
+        """Before the state changes: the current view lets go of its arrays, so that the
+        engine copies storage only for arrays the user still holds."""
+        if self._view is not None:
+            self._view._release()
+            self._view = None
 
     # Construction.
     @classmethod
@@ -263,6 +297,11 @@ class Simulation:
         state is then the consistent state after a completed step and ``run`` can be
         called again to continue.
 
+        Attached :attr:`operations` run at their triggers: GSD frames, table rows and
+        measurements inside the engine's loop, :class:`colony.Callback` actions between
+        chunks of steps (``action(sim)`` with valid state views). A measurement that
+        reaches its stop step writes its files when ``run`` returns.
+
         With ``out``, the run writes a run directory exactly as ``colony run --out``
         does (trajectory.gsd every ``every`` steps, default output.trajectory_every;
         timeseries.csv; summary.json; the [measure] measurements in analysis/), and
@@ -280,6 +319,12 @@ class Simulation:
             raise ValueError("callback_every must be at least 1 when a callback is given")
         if steps == 0:
             return None
+        if out is not None and len(self.operations):
+            raise ValueError(
+                "run(out=...) writes its own run directory: remove the attached operations "
+                "first (sim.operations.clear()), or run without out="
+            )
+        self._changing()
         bar = _progress_bar(start + steps, start) if progress else None
         try:
             if out is not None:
@@ -299,21 +344,35 @@ class Simulation:
                 return json.loads(summary)
             end = start + steps
             chunk = max(1, check_every)
+            actions = self.operations.callbacks
             while self.step < end:
                 n = min(chunk, end - self.step)
                 if callback is not None:
                     to_cb = callback_every - self.step % callback_every
                     n = min(n, to_cb)
+                for a in actions:
+                    n = min(n, a.trigger - self.step % a.trigger)
                 # Python checks for Ctrl-C when control comes back between chunks.
                 self._e.advance(n)
                 if bar is not None:
                     bar.update(n)
                 if callback is not None and self.step % callback_every == 0:
                     callback(Snapshot(self._e.arrays()))
+                for a in actions:
+                    if self.step % a.trigger == 0:
+                        a.action(self)
+                        self._changing()
+            self._finish_due()
             return None
         finally:
             if bar is not None:
                 bar.close()
+
+    def _finish_due(self) -> None:
+        done = dict(self._e.finish_due())
+        for op in self.operations:
+            if op._id in done:
+                op._finished([str(f) for f in done[op._id]])
 
     # State.
     @property
@@ -335,6 +394,7 @@ class Simulation:
         """Replace the state with a (possibly edited) snapshot. The engine checks it
         (lengths, cell/particle cross references, the box) and keeps the old state
         when it is refused (:class:`colony.ConfigError`). Forces are recomputed."""
+        self._changing()
         self._e.set_state(snap._engine_dict())
 
     # Measurements of the current state.
@@ -352,3 +412,27 @@ class Simulation:
     def virial(self):
         """(pair virial [xx, xy, yx, yy], pressure or None for open boxes)."""
         return self._e.virial()
+
+    def shape(
+        self, *, radius: float = 1.8, angle: float = 90.0, link: float = 1.8, row: float = 1.0
+    ) -> Dict[str, Any]:
+        """Boundary, fronts, radius and clusters of the current state, with the
+        definitions and defaults of ``colony analyze``:
+
+        - ``boundary_particles`` (N,) and ``boundary_cells`` (C,) bool arrays: a particle
+          whose neighbours within ``radius`` σ leave an empty sector wider than ``angle``
+          degrees; a cell with such a particle. ``n_boundary_cells`` counts them.
+        - ``r0``: mean distance of boundary cells from the centre of mass (2D colonies).
+        - ``x0_left``, ``x0_right``, ``half_width``: strip fronts, the outermost particle
+          on each side per row of height ``row`` σ, averaged over rows (None without a
+          periodic y axis).
+        - ``n_clusters``, ``largest_cluster_fraction``, ``cluster_label`` (C,): clusters
+          of particles closer than ``link`` σ (labels by decreasing size).
+        """
+        return self._e.shape(radius, angle, link, row)
+
+    def local_pressure(self, radius: float = 2.5) -> np.ndarray:
+        """(N,) local pressure about each particle: −½ tr of the stress of the disk of
+        ``radius`` σ around it (pair virial with the random forces, kinetic part about
+        the disk's mean velocity), as the snapshot plots of ``colony analyze``."""
+        return self._e.local_pressure(radius)

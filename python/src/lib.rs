@@ -15,6 +15,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
 
+mod ops;
+mod views;
+
 create_exception!(
     _colony,
     ConfigError,
@@ -194,9 +197,38 @@ struct Engine {
     sim: Simulation,
     /// Bumped whenever the state may have changed (steps, edits): views check it.
     generation: u64,
+    /// The guard of the zero-copy views of the current storage.
+    views: views::Views,
+    /// Attached writers and measurements, in attachment order.
+    ops: Vec<ops::Op>,
+    next_op: u64,
+}
+
+impl Drop for Engine {
+    fn drop(&mut self) {
+        // Live zero-copy views keep the storage they borrow.
+        Python::attach(|py| self.views.release(py, &mut self.sim));
+    }
+}
+
+/// `cfg` with its `[measure]` table replaced by `measure` (TOML text of the table's
+/// keys), checked as a whole config.
+fn with_measure(cfg: &Config, measure: &str) -> Result<Config, ColonyError> {
+    let mut doc: toml::Table = toml::from_str(&cfg.to_toml_string())
+        .map_err(|e| ColonyError::Config(format!("the config: {e}")))?;
+    let m: toml::Table =
+        toml::from_str(measure).map_err(|e| ColonyError::Config(format!("measure: {e}")))?;
+    doc.insert("measure".into(), toml::Value::Table(m));
+    let text = toml::to_string(&doc).map_err(|e| ColonyError::Config(e.to_string()))?;
+    Config::from_toml_str(&text)
 }
 
 impl Engine {
+    fn take_id(&mut self) -> u64 {
+        self.next_op += 1;
+        self.next_op
+    }
+
     fn new(cfg: Config, state: Option<colony_core::State>) -> Result<Self, ColonyError> {
         let p = cfg.params()?;
         cfg.total_steps()?;
@@ -218,6 +250,9 @@ impl Engine {
             cfg,
             sim,
             generation: 0,
+            views: views::Views::default(),
+            ops: Vec::new(),
+            next_op: 0,
         })
     }
 }
@@ -344,20 +379,210 @@ impl Engine {
     /// `n` steps without the GIL. Stops at the first error; the state is then the one
     /// after the last complete step.
     fn advance(&mut self, py: Python<'_>, n: u64) -> PyResult<(u64, u64)> {
+        self.views.release(py, &mut self.sim);
         self.generation += 1;
-        let sim = &mut self.sim;
+        let (sim, ops) = (&mut self.sim, &mut self.ops);
         py.detach(|| {
             pool().install(|| {
                 let (mut div, mut apo) = (0, 0);
+                if !ops.is_empty() {
+                    ops::fire(ops, sim, true)?;
+                }
                 for _ in 0..n {
+                    if !ops.is_empty() {
+                        let next = sim.state().step + 1;
+                        sim.set_want_virial(ops.iter().any(|o| o.wants_virial(next)));
+                    }
                     let i = sim.step()?;
                     div += i.divisions as u64;
                     apo += i.apoptoses as u64;
+                    if !ops.is_empty() {
+                        ops::fire(ops, sim, false)?;
+                    }
                 }
                 Ok((div, apo))
             })
         })
         .map_err(to_py)
+    }
+
+    /// Attaches a GSD writer (frames every `every` steps, the first at the next run's
+    /// start when due); `mode` "x" refuses an existing file, "w" replaces it, "a"
+    /// appends. Returns the op's id.
+    fn attach_gsd(&mut self, path: PathBuf, every: u64, mode: &str) -> PyResult<u64> {
+        let id = self.take_id();
+        self.ops
+            .push(ops::Op::gsd(id, path, every, mode, &self.cfg).map_err(to_py)?);
+        Ok(id)
+    }
+
+    /// Attaches a time-series table (the columns of timeseries.csv) every `every` steps.
+    fn attach_table(&mut self, path: PathBuf, every: u64, mode: &str) -> PyResult<u64> {
+        let id = self.take_id();
+        self.ops
+            .push(ops::Op::table(id, path, every, mode).map_err(to_py)?);
+        Ok(id)
+    }
+
+    /// Attaches the in-run measurements from now to step `stop`, with `measure` (TOML
+    /// text of a `[measure]` table) replacing the config's; they write `out/analysis/`
+    /// when finished.
+    #[pyo3(signature = (out, stop, measure=None))]
+    fn attach_measure(
+        &mut self,
+        py: Python<'_>,
+        out: PathBuf,
+        stop: u64,
+        measure: Option<&str>,
+    ) -> PyResult<u64> {
+        let cfg = match measure {
+            Some(m) => with_measure(&self.cfg, m).map_err(to_py)?,
+            None => self.cfg.clone(),
+        };
+        self.views.release(py, &mut self.sim);
+        self.sim.prepare().map_err(to_py)?;
+        let id = self.take_id();
+        self.ops
+            .push(ops::Op::measure(id, out, &cfg, &self.sim, stop).map_err(to_py)?);
+        Ok(id)
+    }
+
+    /// Finishes and removes op `id`; returns the files it wrote.
+    fn detach(&mut self, py: Python<'_>, id: u64) -> PyResult<Vec<PathBuf>> {
+        let Some(k) = self.ops.iter().position(|o| o.id == id) else {
+            return Ok(Vec::new());
+        };
+        self.views.release(py, &mut self.sim);
+        let mut op = self.ops.remove(k);
+        op.finish(&mut self.sim).map_err(to_py)
+    }
+
+    /// Finishes the measurements that reached their stop step (they stay attached,
+    /// idle); returns (id, files) of each.
+    fn finish_due(&mut self, py: Python<'_>) -> PyResult<Vec<(u64, Vec<PathBuf>)>> {
+        let step = self.sim.state().step;
+        let mut done = Vec::new();
+        for k in 0..self.ops.len() {
+            if self.ops[k].measure_done(step) {
+                self.views.release(py, &mut self.sim);
+                let files = self.ops[k].finish(&mut self.sim).map_err(to_py)?;
+                done.push((self.ops[k].id, files));
+            }
+        }
+        Ok(done)
+    }
+
+    /// Ids of the attached ops.
+    #[getter]
+    fn attached(&self) -> Vec<u64> {
+        self.ops.iter().map(|o| o.id).collect()
+    }
+
+    /// Zero-copy read-only arrays of the state storage (forces brought up to date
+    /// first), valid memory for as long as they live; see `views.rs`.
+    fn views<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.views.release(py, &mut self.sim);
+        self.sim.prepare().map_err(to_py)?;
+        let d = self.views.arrays(py, &self.sim)?;
+        d.set_item(
+            "box",
+            (self.sim.state().sim_box.l[0], self.sim.state().sim_box.l[1]),
+        )?;
+        d.set_item("step", self.sim.state().step)?;
+        d.set_item("generation", self.generation)?;
+        Ok(d)
+    }
+
+    /// Boundary, fronts, radius and clusters of the current state, with the definitions
+    /// of `colony analyze` (MODEL.md): boundary particles leave an empty sector wider than
+    /// `angle` degrees among their neighbours within `radius`; a cell is on the boundary
+    /// when one of its particles is; r0 is the mean distance of boundary cells from the
+    /// centre of mass; strip fronts are the outermost particles per row of height `row`;
+    /// clusters link particles closer than `link`.
+    #[pyo3(signature = (radius=1.8, angle=90.0, link=1.8, row=1.0))]
+    fn shape<'py>(
+        &mut self,
+        py: Python<'py>,
+        radius: f64,
+        angle: f64,
+        link: f64,
+        row: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        for (name, v) in [("radius", radius), ("link", link), ("row", row)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ConfigError::new_err(format!(
+                    "{name} = {v}: a length > 0 (σ)"
+                )));
+            }
+        }
+        if !(angle > 0.0 && angle < 360.0) {
+            return Err(ConfigError::new_err(format!(
+                "angle = {angle}: degrees in (0, 360)"
+            )));
+        }
+        self.views.release(py, &mut self.sim);
+        self.sim.prepare().map_err(to_py)?;
+        let s = colony_measure::Sample::from_sim(&self.sim, colony_measure::Needs::NONE);
+        use colony_measure::shape;
+        let bp = shape::boundary_particles(&s, radius, angle);
+        let bc = shape::boundary_cells(&s, radius, angle);
+        let d = PyDict::new(py);
+        d.set_item("boundary_particles", PyArray1::from_vec(py, bp))?;
+        d.set_item("n_boundary_cells", bc.iter().filter(|b| **b).count())?;
+        d.set_item("r0", shape::colony_radius(&s, &bc))?;
+        d.set_item("boundary_cells", PyArray1::from_vec(py, bc))?;
+        match shape::strip_fronts(&s, row) {
+            Some(f) => {
+                d.set_item("x0_left", f.left)?;
+                d.set_item("x0_right", f.right)?;
+                d.set_item("half_width", f.half_width())?;
+            }
+            None => {
+                for k in ["x0_left", "x0_right", "half_width"] {
+                    d.set_item(k, py.None())?;
+                }
+            }
+        }
+        let c = shape::clusters(&s, link);
+        d.set_item("n_clusters", c.n_clusters)?;
+        d.set_item("largest_cluster_fraction", c.largest_fraction)?;
+        d.set_item("cluster_label", PyArray1::from_vec(py, c.cell_label))?;
+        Ok(d)
+    }
+
+    /// Per-particle local pressure: −½ tr of the stress in the disk of `radius` about
+    /// each particle (pair virial and kinetic part about the disk's mean velocity).
+    fn local_pressure<'py>(
+        &mut self,
+        py: Python<'py>,
+        radius: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(ConfigError::new_err(format!(
+                "radius = {radius}: a length > 0 (σ)"
+            )));
+        }
+        self.views.release(py, &mut self.sim);
+        self.sim.prepare().map_err(to_py)?;
+        let needs = colony_measure::Needs {
+            virial: true,
+            pairs: false,
+            noise: true,
+        };
+        let s = colony_measure::Sample::from_sim(&self.sim, needs);
+        let w = s.virial.clone().unwrap_or_default();
+        let mass = self.sim.params().mass;
+        let p = py.detach(|| {
+            pool().install(|| colony_measure::analysis::local_pressure(&s, &w, radius, mass))
+        });
+        Ok(PyArray1::from_vec(py, p))
+    }
+
+    /// The force parts per particle (copies: the engine stores only their sums).
+    fn forces<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.views.release(py, &mut self.sim);
+        self.sim.prepare().map_err(to_py)?;
+        force_dict(py, &self.sim)
     }
 
     /// `colony_core::run::run` to `total` steps into `out`, as `colony run` does (same
@@ -400,6 +625,12 @@ impl Engine {
                 self.sim.state().step
             )));
         }
+        if !self.ops.is_empty() {
+            return Err(ConfigError::new_err(
+                "run(out=...) writes its own run directory: detach the attached writers and measurements first (or run without out=)",
+            ));
+        }
+        self.views.release(py, &mut self.sim);
         self.generation += 1;
         let threads = pool().current_num_threads();
         let mut obs = PyObserver {
@@ -451,6 +682,7 @@ impl Engine {
 
     /// Copies of every state array, with forces brought up to date first.
     fn arrays<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.views.release(py, &mut self.sim);
         self.sim.prepare().map_err(to_py)?;
         let d = state_dict(py, self.sim.state())?;
         d.set_item("forces", force_dict(py, &self.sim)?)?;
@@ -460,7 +692,7 @@ impl Engine {
 
     /// Replaces the state with the arrays of `d` (the keys of `arrays()`); checked, and
     /// undone when inconsistent.
-    fn set_state(&mut self, d: &Bound<'_, PyDict>) -> PyResult<()> {
+    fn set_state(&mut self, py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<()> {
         let pos = rows2(d, "position")?;
         let vel = rows2(d, "velocity")?;
         let n = pos.len();
@@ -485,6 +717,7 @@ impl Engine {
         let next_c = scalar(d, "next_cell_id")?;
         let max_p = particles.id.iter().max().map_or(0, |m| m + 1);
         let max_c = cells.id.iter().max().map_or(0, |m| m + 1);
+        self.views.release(py, &mut self.sim);
         self.generation += 1;
         self.sim
             .edit_state(|st| {
@@ -499,12 +732,14 @@ impl Engine {
 
     /// Per-particle pair virial W_i = ½ Σ_j r_ij ⊗ F_ij, (N, 4) as [xx, xy, yx, yy].
     fn per_particle_virial<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.views.release(py, &mut self.sim);
         self.sim.prepare().map_err(to_py)?;
         let w = self.sim.per_particle_virial();
         arr2(py, w.into_iter().flatten().collect(), 4)
     }
 
-    fn potential_energy(&mut self) -> PyResult<f64> {
+    fn potential_energy(&mut self, py: Python<'_>) -> PyResult<f64> {
+        self.views.release(py, &mut self.sim);
         self.sim.prepare().map_err(to_py)?;
         Ok(self.sim.potential_energy())
     }
@@ -515,7 +750,8 @@ impl Engine {
 
     /// Pair virial of the current forces [xx, xy, yx, yy] and the pressure (periodic
     /// boxes) or None.
-    fn virial(&mut self) -> PyResult<([f64; 4], Option<f64>)> {
+    fn virial(&mut self, py: Python<'_>) -> PyResult<([f64; 4], Option<f64>)> {
+        self.views.release(py, &mut self.sim);
         self.sim.prepare().map_err(to_py)?;
         let v = self.sim.compute_virial();
         let p = self.sim.state().sim_box.area().map(|a| v.pressure(a));
@@ -612,7 +848,7 @@ fn table_dict<'py>(
 /// `colony_theory::predict` on bulk numbers in simulation units: the theory.json
 /// document (as JSON) and the main and delta-strip profile tables.
 #[pyfunction]
-#[pyo3(signature = (p_h, rho, kappa, gamma, k_a, v0=0.0, p_h_error=None, rho_error=None, kappa_error=None, speed=None, dk_dx=None, x0=None, dx=None, depth=None, points=401, label="python"))]
+#[pyo3(signature = (p_h, rho, kappa, gamma, k_a, v0=0.0, p_h_error=None, rho_error=None, kappa_error=None, speed=None, dk_dx=None, x0=None, dx=None, depth=None, points=401, label="python", physical=None))]
 #[allow(clippy::too_many_arguments)]
 fn theory_predict<'py>(
     py: Python<'py>,
@@ -632,6 +868,7 @@ fn theory_predict<'py>(
     depth: Option<f64>,
     points: usize,
     label: &str,
+    physical: Option<(f64, f64, f64, Option<f64>)>,
 ) -> PyResult<(String, Bound<'py, PyDict>, Bound<'py, PyDict>)> {
     let bulk = colony_theory::TheoryInput {
         p_h,
@@ -654,6 +891,12 @@ fn theory_predict<'py>(
     }
     req.depth = depth;
     req.points = points;
+    if let Some((sigma_m, inv_ka_s, epsilon_j, height_m)) = physical {
+        req.physical = Some(
+            colony_theory::PhysicalUnits::new(sigma_m, inv_ka_s, epsilon_j, height_m)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?,
+        );
+    }
     let r = colony_theory::predict(&req).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let json = serde_json::to_string(&r).unwrap_or_default();
     Ok((
@@ -736,6 +979,7 @@ fn bulk_measure(
 fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<Engine>()?;
+    m.add_class::<views::ViewGuard>()?;
     m.add_function(wrap_pyfunction!(read_frame, m)?)?;
     m.add_function(wrap_pyfunction!(n_frames, m)?)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;

@@ -19,3 +19,18 @@ def test_readme_example(tmp_path, monkeypatch, capsys):
     assert ns["summary"]["status"] == "completed"
     assert "phase" in ns["res"]["phases"]
     assert os.path.exists(tmp_path / "strip-py" / "trajectory.gsd")
+
+
+def test_readme_operations_example(tmp_path, monkeypatch):
+    text = (REPO / "README.md").read_text()
+    sec = text[text.index("## Python"):]
+    code = re.findall(r"```python\n(.*?)```", sec, re.S)[1]
+    code = code.replace('"crates/colony/configs/', f'"{REPO}/crates/colony/configs/')
+    monkeypatch.chdir(tmp_path)
+    import colony
+
+    ns = {"colony": colony}
+    exec(compile(code, "README.md", "exec"), ns)
+    m = ns["m"]
+    assert m.done and "phase" in m.results["phases"]
+    assert (tmp_path / "strip.gsd").exists() and (tmp_path / "strip.csv").exists()

@@ -17,7 +17,8 @@ pub const TIMESERIES: &str = "timeseries.csv";
 pub const SUMMARY: &str = "summary.json";
 pub const CONFIG: &str = "config.toml";
 
-const TS_HEADER: &str = "step,t,t_ka,cells,particles,divisions,apoptoses,kBT,pressure,extent";
+/// Header of the time series (timeseries.csv), one row per [`timeseries_row`].
+pub const TS_HEADER: &str = "step,t,t_ka,cells,particles,divisions,apoptoses,kBT,pressure,extent";
 
 /// What a progress display needs.
 #[derive(Clone, Debug)]
@@ -369,11 +370,20 @@ fn open_timeseries(path: &Path, resume: bool, start_step: u64) -> Result<(Ts, bo
 }
 
 fn write_row(ts: &mut Ts, path: &PathBuf, sim: &Simulation) -> Result<()> {
+    let line = timeseries_row(sim);
+    ts.w.write_all(line.as_bytes())
+        .and_then(|_| ts.w.flush())
+        .map_err(|e| ColonyError::io(path, e))
+}
+
+/// One time-series row of the current state (columns [`TS_HEADER`], newline included);
+/// the pressure is NaN unless the last step computed the virial.
+pub fn timeseries_row(sim: &Simulation) -> String {
     let st = sim.state();
     let p = sim.params();
     let (extent, area) = observe::extent(st);
     let pressure = sim.virial().map(|v| v.pressure(area)).unwrap_or(f64::NAN);
-    let line = format!(
+    format!(
         "{},{},{},{},{},{},{},{},{},{}\n",
         st.step,
         st.step as f64 * p.dt,
@@ -385,10 +395,7 @@ fn write_row(ts: &mut Ts, path: &PathBuf, sim: &Simulation) -> Result<()> {
         observe::kinetic_temperature(st, p.mass),
         pressure,
         extent
-    );
-    ts.w.write_all(line.as_bytes())
-        .and_then(|_| ts.w.flush())
-        .map_err(|e| ColonyError::io(path, e))
+    )
 }
 
 #[cfg(test)]

@@ -101,6 +101,22 @@ impl Simulation {
         self.state
     }
 
+    /// Hands out the current state storage and continues on an identical copy: the run
+    /// goes on bit for bit as before, while memory borrowed from the returned state (a
+    /// zero-copy view handed to Python, say) stays valid after further steps reorder or
+    /// reallocate the simulation's own storage.
+    ///
+    /// ```
+    /// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// let old = sim.split_off_state();
+    /// sim.step().unwrap();
+    /// assert_eq!((old.step, sim.state().step), (0, 1));
+    /// ```
+    pub fn split_off_state(&mut self) -> State {
+        let copy = self.state.clone();
+        std::mem::replace(&mut self.state, copy)
+    }
+
     pub fn backend_name(&self) -> &'static str {
         self.backend.name()
     }

@@ -862,7 +862,9 @@ fn est_json(e: &Option<Estimate>) -> serde_json::Value {
 
 /// The rule stated in phases.json next to the run length it was applied to.
 pub const PHASE_RULE: &str = "a phase counts (uncertain: false) only when the run lasted at least \
-min_phase_duration t·k_a and its fit window spans at least a quarter of that; extinction always counts";
+min_phase_duration t·k_a and its fit window spans at least a quarter of that; extinction always counts, \
+and so does growth (II, III) or scattering (IV) in a run stopped at run.max_cells whose fit window spans \
+at least 0.25 t·k_a (it outgrew the size its config allows, which no finite colony of that config reaches)";
 
 /// The growth phase (MODEL.md section 8) with the numbers it was decided from; marked
 /// uncertain when the run is too short for it to count ([`PHASE_RULE`]).
@@ -884,8 +886,15 @@ pub fn classify(
     ph.numbers["min_phase_duration_t_ka"] = serde_json::json!(min);
     ph.numbers["phase_rule"] = serde_json::json!(PHASE_RULE);
     let extinct = series.last().is_some_and(|r| r.cells == 0);
+    let capped = ctx
+        .opts
+        .run_max_cells
+        .zip(series.last())
+        .is_some_and(|(m, r)| r.cells as u64 > m);
+    ph.numbers["stopped_at_max_cells"] = serde_json::json!(capped);
+    let outgrew = capped && fit_ka >= 0.25 && ph.phase.as_deref().is_some_and(|p| p != "I");
     let short = ka > 0.0 && (run_ka < min || fit_ka < 0.25 * min);
-    if ph.phase.is_some() && short && !extinct {
+    if ph.phase.is_some() && short && !extinct && !outgrew {
         ph.uncertain = true;
         ph.reason.push_str(&format!(
             "; uncertain: the run lasted {run_ka:.2} t·k_a with a fit window of {fit_ka:.2}, \
@@ -1057,5 +1066,74 @@ impl Analysis {
     /// Rows of a quantity of a profile.
     pub fn rows(&self, kind: ProfileKind, q: &str) -> Option<&Vec<Row>> {
         self.profile(kind).and_then(|(p, _)| p.quantities.get(q))
+    }
+}
+
+#[cfg(test)]
+mod phase_rule_tests {
+    use super::*;
+
+    /// A strip growing from 300 cells at 1e5 steps per t·k_a, to `last_step`, ending
+    /// with `end_cells`; a tensile bulk (II at face value).
+    fn phase_of(last_step: u64, end_cells: usize, max_cells: u64) -> Phase {
+        let opts = MeasureOptions {
+            run_max_cells: Some(max_cells),
+            ..Default::default()
+        };
+        let params = colony_core::Config::default().params().unwrap();
+        let ctx = Context::new(params, opts, &colony_core::geometry::SimBox::strip(15.0)).unwrap();
+        let rows: Vec<SeriesRow> = (0..=10)
+            .map(|k| {
+                let step = last_step * k / 10;
+                SeriesRow {
+                    step,
+                    t: ctx.time_of(step),
+                    cells: 300 + (end_cells - 300) * k as usize / 10,
+                    boundary_cells: 30,
+                    x0_left: None,
+                    x0_right: None,
+                    half_width: None,
+                    r0: None,
+                    com: [0.0; 2],
+                    clusters: 1,
+                    largest_cluster_fraction: 1.0,
+                    divisions: 0,
+                    apoptoses: 0,
+                }
+            })
+            .collect();
+        let est = |v: f64| Estimate::new(v, Some(0.01 * v));
+        let fits = Fits {
+            growth: Some(est(500.0)),
+            n_mean: Some(600.0),
+            largest_cluster_fraction_mean: Some(1.0),
+            largest_cluster_fraction_min: Some(1.0),
+            points: 11,
+            ..Default::default()
+        };
+        let bulk = BulkPressure {
+            value: -1.0,
+            error: 0.1,
+            region: "test".into(),
+        };
+        classify(&ctx, &fits, Some(&bulk), &rows, [last_step / 2, last_step])
+    }
+
+    #[test]
+    fn a_short_run_is_uncertain_unless_it_outgrew_max_cells() {
+        // 1.6 t·k_a, fit window 0.8: short.
+        let p = phase_of(160_000, 900, 1080);
+        assert_eq!(p.phase.as_deref(), Some("II"));
+        assert!(p.uncertain, "{}", p.reason);
+        // The same run stopped past max_cells counts.
+        let p = phase_of(160_000, 1081, 1080);
+        assert!(!p.uncertain, "{}", p.reason);
+        assert_eq!(p.numbers["stopped_at_max_cells"], true);
+        // ... but not with a fit window under 0.25 t·k_a.
+        let p = phase_of(40_000, 1081, 1080);
+        assert!(p.uncertain, "{}", p.reason);
+        // A long run counts without it.
+        let p = phase_of(500_000, 900, 1080);
+        assert!(!p.uncertain, "{}", p.reason);
     }
 }

@@ -140,6 +140,11 @@ pub struct MeasureOptions {
     /// whose fit window spans at least a quarter of it: a finite colony settles and the
     /// tension of a centre builds up over a few cell lifetimes 1/k_a.
     pub min_phase_duration: f64,
+    /// `run.max_cells` of the measured run (from its config, not a `[measure]` key): a run
+    /// stopped there has outgrown the size its config allows, and its phase counts if it
+    /// grows (see `analysis::PHASE_RULE`).
+    #[serde(skip_deserializing)]
+    pub run_max_cells: Option<u64>,
     /// Radius (σ) of the disk the snapshot's local pressure is averaged over.
     pub snapshot_radius: f64,
     pub units: OutputUnits,
@@ -168,6 +173,7 @@ impl Default for MeasureOptions {
             bulk_depth: None,
             finite_growth: 0.02,
             min_phase_duration: 4.0,
+            run_max_cells: None,
             snapshot_radius: 2.5,
             units: OutputUnits::Reduced,
             plots: true,
@@ -213,10 +219,12 @@ impl MeasureOptions {
 
     /// The options of a run config: its `[measure]` table, or the defaults.
     pub fn from_config(cfg: &colony_core::Config) -> Result<Self> {
-        match &cfg.measure {
-            Some(t) => Self::from_table(t),
-            None => Ok(Self::default()),
-        }
+        let mut o = match &cfg.measure {
+            Some(t) => Self::from_table(t)?,
+            None => Self::default(),
+        };
+        o.run_max_cells = Some(cfg.run.max_cells);
+        Ok(o)
     }
 
     pub fn validate(&self) -> Result<()> {

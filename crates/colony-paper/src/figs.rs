@@ -56,8 +56,25 @@ fn strip_size(s: Scale) -> StripSize {
     }
 }
 
+/// The strips whose phase a figure decides (Fig. 2b): long enough for the phase rule of
+/// `colony analyze` (4 t·k_a, fit window at least 1 t·k_a) at quick scale, which the
+/// 3 t·k_a of the profile strips is not.
+fn phase_strip_size(s: Scale) -> StripSize {
+    match s {
+        Scale::Quick => StripSize {
+            dur: 4.5,
+            win0: 1.5,
+            ..strip_size(s)
+        },
+        _ => strip_size(s),
+    }
+}
+
 fn strip_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
-    let z = strip_size(s);
+    strip_group_sized(name, strip_size(s), points)
+}
+
+fn strip_group_sized(name: &str, z: StripSize, points: Vec<Pt>) -> Group {
     let cells = z.ly * z.width * 0.6;
     let base = format!(
         r#"[run]
@@ -729,7 +746,7 @@ fn fig2b_groups(s: Scale) -> Vec<Group> {
         }
     }
     vec![
-        strip_group("strips", s, pts(&p)),
+        strip_group_sized("strips", phase_strip_size(s), pts(&p)),
         bulk_group("bulk", s, pts(&p), true),
     ]
 }
@@ -834,7 +851,18 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
         "G,v0,P_H,P_H_err,speed,phase_index(0=I..3=IV,4=uncertain)",
         &rows,
     )?;
-    e.note("The critical line is the contour of the measured front speed v(x0) = 0: by v(x0) = (P_H − P_H^C)·s it is where P_H = P_H^C of the theory.");
+    let z = phase_strip_size(e.scale);
+    e.note(format!(
+        "Phases from strips of {} t·k_a, fitted over t·k_a = {}–{}. A phase counts (not uncertain) \
+         only from a run of at least 4 t·k_a whose fit window spans at least 1 t·k_a: a finite strip \
+         settles to its steady width, and the tension of its bulk builds up, over a few cell \
+         lifetimes 1/k_a, so a shorter run can show a finite strip still growing. A strip stopped \
+         at run.max_cells (3× its initial cells) counts as growing (or scattered) when its fit \
+         window spans at least 0.25 t·k_a: from a band of 40σ it has grown past 120σ, many screening \
+         lengths λ (4.7σ at ε* = 2, G* = 16.4), beyond any finite steady width 2λ·atanh(P_H^C/P_H) off the critical line.",
+        z.dur, z.win0, z.dur
+    ));
+    e.note("The critical line is where the theory's P_H^C equals P_H. With Δk·Δx taken from each strip's measured speed (as the paper does) v(x0) = (P_H − P_H^C)·s holds by construction, so that line is the contour of the measured front speed v(x0) = 0 drawn here; the bulk runs of this figure measure P_H only, not κ, so P_H^C is not computed point by point.");
     e.claim(
         "positive_grows",
         "decided points with P_H > 0 (2σ) that grow under pressure (III)",
