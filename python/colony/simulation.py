@@ -289,6 +289,7 @@ class Simulation:
         check_every: int = 100,
         progress: bool = False,
         force: bool = False,
+        plots: bool = True,
     ) -> Optional[Dict[str, Any]]:
         """Advance ``steps`` steps (default: to the config's run length).
 
@@ -305,7 +306,9 @@ class Simulation:
         With ``out``, the run writes a run directory exactly as ``colony run --out``
         does (trajectory.gsd every ``every`` steps, default output.trajectory_every;
         timeseries.csv; summary.json; the [measure] measurements in analysis/), and
-        returns the summary. Calling it again on the same directory appends.
+        returns the summary; with ``plots`` (default) it also draws the CLI's run plots
+        (``plots/cells.png``, ``pressure.png``, ``snapshot.png``). Calling it again on the
+        same directory appends.
 
         ``callback(snapshot)`` is called every ``callback_every`` steps with a
         :class:`Snapshot` of the state after that step.
@@ -339,7 +342,8 @@ class Simulation:
                         _b.set_postfix(cells=cells, refresh=False)
                         _b.refresh()
                 summary, _files = self._e.run_dir(
-                    str(out), start + steps, every, check_every, cb, callback_every, prog, force
+                    str(out), start + steps, every, check_every, cb, callback_every, prog, force,
+                    plots,
                 )
                 return json.loads(summary)
             end = start + steps

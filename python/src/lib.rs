@@ -211,6 +211,11 @@ impl Drop for Engine {
     }
 }
 
+/// A warning without the GIL: on stderr, as the CLI's log would show it.
+fn log_warning(msg: &str) {
+    eprintln!("colony: warning: {msg}");
+}
+
 /// `cfg` with its `[measure]` table replaced by `measure` (TOML text of the table's
 /// keys), checked as a whole config.
 fn with_measure(cfg: &Config, measure: &str) -> Result<Config, ColonyError> {
@@ -588,7 +593,7 @@ impl Engine {
     /// `colony_core::run::run` to `total` steps into `out`, as `colony run` does (same
     /// files, same frames, same bits), followed by the `[measure]` measurements when the
     /// config has them. Returns the summary as JSON and the measurement files.
-    #[pyo3(signature = (out, total, every=None, check_every=100, callback=None, callback_every=0, progress=None, force=false))]
+    #[pyo3(signature = (out, total, every=None, check_every=100, callback=None, callback_every=0, progress=None, force=false, plots=true))]
     #[allow(clippy::too_many_arguments)]
     fn run_dir(
         &mut self,
@@ -601,6 +606,7 @@ impl Engine {
         callback_every: u64,
         progress: Option<Py<PyAny>>,
         force: bool,
+        plots: bool,
     ) -> PyResult<(String, Vec<PathBuf>)> {
         let mut cfg = self.cfg.clone();
         if let Some(e) = every {
@@ -664,12 +670,25 @@ impl Engine {
                     None => run::run(&cfg, sim, &out, total, resume, threads, &mut obs),
                 };
                 let s = s?;
-                let files = match measure {
+                let mut files = match measure {
                     Some(m) => m
                         .finish(sim, &out)
                         .map_err(|e| ColonyError::Config(e.to_string()))?,
                     None => Vec::new(),
                 };
+                // The CLI's run plots; a run's results stand without them.
+                if plots {
+                    let p = sim.params();
+                    match colony_measure::runplots::write(&out, p.k_a, p.dt, p.kbt) {
+                        Ok(()) => files.extend(
+                            ["cells.png", "pressure.png", "snapshot.png"]
+                                .map(|f| out.join("plots").join(f))
+                                .into_iter()
+                                .filter(|f| f.exists()),
+                        ),
+                        Err(e) => log_warning(&format!("plots not written: {e}")),
+                    }
+                }
                 Ok((s, files))
             })
         });

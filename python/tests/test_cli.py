@@ -38,6 +38,11 @@ def test_python_and_cli_trajectories_are_bit_identical(cli_run, py_run):
     assert (cli_run / "timeseries.csv").read_text() == (py_run / "timeseries.csv").read_text()
 
 
+def test_run_dir_draws_the_cli_plots(cli_run, py_run):
+    for f in ("cells.png", "pressure.png", "snapshot.png"):
+        assert (cli_run / "plots" / f).exists() and (py_run / "plots" / f).stat().st_size > 1000
+
+
 def test_gsd_package_reads_the_same_bits(cli_run, py_run):
     gsd_hoomd = pytest.importorskip("gsd.hoomd", reason="the gsd package is not installed")
     with gsd_hoomd.open(cli_run / "trajectory.gsd") as a, gsd_hoomd.open(py_run / "trajectory.gsd") as b:

@@ -60,6 +60,7 @@ pub mod options;
 pub mod output;
 pub mod plots;
 pub mod profile;
+pub mod runplots;
 pub mod sample;
 pub mod shape;
 pub mod stats;

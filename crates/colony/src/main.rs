@@ -7,7 +7,6 @@ mod calibrate;
 mod paper;
 mod progress;
 mod runcmd;
-mod runplots;
 mod sweep;
 mod theory;
 

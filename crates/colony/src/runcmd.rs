@@ -281,7 +281,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     prog.finish();
     let s = res?;
     if let Err(e) =
-        crate::runplots::write(&out, sim.params().k_a, sim.params().dt, sim.params().kbt)
+        colony_measure::runplots::write(&out, sim.params().k_a, sim.params().dt, sim.params().kbt)
     {
         log::warn!("plots not written: {e:#}");
     }

@@ -2,16 +2,19 @@
 //! t·k_a (one panel each: they differ by two orders of magnitude), and a snapshot of the
 //! last frame coloured by cell age.
 
-use anyhow::{Context, Result};
+use crate::error::{MeasureError, Result};
 use colony_core::gsd_io::Trajectory;
 use colony_core::run::{TIMESERIES, TRAJECTORY};
 use colony_plot::{ColorMap, LinePlot, LineStyle, Rgb, ScatterPlot, Series, save_grid_png};
 use std::path::Path;
 
+/// Draws `out/plots/{cells,pressure,snapshot}.png` from a run directory's time series and
+/// last frame.
 pub fn write(out: &Path, k_a: f64, dt: f64, target_kbt: f64) -> Result<()> {
     let dir = out.join("plots");
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let ts = std::fs::read_to_string(out.join(TIMESERIES))?;
+    std::fs::create_dir_all(&dir).map_err(|e| MeasureError::io(&dir, e))?;
+    let ts_path = out.join(TIMESERIES);
+    let ts = std::fs::read_to_string(&ts_path).map_err(|e| MeasureError::io(&ts_path, e))?;
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 10];
     for line in ts.lines().skip(1) {
         let v: Vec<f64> = line
