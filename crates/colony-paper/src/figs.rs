@@ -885,7 +885,8 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
 fn fig6_points(s: Scale) -> Vec<(f64, f64, f64)> {
     match s {
         Scale::Test => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
-        Scale::Quick => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0), (24.0, 2.0, 0.0)],
+        // G* = 24 grows the fastest: its colony alone would cost about a core-hour.
+        Scale::Quick => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
         Scale::Full => vec![
             (16.4, 2.0, 0.0),
             (20.0, 2.0, 0.0),

@@ -394,7 +394,19 @@ pub fn plan(fig: &Figure, scale: Scale, out: &Path) -> Result<Vec<PathBuf>> {
         if dirs.contains(&d) {
             continue;
         }
-        let u = union_group(&g, scale);
+        let mut u = union_group(&g, scale);
+        // Points that a figure no longer asks for (its definition changed) stay planned
+        // with their results; no figure needs them, so none runs them.
+        if d.join(colony_sweep::plan::PLAN_FILE).exists() {
+            for p in colony_sweep::Plan::load(&d)?.points {
+                if !u.points.iter().any(|q| q.name == p.name) {
+                    u.points.push(Pt {
+                        name: p.name,
+                        set: p.params.into_iter().map(|x| (x.path, x.value)).collect(),
+                    });
+                }
+            }
+        }
         let spec = sweep_spec(&name, &u)?;
         colony_sweep::plan(&spec, &d)?;
         dirs.push(d);

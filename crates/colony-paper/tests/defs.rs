@@ -67,3 +67,34 @@ fn a_directory_keeps_its_scale() {
     assert!(figure::claim_dir(t.path(), Scale::Quick).is_err());
     assert_eq!(figure::dir_scale(t.path()).unwrap(), Scale::Test);
 }
+
+#[test]
+fn a_point_no_figure_needs_any_more_stays_planned_and_is_not_run() {
+    // A sweep directory planned when a figure had one more point (its definition changed
+    // since): re-planning keeps the old point and its results, and nothing needs it.
+    let t = tempfile::tempdir().unwrap();
+    let f = colony_paper::figs::all()
+        .into_iter()
+        .find(|f| f.id == "6")
+        .unwrap();
+    let dirs = figure::plan(&f, Scale::Test, t.path()).unwrap();
+    let d = dirs[0].clone();
+    let path = d.join("sweep.json");
+    let mut plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let pts = plan["points"].as_array_mut().unwrap();
+    let mut extra = pts[0].clone();
+    extra["name"] = "G99-eps2-v0".into();
+    extra["index"] = pts.len().into();
+    extra["params"][0]["value"] = 99.0.into();
+    pts.push(extra);
+    std::fs::write(&path, serde_json::to_string_pretty(&plan).unwrap()).unwrap();
+    let before = figure::unfinished(&f, Scale::Test, t.path()).unwrap().len();
+    assert_eq!(figure::plan(&f, Scale::Test, t.path()).unwrap(), dirs);
+    let p = colony_sweep::Plan::load(&d).unwrap();
+    assert!(p.points.iter().any(|p| p.name == "G99-eps2-v0"));
+    assert_eq!(
+        figure::unfinished(&f, Scale::Test, t.path()).unwrap().len(),
+        before
+    );
+}
