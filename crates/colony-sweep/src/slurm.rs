@@ -38,6 +38,8 @@ pub struct SlurmOptions {
     pub dry_run: bool,
     /// The `colony` binary the tasks run (must be reachable from the compute nodes).
     pub exe: PathBuf,
+    /// Submit only these point indices (default: every pending point).
+    pub only: Option<Vec<usize>>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -200,7 +202,8 @@ pub fn submit(dir: &Path, opts: &SlurmOptions) -> Result<SlurmReport> {
     }
     let queued = queued.unwrap_or_default();
     let mut todo = Vec::new();
-    for p in &plan.points {
+    let wanted = |i: usize| opts.only.as_ref().is_none_or(|o| o.contains(&i));
+    for p in plan.points.iter().filter(|p| wanted(p.index)) {
         match point::state(&plan.point_dir(&dir, p.index), &plan.analysis) {
             PointState::Done(_) => rep.done += 1,
             PointState::Running(_) => rep.running += 1,

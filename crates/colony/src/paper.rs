@@ -170,6 +170,13 @@ pub fn run(a: PaperArgs) -> Result<()> {
                     account: a.account.clone(),
                     dry_run: a.dry_run,
                     exe: exe.clone(),
+                    // Only what a figure needs (not points no figure asks for any more).
+                    only: Some(
+                        todo.iter()
+                            .filter(|n| &n.dir == d)
+                            .map(|n| n.index)
+                            .collect(),
+                    ),
                     ..Default::default()
                 },
             )?;

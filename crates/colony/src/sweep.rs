@@ -252,6 +252,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
                     Some(p) => p,
                     None => exe()?,
                 },
+                only: None,
             };
             let _ = s.submit;
             let r = colony_sweep::slurm::submit(&s.dir, &opts)?;
