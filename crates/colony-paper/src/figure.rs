@@ -254,8 +254,12 @@ impl Eval {
         });
     }
 
+    /// A note for the report; paths under OUT are written relative to it, so a committed
+    /// report names no machine's directories.
     pub fn note(&mut self, s: impl Into<String>) {
-        self.notes.push(s.into());
+        let s: String = s.into();
+        let root = format!("{}/", self.out.display());
+        self.notes.push(s.replace(&root, ""));
     }
 }
 

@@ -2,7 +2,7 @@
 //! the parameters and cost of each run, then one table of every claim.
 
 use crate::error::{PaperError, Result};
-use crate::figure::{FIGURE_JSON, FigureRecord, dir_scale};
+use crate::figure::{FIGURE_JSON, FigureRecord, Scale, dir_scale};
 use crate::verdict::Verdict;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -47,12 +47,21 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
         "# Free Growth under Tension, reproduced at scale `{}`\n",
         scale.name()
     );
+    let caveat = match scale {
+        Scale::Test => {
+            "at scale `test` the runs are far too short and small for any claim to be expected to hold"
+        }
+        Scale::Quick => {
+            "at scale `quick` the strips, colonies and bulk boxes are smaller and the runs shorter than the paper's"
+        }
+        Scale::Full => "it says what the model with these parameters gives",
+    };
     let _ = writeln!(
         s,
         "Made by `colony paper`; every verdict below is computed by the program from the \
          measured value and its error (agreement within 2 errors, or a sign 2 errors from zero; \
          inconclusive when the error is too large to decide). A disagreement is a result: \
-         at scale `test` the runs are far too short and small for any claim to be expected to hold.\n"
+         {caveat}.\n"
     );
     // Figures share runs: count each once.
     let mut seen = std::collections::HashSet::new();
