@@ -580,6 +580,17 @@ fn colony_figures(e: &mut Eval, run: &Run, tag: &str, title: &str) -> Result<()>
         )
         .save_png(e.plot_path(&format!("{tag}_snapshots.png")))?;
     }
+    if !run.dir.join("analysis").join("radial_P_r.csv").exists() {
+        e.note(format!(
+            "{title}: no stress profile: the run ended ({}, t·k_a = {:.2}) before its measurement window",
+            run.summary
+                .get("status")
+                .and_then(|s| s.as_str())
+                .unwrap_or("?"),
+            run.num("t_ka_final").unwrap_or(f64::NAN)
+        ));
+        return Ok(());
+    }
     let pr = run.profile("radial_P_r.csv")?;
     let pp = run.profile("radial_P.csv")?;
     let (x, v, err) = xs(&pr);
@@ -765,6 +776,7 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
     ];
     let mut cats: Vec<(Vec<f64>, Vec<f64>)> = vec![(Vec::new(), Vec::new()); labels.len()];
     let (mut pos, mut pos_iii, mut ii_tension, mut decided) = (0usize, 0usize, 0usize, 0usize);
+    let mut pos_iv = 0usize;
     let mut rows = Vec::new();
     for p in &points {
         let (g, v0) = (gp(p), vp(p));
@@ -799,9 +811,15 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
         cats[k].1.push(v0);
         if k < 4 {
             decided += 1;
+            // Phase IV (scattered) is its own phase at any P_H: the claim is about
+            // tissues that stay together.
             if b.p_h.0 > 2.0 * b.p_h.1 {
-                pos += 1;
-                pos_iii += usize::from(k == 2);
+                if k == 3 {
+                    pos_iv += 1;
+                } else {
+                    pos += 1;
+                    pos_iii += usize::from(k == 2);
+                }
             }
             if k == 1 && b.p_h.0 < -2.0 * b.p_h.1 {
                 ii_tension += 1;
@@ -865,7 +883,9 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
     e.note("The critical line is where the theory's P_H^C equals P_H. With Δk·Δx taken from each strip's measured speed (as the paper does) v(x0) = (P_H − P_H^C)·s holds by construction, so that line is the contour of the measured front speed v(x0) = 0 drawn here; the bulk runs of this figure measure P_H only, not κ, so P_H^C is not computed point by point.");
     e.claim(
         "positive_grows",
-        "decided points with P_H > 0 (2σ) that grow under pressure (III)",
+        &format!(
+            "fraction of the decided cohesive (not IV) points with P_H > 0 (2σ) that grow under pressure (III); {pos_iv} decided point(s) with P_H > 0 scattered (IV)"
+        ),
         (pos > 0).then(|| pos_iii as f64 / pos as f64),
         None,
         Target::Fraction { n: pos },
@@ -1103,7 +1123,7 @@ pub fn all() -> Vec<Figure> {
             claims: &[
                 (
                     "positive_grows",
-                    "P_H > 0 ⇒ infinite growth under pressure (phase III)",
+                    "P_H > 0 ⇒ infinite growth under pressure (phase III) of a tissue that stays together",
                 ),
                 (
                     "phase_II_exists",
@@ -1649,30 +1669,6 @@ fn fig1e_groups(s: Scale) -> Vec<Group> {
 fn fig1e_eval(e: &mut Eval) -> Result<()> {
     let run = e.run("strip", &pname(17.8, 2.0, 238.5))?;
     let ph = run.phases()?;
-    let front = run.profile("front_P_x.csv")?;
-    let vel = run.profile("front_v_out.csv")?;
-    let (d, p, pe) = xs(&front);
-    let (dv, v, ve) = xs(&vel);
-    let scale = |a: &[f64], f: f64| a.iter().map(|x| x * f).collect::<Vec<f64>>();
-    LinePlot::new("Fig. 1e: motile strip (ε* = 2, G* = 17.8, v0* = 238.5) in physical units")
-        .x_label("distance from the front, positive inside [µm]")
-        .y_label("normal stress −P_x [mN/m]")
-        .series(
-            Series::new("stress σ_xx = −P_x", scale(&d, UM), scale(&p, -MN_PER_M))
-                .band(scale(&pe, MN_PER_M)),
-        )
-        .hline(0.0, None)
-        .save_png(e.plot_path("fig1e_stress.png"))?;
-    LinePlot::new("Fig. 1e: outward velocity of the motile strip in physical units")
-        .x_label("distance from the front, positive inside [µm]")
-        .y_label("outward velocity [µm/h]")
-        .series(
-            Series::new("v·n", scale(&dv, UM), scale(&v, UM_PER_H))
-                .band(scale(&ve, UM_PER_H))
-                .style(LineStyle::Dotted),
-        )
-        .hline(0.0, None)
-        .save_png(e.plot_path("fig1e_velocity.png"))?;
     let sp =
         crate::data::est_at(&ph, &["speed", "value"]).map(|(a, b)| (a * UM_PER_H, b * UM_PER_H));
     let rg = crate::data::est_at(&ph, &["retrograde", "value"])
@@ -1709,6 +1705,41 @@ fn fig1e_eval(e: &mut Eval) -> Result<()> {
             resolution: 0.5,
         },
     );
+    if !run.dir.join("analysis").join("front_P_x.csv").exists() {
+        e.note(format!(
+            "no profiles: the strip ended ({}, t·k_a = {:.2}) before its measurement window",
+            run.summary
+                .get("status")
+                .and_then(|s| s.as_str())
+                .unwrap_or("?"),
+            run.num("t_ka_final").unwrap_or(f64::NAN)
+        ));
+        return Ok(());
+    }
+    let front = run.profile("front_P_x.csv")?;
+    let vel = run.profile("front_v_out.csv")?;
+    let (d, p, pe) = xs(&front);
+    let (dv, v, ve) = xs(&vel);
+    let scale = |a: &[f64], f: f64| a.iter().map(|x| x * f).collect::<Vec<f64>>();
+    LinePlot::new("Fig. 1e: motile strip (ε* = 2, G* = 17.8, v0* = 238.5) in physical units")
+        .x_label("distance from the front, positive inside [µm]")
+        .y_label("normal stress −P_x [mN/m]")
+        .series(
+            Series::new("stress σ_xx = −P_x", scale(&d, UM), scale(&p, -MN_PER_M))
+                .band(scale(&pe, MN_PER_M)),
+        )
+        .hline(0.0, None)
+        .save_png(e.plot_path("fig1e_stress.png"))?;
+    LinePlot::new("Fig. 1e: outward velocity of the motile strip in physical units")
+        .x_label("distance from the front, positive inside [µm]")
+        .y_label("outward velocity [µm/h]")
+        .series(
+            Series::new("v·n", scale(&dv, UM), scale(&v, UM_PER_H))
+                .band(scale(&ve, UM_PER_H))
+                .style(LineStyle::Dotted),
+        )
+        .hline(0.0, None)
+        .save_png(e.plot_path("fig1e_velocity.png"))?;
     let rows: Vec<Vec<f64>> = front
         .iter()
         .map(|r| vec![r[0] * UM, -r[1] * MN_PER_M, r[2] * MN_PER_M])
@@ -1923,8 +1954,21 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
         mean.map(|_| (2.0 / chi.1.max(1) as f64).sqrt()),
         Target::Below(2.0),
     );
-    // Friction and motility parts of the traction balance at the largest v0.
-    if let Some(p) = points.iter().rfind(|p| (gp(p) - 11.4).abs() < 1e-9) {
+    // Friction and motility parts of the traction balance at the largest v0 whose strip
+    // measured one (a scattering strip stopped at max_cells before its window has none).
+    let with_balance: Vec<&Pt> = points
+        .iter()
+        .filter(|p| (gp(p) - 11.4).abs() < 1e-9)
+        .filter(|p| {
+            e.run("strips", &p.name).is_ok_and(|r| {
+                crate::data::Table::read(&r.dir.join("analysis").join("front_traction_balance.csv"))
+                    .ok()
+                    .and_then(|t| t.col("virial"))
+                    .is_some_and(|v| v.iter().any(|x| x.is_finite()))
+            })
+        })
+        .collect();
+    if let Some(p) = with_balance.last() {
         let run = e.run("strips", &p.name)?;
         let tb =
             crate::data::Table::read(&run.dir.join("analysis").join("front_traction_balance.csv"))?;

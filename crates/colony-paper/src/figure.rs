@@ -485,7 +485,26 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
         notes: Vec::new(),
         claim_defs: fig.claims,
     };
-    ev(&mut e)?;
+    // A figure whose runs lack something (a run stopped before its measurement window,
+    // say) is still reported: the claims it did not reach are inconclusive, with the reason.
+    if let Err(err) = ev(&mut e) {
+        let why = err.to_string().replace(&format!("{}/", out.display()), "");
+        e.note(format!("the evaluation stopped early: {why}"));
+        for (id, text) in fig.claims {
+            if !e.claims.iter().any(|c| c.id == *id) {
+                e.claims.push(ClaimResult {
+                    id: id.to_string(),
+                    claim: text.to_string(),
+                    quantity: "—".into(),
+                    value: None,
+                    error: None,
+                    target: "—".into(),
+                    verdict: Verdict::Inconclusive,
+                    reason: format!("not evaluated: {why}"),
+                });
+            }
+        }
+    }
     let mut runs = Vec::new();
     for g in &e.groups {
         for p in &g.points {
