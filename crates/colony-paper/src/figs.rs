@@ -883,7 +883,7 @@ fn fig2b_eval(e: &mut Eval) -> Result<()> {
     e.note("The critical line is where the theory's P_H^C equals P_H. With Δk·Δx taken from each strip's measured speed (as the paper does) v(x0) = (P_H − P_H^C)·s holds by construction, so that line is the contour of the measured front speed v(x0) = 0 drawn here; the bulk runs of this figure measure P_H only, not κ, so P_H^C is not computed point by point.");
     e.claim(
         "positive_grows",
-        &format!(
+        format!(
             "fraction of the decided cohesive (not IV) points with P_H > 0 (2σ) that grow under pressure (III); {pos_iv} decided point(s) with P_H > 0 scattered (IV)"
         ),
         (pos > 0).then(|| pos_iii as f64 / pos as f64),
