@@ -2061,6 +2061,61 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
 mod tests {
     use super::*;
 
+    fn write(path: &std::path::Path, text: &str) {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, text).unwrap();
+    }
+
+    /// Fig. 4b's motile theory from a strip's files and a bulk.json: the polarization's
+    /// decay length is fitted back, and P_x comes out over increasing depth.
+    #[test]
+    fn the_motile_theory_reads_a_strip_and_its_bulk_numbers() {
+        let t = tempfile::tempdir().unwrap();
+        let (sd, bd) = (t.path().join("strip"), t.path().join("bulk"));
+        write(&sd.join("summary.json"), "{}");
+        write(&bd.join("summary.json"), "{}");
+        write(
+            &bd.join("bulk").join("bulk.json"),
+            r#"{"theory_input": {"p_h": -1.0, "p_h_error": 0.05, "rho": 0.6, "rho_error": 0.003,
+                "kappa": 0.0034, "kappa_error": 0.0004, "gamma": 22.36, "k_a": 0.01, "v0": 0.6}}"#,
+        );
+        let a = sd.join("analysis");
+        let (mut pol, mut px) = (
+            String::from("bin_centre,value,error\n"),
+            String::from("bin_centre,value,error\n"),
+        );
+        for i in 0..40 {
+            let d = 0.5 + i as f64;
+            pol.push_str(&format!("{d},{},0.01\n", 0.4 * (-d / 5.0).exp()));
+            px.push_str(&format!("{d},{},0.1\n", -1.0 * (1.0 - (-d / 4.7).exp())));
+        }
+        write(&a.join("front_polarization.csv"), &pol);
+        write(&a.join("front_P_x.csv"), &px);
+        write(
+            &a.join("phases.json"),
+            r#"{"speed": {"value": {"value": 5.0, "error": 0.3}}}"#,
+        );
+        write(
+            &a.join("series.csv"),
+            "t,half_width\n0.5,30\n1.5,40\n2.5,50\n",
+        );
+        let (strip, bulk) = (Run::load("s", &sd).unwrap(), Run::load("b", &bd).unwrap());
+        let (d, p, note) = motile_theory(&strip, &bulk, 1.0).unwrap();
+        assert!(d.windows(2).all(|w| w[0] <= w[1]), "depth increasing");
+        assert!(p.iter().all(|x| x.is_finite()) && p.len() > 10);
+        // λm fitted back from the exp(−d/5) polarization.
+        let lm: f64 = note
+            .split("λm = ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap();
+        assert!((lm - 5.0).abs() < 0.2, "{note}");
+        // At the front P_x = 0, deep inside it tends to P_H (plus the motility tension).
+        let front = interp(&d, &p, 0.0).unwrap();
+        assert!(front.abs() < 1e-6, "{front}");
+    }
+
     #[test]
     fn a_disk_is_smooth_and_fingers_are_rough() {
         let (mut x, mut y) = (Vec::new(), Vec::new());
