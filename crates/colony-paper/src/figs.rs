@@ -2087,7 +2087,7 @@ mod tests {
         for i in 0..40 {
             let d = 0.5 + i as f64;
             pol.push_str(&format!("{d},{},0.01\n", 0.4 * (-d / 5.0).exp()));
-            px.push_str(&format!("{d},{},0.1\n", -1.0 * (1.0 - (-d / 4.7).exp())));
+            px.push_str(&format!("{d},{},0.1\n", (-d / 4.7).exp() - 1.0));
         }
         write(&a.join("front_polarization.csv"), &pol);
         write(&a.join("front_P_x.csv"), &px);
