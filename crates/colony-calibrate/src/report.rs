@@ -243,14 +243,15 @@ fn plots(
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let short = p.path.rsplit('.').next().unwrap_or(&p.path);
             let mut plot = LinePlot::new(format!(
-                "{}: {} against {short}",
+                "{}: {} against {}",
                 t.name,
-                t.observable.describe()
+                readable(&t.observable.describe()),
+                readable(&p.path)
             ))
-            .x_label(p.path.clone())
+            .x_label(readable(&p.path))
             .y_label(match &t.goal {
                 Goal::Phase { .. } => "phase (1 = I ... 4 = IV)".to_string(),
-                _ => t.observable.describe(),
+                _ => readable(&t.observable.describe()),
             })
             .log_x(p.log)
             .legend(Legend::Hidden);
@@ -313,6 +314,28 @@ fn plots(
         }
     }
     Ok(files)
+}
+
+/// An axis label for a parameter path or a measured quantity: its symbol and unit where
+/// known, the path itself otherwise.
+fn readable(path: &str) -> String {
+    let known = match path {
+        "model.G" => "G*",
+        "model.epsilon" => "ε*",
+        "model.v0" => "v0*",
+        "model.gamma_b" => "substrate friction γ_b*",
+        "model.gamma_c" => "DPD friction between cells γ_c*",
+        "model.gamma_t" => "DPD friction within cells γ_t*",
+        "model.kBT" => "k_BT [ε]",
+        "model.R_PP" => "cutoff R_PP [σ]",
+        "model.r_c" => "r_c [σ]",
+        "phases.speed.value.value" => "expansion speed [σ·k_a]",
+        "phases.bulk_pressure.value" => "bulk pressure [ε/σ²]",
+        "phases.alpha.value.value" => "α of N ∝ t^α",
+        "phases.retrograde.value.value" => "largest retrograde flow [σ·k_a]",
+        _ => return path.to_string(),
+    };
+    known.to_string()
 }
 
 fn phase_number(s: &str) -> f64 {
