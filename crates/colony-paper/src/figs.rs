@@ -329,6 +329,27 @@ fn interp(x: &[f64], y: &[f64], at: f64) -> Option<f64> {
     Some(y[i] + f * (y[i + 1] - y[i]))
 }
 
+/// Mean half width of a strip from t·k_a = `win0` on (after its start-up transient).
+fn mean_half_width(run: &Run, win0: f64) -> Result<Option<f64>> {
+    let s = run.series()?;
+    Ok(match (s.col("t"), s.col("half_width")) {
+        (Some(t), Some(h)) => mean_in(&t, &h, [win0, f64::INFINITY]),
+        _ => None,
+    })
+}
+
+/// "the run ended (STATUS, t·k_a = T)", for notes on runs cut short.
+fn how_it_ended(run: &Run) -> String {
+    format!(
+        "the run ended ({}, t·k_a = {:.2})",
+        run.summary
+            .get("status")
+            .and_then(|s| s.as_str())
+            .unwrap_or("?"),
+        run.num("t_ka_final").unwrap_or(f64::NAN)
+    )
+}
+
 fn xs(p: &[[f64; 3]]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     (
         p.iter().map(|r| r[0]).collect(),
@@ -387,13 +408,7 @@ fn fig3_eval(e: &mut Eval) -> Result<()> {
         let prof = run.profile("lab_P_x.csv")?;
         let vel = run.profile("lab_v_out.csv")?;
         let (x, v, err) = xs(&prof);
-        let x0 = {
-            let s = run.series()?;
-            match (s.col("t"), s.col("half_width")) {
-                (Some(t), Some(h)) => mean_in(&t, &h, [win0, f64::INFINITY]),
-                _ => None,
-            }
-        };
+        let x0 = mean_half_width(&run, win0)?;
         let speed = run.estimate(&["speed", "value"])?;
         let strip_p = run.estimate(&["bulk_pressure"])?;
         let label = format!("G* = {g}");
@@ -582,12 +597,8 @@ fn colony_figures(e: &mut Eval, run: &Run, tag: &str, title: &str) -> Result<()>
     }
     if !run.dir.join("analysis").join("radial_P_r.csv").exists() {
         e.note(format!(
-            "{title}: no stress profile: the run ended ({}, t·k_a = {:.2}) before its measurement window",
-            run.summary
-                .get("status")
-                .and_then(|s| s.as_str())
-                .unwrap_or("?"),
-            run.num("t_ka_final").unwrap_or(f64::NAN)
+            "{title}: no stress profile: {} before its measurement window",
+            how_it_ended(run)
         ));
         return Ok(());
     }
@@ -1220,6 +1231,18 @@ pub fn all() -> Vec<Figure> {
 
 // ---------------------------------------------------------------- 1-D sweeps (Fig. 5a, supplementary)
 
+/// A fit's curve along the span of `x` with its legend label, for `sweep_1d`.
+fn fit_line(
+    f: Option<fit::PolyFit>,
+    x: &[f64],
+    label: impl Into<String>,
+) -> Option<(String, Vec<f64>, Vec<f64>)> {
+    f.map(|f| {
+        let (fx, fy) = fit_curve(&f, x);
+        (label.into(), fx, fy)
+    })
+}
+
 /// Values of a polynomial fit along the span of `x`, for a plot.
 fn fit_curve(f: &fit::PolyFit, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -1360,10 +1383,7 @@ fn fig5b(e: &mut Eval) -> Result<()> {
         "v0*",
         "tension [ε/σ²]",
         &[("−P_H^C = v(x0)/s − P_H".into(), x.clone(), y, er)],
-        &[f.map(|f| {
-            let (fx, fy) = fit_curve(&f, &x);
-            ("linear fit".to_string(), fx, fy)
-        })],
+        &[fit_line(f, &x, "linear fit")],
     );
     if !gx.is_empty() {
         plot = plot.series(
@@ -1430,10 +1450,7 @@ fn fig5_eval(e: &mut Eval) -> Result<()> {
             c2.map(|c| c.1),
             Target::Above(0.0),
         );
-        fits.push(f.map(|f| {
-            let (fx, fy) = fit_curve(&f, &x);
-            (format!("quadratic fit, G* = {g}"), fx, fy)
-        }));
+        fits.push(fit_line(f, &x, format!("quadratic fit, G* = {g}")));
         data.push((format!("G* = {g}"), x, y, er));
     }
     contour::sweep_1d(
@@ -1486,10 +1503,7 @@ fn supp_eval(e: &mut Eval) -> Result<()> {
         &er,
         1,
     );
-    let fit = f.map(|f| {
-        let (fx, fy) = fit_curve(&f, &x);
-        ("linear fit".to_string(), fx, fy)
-    });
+    let fit = fit_line(f, &x, "linear fit");
     let rows: Vec<Vec<f64>> = (0..x.len()).map(|i| vec![x[i], y[i], er[i]]).collect();
     contour::sweep_1d(
         "Supplementary: strip expansion speed against G* (ε* = 2, v0* = 0)",
@@ -1521,10 +1535,7 @@ fn supp_eval(e: &mut Eval) -> Result<()> {
         &er,
         2,
     );
-    let fit = f.map(|f| {
-        let (fx, fy) = fit_curve(&f, &x);
-        ("quadratic fit".to_string(), fx, fy)
-    });
+    let fit = fit_line(f, &x, "quadratic fit");
     let rows: Vec<Vec<f64>> = (0..x.len()).map(|i| vec![x[i], y[i], er[i]]).collect();
     contour::sweep_1d(
         "Supplementary: homeostatic pressure P_H against v0* (ε* = 2, G* = 16.4)",
@@ -1707,12 +1718,8 @@ fn fig1e_eval(e: &mut Eval) -> Result<()> {
     );
     if !run.dir.join("analysis").join("front_P_x.csv").exists() {
         e.note(format!(
-            "no profiles: the strip ended ({}, t·k_a = {:.2}) before its measurement window",
-            run.summary
-                .get("status")
-                .and_then(|s| s.as_str())
-                .unwrap_or("?"),
-            run.num("t_ka_final").unwrap_or(f64::NAN)
+            "no profiles: {} before its measurement window",
+            how_it_ended(&run)
         ));
         return Ok(());
     }
@@ -1809,13 +1816,7 @@ fn motile_theory(strip: &Run, bulk: &Run, win0: f64) -> Result<(Vec<f64>, Vec<f6
     let speed = strip
         .estimate(&["speed", "value"])?
         .map(|(v, e)| (v * k_a, e * k_a));
-    let x0 = {
-        let s = strip.series()?;
-        match (s.col("t"), s.col("half_width")) {
-            (Some(t), Some(h)) => mean_in(&t, &h, [win0, f64::INFINITY]),
-            _ => None,
-        }
-    };
+    let x0 = mean_half_width(strip, win0)?;
     let mut req = TheoryRequest::new(input, strip.name.clone());
     req.measured = Some(MeasuredRun {
         geometry: Geometry::Strip,
@@ -1956,40 +1957,39 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
     );
     // Friction and motility parts of the traction balance at the largest v0 whose strip
     // measured one (a scattering strip stopped at max_cells before its window has none).
-    let with_balance: Vec<&Pt> = points
+    let balance = points
         .iter()
+        .rev()
         .filter(|p| (gp(p) - 11.4).abs() < 1e-9)
-        .filter(|p| {
-            e.run("strips", &p.name).is_ok_and(|r| {
-                crate::data::Table::read(&r.dir.join("analysis").join("front_traction_balance.csv"))
-                    .ok()
-                    .and_then(|t| t.col("virial"))
-                    .is_some_and(|v| v.iter().any(|x| x.is_finite()))
-            })
-        })
-        .collect();
-    if let Some(p) = with_balance.last() {
-        let run = e.run("strips", &p.name)?;
-        let tb =
-            crate::data::Table::read(&run.dir.join("analysis").join("front_traction_balance.csv"))?;
-        if let (Some(x), Some(vir), Some(fr), Some(mo)) = (
+        .find_map(|p| {
+            let r = e.run("strips", &p.name).ok()?;
+            let t = crate::data::Table::read(
+                &r.dir.join("analysis").join("front_traction_balance.csv"),
+            )
+            .ok()?;
+            t.col("virial")?
+                .iter()
+                .any(|x| x.is_finite())
+                .then_some((vp(p), t))
+        });
+    if let Some((v0, tb)) = balance
+        && let (Some(x), Some(vir), Some(fr), Some(mo)) = (
             tb.col("bin_centre"),
             tb.col("virial"),
             tb.col("friction"),
             tb.col("motility"),
-        ) {
-            LinePlot::new(format!(
-                "Fig. 4c: traction balance at G* = 11.4, v0* = {}: friction and motility parts",
-                vp(p)
-            ))
-            .x_label("distance from the front, positive inside [σ]")
-            .y_label("[ε/σ²]")
-            .series(Series::new("virial P_x", x.clone(), vir))
-            .series(Series::new("friction part", x.clone(), fr).style(LineStyle::Dashed))
-            .series(Series::new("motility part", x, mo).style(LineStyle::Dotted))
-            .hline(0.0, None)
-            .save_png(e.plot_path("fig4c_traction.png"))?;
-        }
+        )
+    {
+        LinePlot::new(format!(
+            "Fig. 4c: traction balance at G* = 11.4, v0* = {v0}: friction and motility parts"
+        ))
+        .x_label("distance from the front, positive inside [σ]")
+        .y_label("[ε/σ²]")
+        .series(Series::new("virial P_x", x.clone(), vir))
+        .series(Series::new("friction part", x.clone(), fr).style(LineStyle::Dashed))
+        .series(Series::new("motility part", x, mo).style(LineStyle::Dotted))
+        .hline(0.0, None)
+        .save_png(e.plot_path("fig4c_traction.png"))?;
     }
     let col = |v: &[(f64, f64, f64)], i: usize| {
         v.iter().map(|r| [r.0, r.1, r.2][i]).collect::<Vec<f64>>()
@@ -2024,10 +2024,7 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
         "v0*",
         "T [ε/σ²]",
         &[("strips".into(), x.clone(), y.clone(), er.clone())],
-        &[fq.map(|f| {
-            let (fx, fy) = fit_curve(&f, &x);
-            ("quadratic fit".to_string(), fx, fy)
-        })],
+        &[fit_line(fq, &x, "quadratic fit")],
     )
     .save_png(e.plot_path("fig4d_T_v0.png"))?;
     let (x, y, er) = (col(&tg, 0), col(&tg, 1), col(&tg, 2));
@@ -2045,10 +2042,7 @@ fn fig4_eval(e: &mut Eval) -> Result<()> {
         "G*",
         "T [ε/σ²]",
         &[("strips".into(), x.clone(), y.clone(), er.clone())],
-        &[f.map(|f| {
-            let (fx, fy) = fit_curve(&f, &x);
-            ("linear fit".to_string(), fx, fy)
-        })],
+        &[fit_line(f, &x, "linear fit")],
     )
     .save_png(e.plot_path("fig4e_T_G.png"))?;
     let mut rows: Vec<Vec<f64>> = tv.iter().map(|r| vec![11.4, r.0, r.1, r.2]).collect();

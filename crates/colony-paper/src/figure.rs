@@ -257,10 +257,14 @@ impl Eval {
     /// A note for the report; paths under OUT are written relative to it, so a committed
     /// report names no machine's directories.
     pub fn note(&mut self, s: impl Into<String>) {
-        let s: String = s.into();
-        let root = format!("{}/", self.out.display());
-        self.notes.push(s.replace(&root, ""));
+        let s = relative_to(&self.out, &s.into());
+        self.notes.push(s);
     }
+}
+
+/// `s` with the paths under `out` written relative to it.
+fn relative_to(out: &Path, s: &str) -> String {
+    s.replace(&format!("{}/", out.display()), "")
 }
 
 fn sweep_spec(name: &str, g: &Group) -> Result<Spec> {
@@ -488,7 +492,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
     // A figure whose runs lack something (a run stopped before its measurement window,
     // say) is still reported: the claims it did not reach are inconclusive, with the reason.
     if let Err(err) = ev(&mut e) {
-        let why = err.to_string().replace(&format!("{}/", out.display()), "");
+        let why = relative_to(out, &err.to_string());
         e.note(format!("the evaluation stopped early: {why}"));
         for (id, text) in fig.claims {
             if !e.claims.iter().any(|c| c.id == *id) {
