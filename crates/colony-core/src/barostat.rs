@@ -8,12 +8,7 @@ use crate::state::State;
 use rayon::prelude::*;
 
 /// μ for the pressure `pressure` measured at `step`.
-pub(crate) fn scale_factor(
-    b: &BarostatConfig,
-    p: &Params,
-    pressure: f64,
-    step: u64,
-) -> Result<f64> {
+pub fn scale_factor(b: &BarostatConfig, p: &Params, pressure: f64, step: u64) -> Result<f64> {
     let mu2 = 1.0 - b.beta_t * (p.dt / b.t_p) * (b.p0 - pressure);
     if mu2.is_nan() || mu2 <= 0.0 || !mu2.is_finite() {
         return Err(ColonyError::BlowUp {
@@ -25,7 +20,7 @@ pub(crate) fn scale_factor(
 }
 
 /// Scales the box and every position by μ.
-pub(crate) fn rescale(st: &mut State, mu: f64) {
+pub fn rescale(st: &mut State, mu: f64) {
     for l in st.sim_box.l.iter_mut().flatten() {
         *l *= mu;
     }

@@ -39,6 +39,27 @@ pub struct RunConfig {
     pub skin: f64,
     /// Stop when the number of cells exceeds this (keeps open colonies bounded).
     pub max_cells: u64,
+    /// What runs the steps: "cpu" (f64, every core) or "gpu" (f32 on a Vulkan device,
+    /// when the build has it).
+    pub backend: BackendKind,
+}
+
+/// The engine that steps a simulation (`run.backend`).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum BackendKind {
+    #[default]
+    Cpu,
+    Gpu,
+}
+
+impl BackendKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::Cpu => "cpu",
+            BackendKind::Gpu => "gpu",
+        }
+    }
 }
 
 impl Default for RunConfig {
@@ -50,6 +71,7 @@ impl Default for RunConfig {
             seed: 1,
             skin: 0.3,
             max_cells: 2_000_000,
+            backend: BackendKind::Cpu,
         }
     }
 }

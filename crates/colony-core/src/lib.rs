@@ -29,7 +29,7 @@
 //! ```
 
 pub mod backend;
-mod barostat;
+pub mod barostat;
 pub mod config;
 pub mod error;
 pub mod events;

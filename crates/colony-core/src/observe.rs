@@ -19,11 +19,11 @@ impl Virial {
     }
 }
 
-pub(crate) fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+pub fn add4(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
 }
 
-pub(crate) fn outer(r: [f64; 2], f: [f64; 2]) -> [f64; 4] {
+pub fn outer(r: [f64; 2], f: [f64; 2]) -> [f64; 4] {
     [r[0] * f[0], r[0] * f[1], r[1] * f[0], r[1] * f[1]]
 }
 
@@ -40,7 +40,7 @@ fn chunked_sum<F: Fn(usize) -> [f64; 4] + Sync>(n: usize, f: F) -> [f64; 4] {
 
 /// The total virial from per-particle pair virials `w`; the kinetic part relative to
 /// the mean velocity.
-pub(crate) fn total_virial(st: &State, mass: f64, w: &[[f64; 4]]) -> Virial {
+pub fn total_virial(st: &State, mass: f64, w: &[[f64; 4]]) -> Virial {
     let pair = chunked_sum(w.len(), |i| w[i]);
     let vm = mean_velocity(st);
     let vel = &st.particles.vel;

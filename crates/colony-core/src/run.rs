@@ -35,9 +35,15 @@ pub struct Progress {
 /// Hooks into a run: progress display and in-run measurements.
 pub trait Observer {
     fn progress(&mut self, _p: &Progress) {}
-    /// Called after every step, with forces matching the state.
+    /// Called after every step (with a device backend, at least at the steps
+    /// [`Observer::next_wanted`] names), with forces matching the state.
     fn after_step(&mut self, _sim: &Simulation) -> Result<()> {
         Ok(())
+    }
+    /// The first step after `step` at which [`Observer::after_step`] must see the state
+    /// (a device backend runs to it without host copies). Every step by default.
+    fn next_wanted(&self, step: u64) -> u64 {
+        step + 1
     }
     /// Steps at which [`Observer::after_step`] needs the virial.
     fn wants_virial(&self, _step: u64) -> bool {
@@ -104,6 +110,14 @@ fn units_doc() -> serde_json::Value {
         },
         "timeseries": {"t": "τ", "t_ka": "t·k_a", "kBT": "ε", "pressure": "ε/σ² (2D virial)", "extent": "σ"}
     })
+}
+
+/// Most steps a chunked backend runs between two looks at the state.
+const CHUNK: u64 = 500;
+
+/// The first multiple of `every` after `s`.
+fn next_multiple(s: u64, every: u64) -> u64 {
+    (s / every + 1) * every
 }
 
 /// Runs `sim` until `total_steps`, writing into `out`. With `resume`, appends to the
@@ -190,8 +204,24 @@ pub fn run(
                 next.is_multiple_of(every_ts) || next == total_steps || obs.wants_virial(next),
             );
             let n_before = sim.state().particles.len();
-            sim.step()?;
-            particle_steps += n_before as f64;
+            let s0 = sim.state().step;
+            if sim.prefers_chunks() {
+                // To the next step anything looks at: a row, a frame, an observer, the end
+                // (at most CHUNK, so that max_cells and progress are checked).
+                let mut to = (s0 + CHUNK).min(total_steps).min(obs.next_wanted(s0));
+                to = to.min(next_multiple(s0, every_ts));
+                if every_frame > 0 {
+                    to = to.min(next_multiple(s0, every_frame));
+                }
+                let to = to.max(s0 + 1);
+                sim.set_want_virial(
+                    to.is_multiple_of(every_ts) || to == total_steps || obs.wants_virial(to),
+                );
+                sim.advance(to - s0)?;
+            } else {
+                sim.step()?;
+            }
+            particle_steps += n_before as f64 * (sim.state().step - s0) as f64;
             obs.after_step(sim)?;
             let s = sim.state().step;
             let last = s == total_steps;

@@ -84,7 +84,8 @@ impl Simulation {
     pub fn from_config(cfg: &Config) -> Result<Self> {
         let p = cfg.params()?;
         let st = crate::init::initial_state(cfg, &p)?;
-        Self::new(p, st)
+        let backend = crate::backend::create(cfg.run.backend, &p)?;
+        Self::with_backend(p, st, backend)
     }
 
     pub fn params(&self) -> &Params {
@@ -198,6 +199,47 @@ impl Simulation {
         }
         self.other_s += t.elapsed().as_secs_f64();
         Ok(info)
+    }
+
+    /// `n` steps, the same as `n` calls of [`Self::step`] (the virial, when asked for,
+    /// is that of the last one). A device backend keeps the state on the device between
+    /// them; with a barostat every step is a [`Self::step`], since each needs its virial.
+    ///
+    /// ```
+    /// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// sim.advance(10).unwrap();
+    /// assert_eq!(sim.state().step, 10);
+    /// ```
+    pub fn advance(&mut self, n: u64) -> Result<StepInfo> {
+        let mut sum = StepInfo::default();
+        let add = |sum: &mut StepInfo, i: StepInfo| {
+            sum.divisions += i.divisions;
+            sum.apoptoses += i.apoptoses;
+        };
+        if n == 0 {
+            return Ok(sum);
+        }
+        if self.params.barostat.is_some() {
+            for _ in 0..n {
+                add(&mut sum, self.step()?);
+            }
+            return Ok(sum);
+        }
+        if n > 1 {
+            self.virial = None;
+            add(
+                &mut sum,
+                self.backend.step_n(&mut self.state, &self.params, n - 1)?,
+            );
+        }
+        add(&mut sum, self.step()?);
+        Ok(sum)
+    }
+
+    /// Whether the backend runs many steps much faster in one [`Self::advance`] than
+    /// step by step (a device backend copies the state to the host only at the end).
+    pub fn prefers_chunks(&self) -> bool {
+        self.backend.prefers_chunks()
     }
 
     /// Applies the events of the last completed step and brings forces up to date: the

@@ -191,6 +191,10 @@ impl MeasureObserver {
 }
 
 impl Observer for MeasureObserver {
+    fn next_wanted(&self, step: u64) -> u64 {
+        let next = |e: u64| (step / e.max(1) + 1) * e.max(1);
+        next(self.every).min(next(self.series_every))
+    }
     fn after_step(&mut self, sim: &Simulation) -> colony_core::Result<()> {
         let s = sim.state().step;
         if self.failed.is_some()
@@ -226,5 +230,10 @@ impl Observer for FanOut<'_> {
     }
     fn wants_virial(&self, step: u64) -> bool {
         self.first.wants_virial(step) || self.second.wants_virial(step)
+    }
+    fn next_wanted(&self, step: u64) -> u64 {
+        self.first
+            .next_wanted(step)
+            .min(self.second.next_wanted(step))
     }
 }

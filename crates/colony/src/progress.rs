@@ -61,6 +61,9 @@ pub fn line(p: &Progress) -> String {
 }
 
 impl Observer for ProgressReporter {
+    fn next_wanted(&self, _step: u64) -> u64 {
+        u64::MAX
+    }
     fn progress(&mut self, p: &Progress) {
         match &self.bar {
             Some(b) => {

@@ -13,9 +13,39 @@ use crate::events::StepInfo;
 use crate::forces::{PairTerm, ParticleForce, ParticleTerm};
 use crate::observe::Virial;
 use crate::state::State;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 pub use cpu::CpuBackend;
+
+/// Makes a backend for the given parameters.
+pub type Factory = fn(&Params) -> Result<Box<dyn Backend>>;
+
+static GPU: OnceLock<Factory> = OnceLock::new();
+
+/// Registers the GPU backend (done by `colony_gpu::register`; the core does not depend
+/// on the device crate). A second registration is ignored.
+pub fn register_gpu(f: Factory) {
+    let _ = GPU.set(f);
+}
+
+/// Whether a GPU backend was registered by this program.
+pub fn gpu_registered() -> bool {
+    GPU.get().is_some()
+}
+
+/// A backend of the given kind.
+pub fn create(kind: crate::config::BackendKind, p: &Params) -> Result<Box<dyn Backend>> {
+    use crate::config::BackendKind;
+    match kind {
+        BackendKind::Cpu => Ok(Box::new(CpuBackend::new(p))),
+        BackendKind::Gpu => match GPU.get() {
+            Some(f) => f(p),
+            None => Err(crate::ColonyError::Config(
+                "run.backend = \"gpu\": this program was built without the GPU backend (the colony command line has it; a library user calls colony_gpu::register())".into(),
+            )),
+        },
+    }
+}
 
 /// Seconds spent in each phase of the step.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
@@ -66,6 +96,22 @@ pub trait Backend: Send + Sync {
     /// One DPD-VV step (MODEL.md §4), the pending events first. The barostat and the
     /// virial are the simulation's.
     fn step(&mut self, st: &mut State, p: &Params) -> Result<StepInfo>;
+    /// `n` steps without a barostat and without a virial; the host state is current
+    /// only at the end. A device backend overrides it to skip the host copies between.
+    fn step_n(&mut self, st: &mut State, p: &Params, n: u64) -> Result<StepInfo> {
+        let mut sum = StepInfo::default();
+        for _ in 0..n {
+            let i = self.step(st, p)?;
+            sum.divisions += i.divisions;
+            sum.apoptoses += i.apoptoses;
+        }
+        Ok(sum)
+    }
+    /// Whether [`Backend::step_n`] is much faster than as many [`Backend::step`]s (the
+    /// run loop then steps from one output to the next in one call).
+    fn prefers_chunks(&self) -> bool {
+        false
+    }
     /// Scales the box and every position by `mu` (barostat).
     fn rescale(&mut self, st: &mut State, mu: f64);
     /// Total virial of the current forces (pair + kinetic).

@@ -1,0 +1,295 @@
+//! Device storage: two sets of particle and cell arrays (permutations and events write
+//! the other set, then the sets swap), the neighbour search and scan buffers, and the
+//! bind groups over them. Everything is allocated with room to grow and reallocated
+//! (contents copied) when a colony outgrows it.
+
+use crate::context::Ctx;
+use bytemuck::{Pod, Zeroable};
+
+/// The uniform of colony.wgsl (`Params`), field for field.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct Uniform {
+    pub n: u32,
+    pub nc: u32,
+    pub key_lo: u32,
+    pub key_hi: u32,
+    pub seed: u32,
+    pub per_x: u32,
+    pub per_y: u32,
+    pub nbx: u32,
+    pub nby: u32,
+    pub cap: u32,
+    pub division: u32,
+    pub redraw: u32,
+    pub next_pid: u32,
+    pub next_cid: u32,
+    pub nkeep: u32,
+    pub ndiv: u32,
+    pub lx: f32,
+    pub ly: f32,
+    pub ox: f32,
+    pub oy: f32,
+    pub inv_bx: f32,
+    pub inv_by: f32,
+    pub rlist2: f32,
+    pub eps: f32,
+    pub sigma_bar: f32,
+    pub rpp2: f32,
+    pub inv_rpp: f32,
+    pub gamma_t: f32,
+    pub gamma_c: f32,
+    pub gamma_b: f32,
+    pub amp_t: f32,
+    pub amp_c: f32,
+    pub amp_b: f32,
+    pub g: f32,
+    pub f_mot: f32,
+    pub h: f32,
+    pub dt: f32,
+    pub amp_theta: f32,
+    pub p_apo: f32,
+    pub rc2: f32,
+    pub r_d: f32,
+    pub mu: f32,
+    pub birth_lo: u32,
+    pub birth_hi: u32,
+}
+
+/// A cell on the device (`Cell` of colony.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub(crate) struct DevCell {
+    pub cid: u32,
+    pub generation: u32,
+    pub birth_lo: u32,
+    pub birth_hi: u32,
+    pub parent_lo: u32,
+    pub parent_hi: u32,
+    pub theta: f32,
+    pub pad: u32,
+}
+
+/// Slots of the status buffer.
+pub(crate) const S_DISP: usize = 0;
+pub(crate) const S_MINX: usize = 1;
+pub(crate) const S_DIE: usize = 5;
+pub(crate) const S_DIV: usize = 6;
+pub(crate) const S_NTOT: usize = 7;
+pub(crate) const STATUS_WORDS: usize = 8;
+
+/// One set of the arrays that permutations rewrite.
+pub(crate) struct Set {
+    pub pv: wgpu::Buffer,
+    pub f: wgpu::Buffer,
+    pub pid: wgpu::Buffer,
+    pub cell: wgpu::Buffer,
+}
+
+/// A prefix sum over the first `n` words of a buffer, level by level.
+pub(crate) struct Scan {
+    levels: Vec<(wgpu::Buffer, wgpu::Buffer, wgpu::BindGroup)>,
+}
+
+impl Scan {
+    fn new(ctx: &Ctx, target: &wgpu::Buffer, cap: u64) -> Scan {
+        let mut levels = Vec::new();
+        let mut n = cap.max(1);
+        let mut data = target.clone();
+        loop {
+            let blocks = n.div_ceil(256);
+            let sums = ctx.storage("scan sums", 4 * blocks);
+            let u = ctx.uniform("scan n", 16);
+            let bg = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("scan"),
+                layout: &ctx.scan_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: u.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: data.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: sums.as_entire_binding(),
+                    },
+                ],
+            });
+            levels.push((u, sums.clone(), bg));
+            if blocks == 1 {
+                break;
+            }
+            data = sums;
+            n = blocks;
+        }
+        Scan { levels }
+    }
+
+    /// Records an exclusive scan of the first `n` words (n within the capacity).
+    pub fn record(&self, ctx: &Ctx, enc: &mut wgpu::CommandEncoder, n: u32) {
+        let mut ns = Vec::new();
+        let mut m = n.max(1);
+        for (u, _, _) in &self.levels {
+            ctx.queue
+                .write_buffer(u, 0, bytemuck::cast_slice(&[m, 0u32, 0, 0]));
+            ns.push(m);
+            if m <= 256 {
+                break;
+            }
+            m = m.div_ceil(256);
+        }
+        let used = ns.len();
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        for (l, &m) in ns.iter().enumerate() {
+            pass.set_pipeline(&ctx.scan_block);
+            pass.set_bind_group(0, &self.levels[l].2, &[]);
+            pass.dispatch_workgroups(m.div_ceil(256), 1, 1);
+        }
+        for l in (0..used.saturating_sub(1)).rev() {
+            pass.set_pipeline(&ctx.scan_add);
+            pass.set_bind_group(0, &self.levels[l].2, &[]);
+            pass.dispatch_workgroups(ns[l].div_ceil(256), 1, 1);
+        }
+    }
+}
+
+pub(crate) struct Buffers {
+    /// Particles and cells the arrays hold room for.
+    pub n_cap: u32,
+    pub c_cap: u32,
+    pub bins_cap: u32,
+    pub nl_cap: u32,
+    pub uniform: wgpu::Buffer,
+    pub sets: [Set; 2],
+    pub wv: wgpu::Buffer,
+    pub ref_pos: wgpu::Buffer,
+    pub nl: wgpu::Buffer,
+    pub ncount: wgpu::Buffer,
+    pub bin_of: wgpu::Buffer,
+    pub bcount: wgpu::Buffer,
+    pub bstart: wgpu::Buffer,
+    pub order: wgpu::Buffer,
+    pub keep_off: wgpu::Buffer,
+    pub div_off: wgpu::Buffer,
+    pub status: wgpu::Buffer,
+    pub flags: wgpu::Buffer,
+    /// Bind groups with set 0 or set 1 current.
+    pub groups: [wgpu::BindGroup; 2],
+    pub scan_bins: Scan,
+    pub scan_nl: Scan,
+    pub scan_keep: Scan,
+    pub scan_div: Scan,
+}
+
+/// Neighbour-list entries reserved per particle (the average is about 40 at the
+/// default R_PP + skin and the densest tissues; the list is stored compactly).
+pub(crate) const NL_PER_PARTICLE: u32 = 96;
+
+impl Buffers {
+    pub fn new(ctx: &Ctx, n_cap: u32, bins_cap: u32) -> Buffers {
+        let n_cap = n_cap.max(64).next_multiple_of(64);
+        let c_cap = n_cap / 2;
+        // One binding may not exceed the device's limit: the list is the largest.
+        let max_words = (ctx.limits.max_storage_buffer_binding_size / 4).min(u64::from(u32::MAX));
+        let nl_cap = (u64::from(n_cap) * u64::from(NL_PER_PARTICLE)).min(max_words) as u32;
+        let bins_cap = bins_cap.max(64);
+        let n = u64::from(n_cap);
+        let c = u64::from(c_cap);
+        let set = |k: usize| Set {
+            pv: ctx.storage(&format!("pv{k}"), 16 * n),
+            f: ctx.storage(&format!("f{k}"), 16 * n),
+            pid: ctx.storage(&format!("pid{k}"), 4 * n),
+            cell: ctx.storage(&format!("cell{k}"), 32 * c),
+        };
+        let sets = [set(0), set(1)];
+        let uniform = ctx.uniform("params", std::mem::size_of::<Uniform>() as u64);
+        let wv = ctx.storage("virial", 16 * n);
+        let ref_pos = ctx.storage("ref_pos", 8 * n);
+        let nl = ctx.storage("nlist", 4 * u64::from(nl_cap));
+        let ncount = ctx.storage("ncount", 4 * (n + 1));
+        let bin_of = ctx.storage("bin_of", 4 * n);
+        let bcount = ctx.storage("bcount", 4 * (u64::from(bins_cap) + 1));
+        let bstart = ctx.storage("bstart", 4 * (u64::from(bins_cap) + 1));
+        // `order` also carries the probe's 4 words per item.
+        let order = ctx.storage("order", 16 * n);
+        let keep_off = ctx.storage("keep_off", 4 * c);
+        let div_off = ctx.storage("div_off", 4 * c);
+        let status = ctx.storage("status", 4 * STATUS_WORDS as u64);
+        let flags = ctx.storage("flags", 4 * c);
+        let group = |cur: usize| {
+            let (s, d) = (&sets[cur], &sets[1 - cur]);
+            let bufs: [&wgpu::Buffer; 21] = [
+                &uniform, &s.pv, &s.f, &s.pid, &s.cell, &d.pv, &d.f, &d.pid, &d.cell, &wv,
+                &ref_pos, &nl, &ncount, &bin_of, &bcount, &bstart, &order, &keep_off, &div_off,
+                &status, &flags,
+            ];
+            let entries: Vec<wgpu::BindGroupEntry> = bufs
+                .iter()
+                .enumerate()
+                .map(|(b, buf)| wgpu::BindGroupEntry {
+                    binding: b as u32,
+                    resource: buf.as_entire_binding(),
+                })
+                .collect();
+            ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("colony"),
+                layout: &ctx.layout,
+                entries: &entries,
+            })
+        };
+        let groups = [group(0), group(1)];
+        let scan_bins = Scan::new(ctx, &bstart, u64::from(bins_cap) + 1);
+        let scan_nl = Scan::new(ctx, &ncount, n + 1);
+        let scan_keep = Scan::new(ctx, &keep_off, c);
+        let scan_div = Scan::new(ctx, &div_off, c);
+        Buffers {
+            n_cap,
+            c_cap,
+            bins_cap,
+            nl_cap,
+            uniform,
+            sets,
+            wv,
+            ref_pos,
+            nl,
+            ncount,
+            bin_of,
+            bcount,
+            bstart,
+            order,
+            keep_off,
+            div_off,
+            status,
+            flags,
+            groups,
+            scan_bins,
+            scan_nl,
+            scan_keep,
+            scan_div,
+        }
+    }
+
+    /// A larger copy: the current set, reference positions and virial carried over.
+    pub fn grown(&self, ctx: &Ctx, cur: usize, n: u32, bins: u32) -> Buffers {
+        let nb = Buffers::new(
+            ctx,
+            n.max(self.n_cap).saturating_mul(3) / 2,
+            bins.max(self.bins_cap).saturating_mul(3) / 2,
+        );
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        let (s, d) = (&self.sets[cur], &nb.sets[cur]);
+        let n = u64::from(self.n_cap);
+        enc.copy_buffer_to_buffer(&s.pv, 0, &d.pv, 0, 16 * n);
+        enc.copy_buffer_to_buffer(&s.f, 0, &d.f, 0, 16 * n);
+        enc.copy_buffer_to_buffer(&s.pid, 0, &d.pid, 0, 4 * n);
+        enc.copy_buffer_to_buffer(&s.cell, 0, &d.cell, 0, 32 * u64::from(self.c_cap));
+        enc.copy_buffer_to_buffer(&self.wv, 0, &nb.wv, 0, 16 * n);
+        enc.copy_buffer_to_buffer(&self.ref_pos, 0, &nb.ref_pos, 0, 8 * n);
+        enc.copy_buffer_to_buffer(&self.status, 0, &nb.status, 0, 4 * STATUS_WORDS as u64);
+        ctx.queue.submit([enc.finish()]);
+        nb
+    }
+}

@@ -1,0 +1,46 @@
+//! Shared by the GPU tests: a device or a clear skip, and simulations on either backend.
+
+#![allow(dead_code)]
+
+use colony_core::config::BackendKind;
+use colony_core::{Config, Simulation};
+
+/// Whether a Vulkan device (lavapipe will do) exists; without one the test is skipped,
+/// unless COLONY_REQUIRE_GPU=1 (CI) makes it fail.
+pub fn device() -> bool {
+    colony_gpu::register();
+    match colony_gpu::device() {
+        Ok(d) => {
+            eprintln!("GPU backend on {d}");
+            true
+        }
+        Err(e) => {
+            if std::env::var("COLONY_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("COLONY_REQUIRE_GPU=1 but {e}");
+            }
+            eprintln!("skipped: {e}");
+            false
+        }
+    }
+}
+
+pub fn config(toml: &str) -> Config {
+    Config::from_toml_str(toml).unwrap()
+}
+
+pub fn sim(cfg: &Config, kind: BackendKind) -> Simulation {
+    let mut c = cfg.clone();
+    c.run.backend = kind;
+    Simulation::from_config(&c).unwrap()
+}
+
+/// Mean and standard error of a series from `blocks` block means.
+pub fn mean_err(x: &[f64], blocks: usize) -> (f64, f64) {
+    let m = x.len() / blocks;
+    let bm: Vec<f64> = (0..blocks)
+        .map(|b| x[b * m..(b + 1) * m].iter().sum::<f64>() / m as f64)
+        .collect();
+    let mean = bm.iter().sum::<f64>() / blocks as f64;
+    let var = bm.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (blocks - 1) as f64;
+    (mean, (var / blocks as f64).sqrt())
+}
