@@ -195,6 +195,8 @@ fn blocks_needed(t: f64, block: f64) -> usize {
 pub struct Relaxed {
     pub state: State,
     pub params: Params,
+    /// What ran it (`run.backend`); the growth runs use the same.
+    pub backend: colony_core::config::BackendKind,
 }
 
 fn empty_homeostatic(status: RunStatus, message: String) -> Homeostatic {
@@ -241,7 +243,7 @@ fn homeostatic_inner(
     let c = fixed_area_config(cfg, o);
     let p = c.params()?;
     let st = init::initial_state(&c, &p)?;
-    let sim = Simulation::new(p.clone(), st)?;
+    let sim = Simulation::with_kind(p.clone(), st, cfg.run.backend)?;
     let mut r = Runner::new(
         sim,
         format!("fixed-area run of {name}"),
@@ -340,6 +342,7 @@ fn homeostatic_inner(
     let relaxed = (failure.is_none()).then(|| Relaxed {
         state: r.sim.state().clone(),
         params: p,
+        backend: cfg.run.backend,
     });
     Ok((h, relaxed))
 }
@@ -409,7 +412,9 @@ pub fn growth_run(
     let block_steps = BulkOptions::steps_for(k_a, dt, o.block);
     // prepare() builds the neighbour list before the first step: the engine patches the
     // list for the pending events of a state that did not start at step 0.
-    let sim = match Simulation::new(params, st.clone()).and_then(|mut s| s.prepare().map(|_| s)) {
+    let sim = match Simulation::with_kind(params, st.clone(), start.backend)
+        .and_then(|mut s| s.prepare().map(|_| s))
+    {
         Ok(s) => s,
         Err(e) => {
             g.status = RunStatus::Failed;

@@ -202,20 +202,34 @@ impl<'a> Runner<'a> {
             };
             let mut early = None;
             let mut done = 0u64;
-            for _ in 0..self.block_steps {
-                let next = self.sim.state().step + 1;
-                let sample = next.is_multiple_of(self.sample_every);
+            // A device backend runs from one sample to the next in one call (without a
+            // barostat: that needs every step's virial); the counts in between are
+            // weighted by the state at the sample, the CPU's are exact per step.
+            let chunked = self.sim.prefers_chunks() && self.sim.params().barostat.is_none();
+            while done < self.block_steps {
+                let s0 = self.sim.state().step;
+                let k = if chunked {
+                    let to_sample = self.sample_every - s0 % self.sample_every;
+                    to_sample.min(self.block_steps - done)
+                } else {
+                    1
+                };
+                let sample = (s0 + k).is_multiple_of(self.sample_every);
                 self.sim.set_want_virial(sample);
                 // The virial of a step is taken before the barostat rescales the box.
                 let area = self.sim.state().sim_box.area().unwrap_or(f64::NAN);
-                self.cost.particle_steps += self.sim.state().particles.len() as f64;
-                self.sim.step().map_err(|e| self.engine(e))?;
-                self.cost.steps += 1;
-                done += 1;
+                self.cost.particle_steps += (self.sim.state().particles.len() as u64 * k) as f64;
+                if k == 1 {
+                    self.sim.step().map_err(|e| self.engine(e))?;
+                } else {
+                    self.sim.advance(k).map_err(|e| self.engine(e))?;
+                }
+                self.cost.steps += k;
+                done += k;
                 let st = self.sim.state();
                 let cells = st.cells.len();
-                b.cell_time += cells as f64 * dt;
-                b.area_mean += st.sim_box.area().unwrap_or(f64::NAN);
+                b.cell_time += (cells as u64 * k) as f64 * dt;
+                b.area_mean += k as f64 * st.sim_box.area().unwrap_or(f64::NAN);
                 if sample && let Some(v) = self.sim.virial() {
                     let pv = v.pressure(area);
                     b.pressure += pv;

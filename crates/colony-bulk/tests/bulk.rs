@@ -220,7 +220,11 @@ fn start(b: &BulkInput) -> Relaxed {
     let c = fixed_area_config(&b.config, &b.options);
     let params = c.params().unwrap();
     let state = init::initial_state(&c, &params).unwrap();
-    Relaxed { state, params }
+    Relaxed {
+        state,
+        params,
+        backend: c.run.backend,
+    }
 }
 
 #[test]

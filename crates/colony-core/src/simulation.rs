@@ -60,6 +60,16 @@ impl Simulation {
         Self::with_backend(params, state, backend)
     }
 
+    /// A simulation on the backend of the given kind (`run.backend`).
+    pub fn with_kind(
+        params: Params,
+        state: State,
+        kind: crate::config::BackendKind,
+    ) -> Result<Self> {
+        let backend = crate::backend::create(kind, &params)?;
+        Self::with_backend(params, state, backend)
+    }
+
     /// A simulation on another backend.
     pub fn with_backend(params: Params, state: State, backend: Box<dyn Backend>) -> Result<Self> {
         state.check_consistency()?;

@@ -168,6 +168,7 @@ pub(crate) struct Buffers {
     pub ref_pos: wgpu::Buffer,
     pub nl: wgpu::Buffer,
     pub ncount: wgpu::Buffer,
+    #[allow(dead_code)] // reached through the bind groups only
     pub bin_of: wgpu::Buffer,
     pub bcount: wgpu::Buffer,
     pub bstart: wgpu::Buffer,
@@ -272,7 +273,8 @@ impl Buffers {
         }
     }
 
-    /// A larger copy: the current set, reference positions and virial carried over.
+    /// A larger copy: the current set, reference positions, virial, neighbour list and
+    /// pending fates carried over.
     pub fn grown(&self, ctx: &Ctx, cur: usize, n: u32, bins: u32) -> Buffers {
         let nb = Buffers::new(
             ctx,
@@ -289,6 +291,15 @@ impl Buffers {
         enc.copy_buffer_to_buffer(&self.wv, 0, &nb.wv, 0, 16 * n);
         enc.copy_buffer_to_buffer(&self.ref_pos, 0, &nb.ref_pos, 0, 8 * n);
         enc.copy_buffer_to_buffer(&self.status, 0, &nb.status, 0, 4 * STATUS_WORDS as u64);
+        // The neighbour list too: growing must not change when the list is rebuilt (a
+        // restart, which allocates afresh, would otherwise take another path).
+        enc.copy_buffer_to_buffer(&self.nl, 0, &nb.nl, 0, 4 * u64::from(self.nl_cap));
+        enc.copy_buffer_to_buffer(&self.ncount, 0, &nb.ncount, 0, 4 * (n + 1));
+        // And the fates decided for the next events (a colony grows at its events).
+        let c = 4 * u64::from(self.c_cap);
+        enc.copy_buffer_to_buffer(&self.flags, 0, &nb.flags, 0, c);
+        enc.copy_buffer_to_buffer(&self.keep_off, 0, &nb.keep_off, 0, c);
+        enc.copy_buffer_to_buffer(&self.div_off, 0, &nb.div_off, 0, c);
         ctx.queue.submit([enc.finish()]);
         nb
     }

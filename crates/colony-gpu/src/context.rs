@@ -225,23 +225,33 @@ impl Ctx {
             }
             off += n.next_multiple_of(16);
         }
-        self.queue.submit([enc.finish()]);
+        let idx = self.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
         let done = Arc::new(Mutex::new(None));
         let d2 = done.clone();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             *d2.lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
         });
+        let fail = |e: String| ColonyError::Config(format!("GPU: reading back failed: {e}"));
         self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| ColonyError::Config(format!("GPU: waiting for the device failed: {e}")))?;
-        match done.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            Some(Ok(())) => {}
-            other => {
-                return Err(ColonyError::Config(format!(
-                    "GPU: reading back failed: {other:?}"
-                )));
+            .poll(wgpu::PollType::Wait {
+                submission_index: idx,
+                timeout: None,
+            })
+            .map_err(|e| fail(e.to_string()))?;
+        // Another thread's poll may be the one that runs our callback: wait for it.
+        let t0 = std::time::Instant::now();
+        loop {
+            match done.lock().unwrap_or_else(|e| e.into_inner()).take() {
+                Some(Ok(())) => break,
+                Some(Err(e)) => return Err(fail(e.to_string())),
+                None => {}
             }
+            if t0.elapsed().as_secs() > 600 {
+                return Err(fail("no answer from the device in 600 s".into()));
+            }
+            let _ = self.device.poll(wgpu::PollType::Poll);
+            std::thread::yield_now();
         }
         let view = slice
             .get_mapped_range()

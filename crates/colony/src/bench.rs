@@ -30,6 +30,21 @@ pub struct BenchArgs {
     /// disturbed by other load on the machine).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub repeat: u32,
+    /// What runs the steps: cpu or gpu (with gpu, --threads sets only the host's pool).
+    #[arg(long, value_parser = crate::runcmd::parse_backend, default_value = "cpu")]
+    pub backend: colony_core::config::BackendKind,
+}
+
+/// The device of the GPU backend, or why there is none.
+fn gpu_device() -> Result<String> {
+    #[cfg(feature = "gpu")]
+    {
+        Ok(colony_gpu::device()?)
+    }
+    #[cfg(not(feature = "gpu"))]
+    {
+        anyhow::bail!("--backend gpu: this colony was built without the gpu feature")
+    }
 }
 
 /// The CPU model, where the system says it.
@@ -114,6 +129,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
             .collect::<Vec<_>>()
             .join("|"),
     );
+    let gpu = a.backend == colony_core::config::BackendKind::Gpu;
+    if gpu {
+        println!("# backend: gpu on {}", gpu_device()?);
+    }
     println!("particles,threads,steps,seconds,particle_steps_per_s,neighbor_builds");
     for &n in &a.particles {
         let mut cfg = bench_config(n, a.density);
@@ -134,18 +153,16 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let mut best: Option<(f64, usize, u64)> = None;
             for _ in 0..a.repeat {
                 let r = pool.install(|| -> Result<(f64, usize, u64)> {
-                    let mut sim = Simulation::new(params.clone(), state0.clone())?;
+                    let mut sim =
+                        Simulation::with_kind(params.clone(), state0.clone(), a.backend)?;
                     sim.set_isa(isa_from_env());
-                    for _ in 0..a.warmup {
-                        sim.step()?;
-                    }
+                    // advance: a device backend keeps the state on the device throughout.
+                    sim.advance(a.warmup)?;
                     let b0 = sim.stats().neighbor_builds;
                     sim.reset_timers();
                     let np = sim.state().particles.len();
                     let t0 = Instant::now();
-                    for _ in 0..a.steps {
-                        sim.step()?;
-                    }
+                    sim.advance(a.steps)?;
                     let tm = sim.stats().timers;
                     eprintln!(
                         "#   {np} particles, {t} thread(s): forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",

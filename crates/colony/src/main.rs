@@ -62,6 +62,8 @@ pub const EXAMPLES: [(&str, &str); 4] = [
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    #[cfg(feature = "gpu")]
+    colony_gpu::register();
     let level = match cli.verbose {
         0 => "warn",
         1 => "info",

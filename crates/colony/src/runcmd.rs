@@ -24,6 +24,9 @@ pub struct RunArgs {
     /// Random seed (overrides run.seed; recorded in config.toml and summary.json).
     #[arg(long, allow_hyphen_values = true)]
     pub seed: Option<u32>,
+    /// What runs the steps: cpu or gpu (overrides run.backend).
+    #[arg(long, value_parser = parse_backend)]
+    pub backend: Option<colony_core::config::BackendKind>,
     /// Override the run length in steps (counted from step 0, also on a restart).
     #[arg(long, allow_hyphen_values = true)]
     pub steps: Option<u64>,
@@ -42,6 +45,16 @@ const RUN_FILES: [&str; 6] = [
     colony_measure::observer::ANALYSIS_DIR,
     "plots",
 ];
+
+/// `--backend`: cpu or gpu.
+pub fn parse_backend(s: &str) -> std::result::Result<colony_core::config::BackendKind, String> {
+    use colony_core::config::BackendKind;
+    match s {
+        "cpu" => Ok(BackendKind::Cpu),
+        "gpu" => Ok(BackendKind::Gpu),
+        _ => Err(format!("`{s}`: the backends are cpu and gpu")),
+    }
+}
 
 pub fn threads_or_default(t: usize) -> usize {
     if t == 0 {
@@ -204,6 +217,9 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
     if let Some(s) = a.seed {
         cfg.run.seed = s;
     }
+    if let Some(b) = a.backend {
+        cfg.run.backend = b;
+    }
     if let Some(n) = a.steps {
         cfg.run.steps = Some(n);
         cfg.run.duration = None;
@@ -255,7 +271,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
             );
         }
     }
-    let mut sim = Simulation::new(params, state)?;
+    let mut sim = Simulation::with_kind(params, state, cfg.run.backend)?;
     sim.set_isa(crate::bench::isa_from_env());
     let mut prog = ProgressReporter::new(total, sim.state().step);
     // In-run measurements when the config has a [measure] section; checked before the run.
