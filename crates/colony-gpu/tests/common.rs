@@ -44,3 +44,28 @@ pub fn mean_err(x: &[f64], blocks: usize) -> (f64, f64) {
     let var = bm.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (blocks - 1) as f64;
     (mean, (var / blocks as f64).sqrt())
 }
+
+/// Linear size factor of the validation systems: COLONY_GPU_SCALE (default 1; the GPU
+/// check script runs them larger on a real device).
+pub fn scale() -> f64 {
+    std::env::var("COLONY_GPU_SCALE")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .filter(|s| *s >= 1.0 && *s <= 20.0)
+        .unwrap_or(1.0)
+}
+
+/// `toml` with every `{L:x}` replaced by x times [`scale`].
+pub fn scaled(toml: &str) -> String {
+    let mut out = String::new();
+    let mut rest = toml;
+    while let Some(i) = rest.find("{L:") {
+        let j = i + rest[i..].find('}').expect("closing brace");
+        let x: f64 = rest[i + 3..j].parse().expect("a length");
+        out.push_str(&rest[..i]);
+        out.push_str(&format!("{:.1}", x * scale()));
+        rest = &rest[j + 1..];
+    }
+    out.push_str(rest);
+    out
+}

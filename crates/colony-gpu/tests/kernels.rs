@@ -75,11 +75,11 @@ fn forces_and_virial_match_the_cpu_to_single_precision() {
     }
     // Without noise (k_BT = 0) both backends compute the same deterministic forces.
     for toml in [
-        "[geometry]\nkind = \"bulk\"\nLx = 20.0\nLy = 16.0\n[init]\nkind = \"fill\"\n[model]\nkBT = 0.0\nv0 = 5.0\n",
+        "[geometry]\nkind = \"bulk\"\nLx = {L:20}\nLy = {L:16}\n[init]\nkind = \"fill\"\n[model]\nkBT = 0.0\nv0 = 5.0\n",
         "[geometry]\nkind = \"strip\"\nLy = 14.0\n[init]\nkind = \"band\"\n[model]\nkBT = 0.0\n",
         "[init]\nkind = \"disk\"\n[model]\nkBT = 0.0\nv0 = 3.0\n",
     ] {
-        let (cfg, mut st) = thermalised(toml, 300);
+        let (cfg, mut st) = thermalised(&common::scaled(toml), 300);
         // The device holds f32: both backends start from the same f32-exact state, so
         // what remains is the arithmetic's rounding.
         for v in st

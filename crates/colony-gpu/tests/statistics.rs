@@ -31,9 +31,9 @@ fn kinetic_temperature_is_k_bt_on_both_backends() {
         return;
     }
     // A passive tissue under both thermostats.
-    let cfg = common::config(
-        "[geometry]\nkind = \"bulk\"\nLx = 20.0\nLy = 20.0\n[init]\nkind = \"fill\"\n[model]\ngrowth = false\ndivision = false\napoptosis = false\n",
-    );
+    let cfg = common::config(&common::scaled(
+        "[geometry]\nkind = \"bulk\"\nLx = {L:20}\nLy = {L:20}\n[init]\nkind = \"fill\"\n[model]\ngrowth = false\ndivision = false\napoptosis = false\n",
+    ));
     let kbt = cfg.params().unwrap().kbt;
     let t = |kind: BackendKind| {
         let mut sim = common::sim(&cfg, kind);
@@ -71,7 +71,7 @@ gamma_c = 10.0
 gamma_t = 5.0
 gamma_b = 1.0
 [bulk]
-box = [14.0, 14.0]
+box = [{L:14}, {L:14}]
 init_density = 0.45
 relax_max = 3.0
 measure = 1.5
@@ -83,7 +83,7 @@ fn homeostatic_pressure_and_density_agree_with_the_cpu() {
         return;
     }
     let point = |kind: BackendKind| {
-        let mut b = BulkInput::from_toml_str(FAST).unwrap();
+        let mut b = BulkInput::from_toml_str(&common::scaled(FAST)).unwrap();
         b.config.run.backend = kind;
         let (h, _) = colony_bulk::measure::homeostatic(&b.config, &b.options, "fast", &|_| {});
         assert!(h.relaxed, "{kind:?}: {:?}", h.message);
@@ -113,7 +113,7 @@ gamma_t = 5.0
 gamma_b = 1.0
 [geometry]
 kind = "strip"
-Ly = 12.0
+Ly = {L:12}
 [init]
 kind = "band"
 width = 10.0
@@ -149,7 +149,7 @@ fn strip_pressure_and_velocity_profiles_agree_with_the_cpu() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let cfg = common::config(STRIP);
+    let cfg = common::config(&common::scaled(STRIP));
     for kind in [Cpu, Gpu] {
         let out = dir.path().join(kind.name());
         let mut sim = common::sim(&cfg, kind);

@@ -28,6 +28,9 @@ pub struct BulkArgs {
     /// Random seed (overrides run.seed).
     #[arg(long)]
     pub seed: Option<u32>,
+    /// What runs the steps: cpu or gpu (overrides run.backend).
+    #[arg(long, value_parser = crate::runcmd::parse_backend)]
+    pub backend: Option<colony_core::config::BackendKind>,
     /// G values, one point each (in model.units of the file, reduced by default).
     #[arg(long = "G", value_delimiter = ',', allow_hyphen_values = true)]
     pub g: Vec<f64>,
@@ -130,6 +133,9 @@ pub fn run(mut a: BulkArgs) -> Result<()> {
     no_repeats("v0", &a.v0)?;
     crate::runcmd::check_threads(a.threads)?;
     let mut input = BulkInput::from_file(&a.config)?;
+    if let Some(b) = a.backend {
+        input.config.run.backend = b;
+    }
     if let Some(s) = a.seed {
         input.config.run.seed = s;
     }
