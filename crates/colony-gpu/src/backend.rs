@@ -596,7 +596,10 @@ impl GpuBackend {
                 .write_buffer(&b.status, 0, bytemuck::cast_slice(&Self::status_init()));
         }
         let mut enc = self.encoder();
-        if !self.forces_current || self.needs_build {
+        // After events (or a new state) the forces are redone first; after a barostat
+        // rescaling only the list is, after the drift (the kick uses the last forces, as
+        // on the CPU).
+        if !self.forces_current {
             self.record_refresh(&mut enc, nbins);
         }
         self.dispatch(&mut enc, "kick_drift", self.n());
@@ -618,21 +621,21 @@ impl GpuBackend {
                 reason: "a position or velocity became NaN or infinite".into(),
             });
         }
-        if self.n() > 0 && disp2 > 0.25 * skin * skin {
+        if disp2 > skin * skin {
+            // Checked every step and rebuilt at half the skin, so more than a whole skin
+            // since the build means one step moved a particle over half a skin.
+            return Err(ColonyError::BlowUp {
+                step: next,
+                reason: format!(
+                    "a particle moved {:.3}σ since the last neighbour-list build, more than the skin {}σ (forces too large for Δt = {})",
+                    disp2.sqrt(),
+                    self.p.skin,
+                    self.p.dt
+                ),
+            });
+        }
+        if disp2 > 0.25 * skin * skin {
             self.needs_build = true;
-            // Moved more than the skin since the last build (not in one step: that is
-            // the CPU's test; this one is stricter and as safe).
-            if disp2 > skin * skin && self.builds > 0 && self.step_moved_too_far(disp2) {
-                return Err(ColonyError::BlowUp {
-                    step: next,
-                    reason: format!(
-                        "a particle moved {:.3}σ since the last neighbour-list build, more than the skin {}σ (forces too large for Δt = {})",
-                        disp2.sqrt(),
-                        self.p.skin,
-                        self.p.dt
-                    ),
-                });
-            }
         }
         // Steps 3–6 keyed by the new step, then the fates of the new step.
         let (nbins, gi, gf) = self.geometry(self.n());
@@ -657,14 +660,6 @@ impl GpuBackend {
         self.forces_current = true;
         lap(&mut t, &mut self.timers.forces_all);
         Ok(info)
-    }
-
-    /// A displacement beyond the skin since the last build is a blow-up only if the
-    /// list was built since the previous step's check (else the half-skin rule would
-    /// have rebuilt it): with builds at every half skin, more than a whole skin means
-    /// a single step moved a particle over half a skin.
-    fn step_moved_too_far(&self, _disp2: f32) -> bool {
-        true
     }
 
     /// Runs the device's self-check kernel on `n` items: the Philox words of item i

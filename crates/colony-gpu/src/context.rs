@@ -38,6 +38,8 @@ pub(crate) struct Ctx {
     pub scan_layout: wgpu::BindGroupLayout,
     pub scan_block: wgpu::ComputePipeline,
     pub scan_add: wgpu::ComputePipeline,
+    /// The last read-back buffer, reused while large enough (most reads are the status).
+    staging: Mutex<Option<wgpu::Buffer>>,
 }
 
 impl std::fmt::Debug for Ctx {
@@ -163,6 +165,7 @@ impl Ctx {
             scan_layout,
             scan_block,
             scan_add,
+            staging: Mutex::new(None),
         })
     }
 
@@ -210,12 +213,17 @@ impl Ctx {
     /// Copies `bytes` from the start of each buffer to the host, in one submission.
     pub fn read(&self, parts: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>> {
         let total: u64 = parts.iter().map(|p| p.1.next_multiple_of(16)).sum();
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: total.max(16),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        // One read at a time per device: the staging buffer is reused.
+        let mut cached = self.staging.lock().unwrap_or_else(|e| e.into_inner());
+        if cached.as_ref().is_none_or(|b| b.size() < total.max(16)) {
+            *cached = Some(self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: total.max(16),
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
+        let staging = cached.as_ref().expect("a staging buffer").clone();
         let mut enc = self.device.create_command_encoder(&Default::default());
         let mut off = 0;
         for (b, n) in parts {
@@ -226,7 +234,7 @@ impl Ctx {
             off += n.next_multiple_of(16);
         }
         let idx = self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
+        let slice = staging.slice(..total.max(16));
         let done = Arc::new(Mutex::new(None));
         let d2 = done.clone();
         slice.map_async(wgpu::MapMode::Read, move |r| {

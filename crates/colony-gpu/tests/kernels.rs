@@ -54,6 +54,20 @@ fn device_philox_and_functions_match_the_host() {
     }
 }
 
+#[test]
+fn shaders_use_no_integer_remainder() {
+    // `%` on integers was reported miscompiled by one driver: bins wrap by adding.
+    for (name, src) in [
+        ("colony.wgsl", include_str!("../src/shaders/colony.wgsl")),
+        ("scan.wgsl", include_str!("../src/shaders/scan.wgsl")),
+    ] {
+        for (k, line) in src.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            assert!(!code.contains('%'), "{name}:{}: {line}", k + 1);
+        }
+    }
+}
+
 fn by_id(st: &State) -> Vec<usize> {
     let mut ix: Vec<usize> = (0..st.particles.len()).collect();
     ix.sort_by_key(|&i| st.particles.id[i]);
