@@ -8,6 +8,10 @@ set -uo pipefail
 cd "$(dirname "$0")/../.."
 bin=${COLONY_GPU_CHECK:-target/gpu-check}
 out=${OUT:-gpu-check-out}
+# Knobs for a smoke test on a machine without a GPU (lavapipe is ~1000x slower).
+particles=${PARTICLES:-20000,200000,2000000}
+scale=${SCALE:-3}
+grow_cells=${GROW_CELLS:-100000}
 mkdir -p "$out"
 log() { echo "== $*" | tee -a "$out/check.log"; }
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
@@ -15,25 +19,25 @@ export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp}
 log "machine: $(nproc) cores; $(nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv,noheader 2>/dev/null || echo 'no nvidia-smi')"
 log "vulkan: $(ls /usr/share/vulkan/icd.d/ /etc/vulkan/icd.d/ 2>/dev/null | tr '\n' ' ')"
 
-log "validation (COLONY_GPU_SCALE=3)"
+log "validation (COLONY_GPU_SCALE=$scale)"
 for t in "$bin"/test-kernels "$bin"/test-events "$bin"/test-run "$bin"/test-statistics; do
   [ -x "$t" ] || { log "missing $t"; continue; }
-  COLONY_REQUIRE_GPU=1 COLONY_GPU_SCALE=3 timeout 150 "$t" --test-threads 1 --nocapture 2>&1 | tail -25 | tee -a "$out/check.log"
+  COLONY_REQUIRE_GPU=1 COLONY_GPU_SCALE=$scale timeout 150 "$t" --test-threads 1 --nocapture 2>&1 | tail -25 | tee -a "$out/check.log"
 done
 
 log "bench: GPU backend"
-timeout 120 "$bin/colony" bench --backend gpu --particles 20000,200000,2000000 --threads 1 \
+timeout 120 "$bin/colony" bench --backend gpu --particles "$particles" --threads 1 \
   --steps 300 --warmup 50 2>&1 | tee "$out/bench-gpu.csv"
 log "bench: CPU backend, $(nproc) threads"
-timeout 120 "$bin/colony" bench --particles 20000,200000,2000000 --threads "$(nproc)" \
+timeout 120 "$bin/colony" bench --particles "$particles" --threads "$(nproc)" \
   --steps 40 --warmup 10 2>&1 | tee "$out/bench-cpu.csv"
 
-log "a colony from one cell to 1e5 cells on the GPU (fast-turnover parameters)"
-cat > "$out/grow.toml" <<'TOML'
+log "a colony from one cell to $grow_cells cells on the GPU (fast-turnover parameters)"
+cat > "$out/grow.toml" <<TOML
 [run]
 steps = 400000
 seed = 1
-max_cells = 100000
+max_cells = $grow_cells
 backend = "gpu"
 [init]
 kind = "single"
