@@ -48,7 +48,9 @@ pub struct GpuBackend {
     /// Bounding box of the positions at the last drift: min x, min y, max x, max y.
     bbox: [f32; 4],
     extra: usize,
-    builds: u64,
+    /// Neighbour-list length and rebuilds, as the last status read said.
+    nl_len: u32,
+    builds_seen: u64,
     timers: Timers,
 }
 
@@ -99,7 +101,8 @@ impl GpuBackend {
             sim_box: SimBox::open(),
             bbox: [0.0; 4],
             extra: 0,
-            builds: 0,
+            nl_len: 0,
+            builds_seen: 0,
             timers: Timers::default(),
         };
         g.set_constants(p);
@@ -125,6 +128,7 @@ impl GpuBackend {
         u.inv_rpp = (1.0 / p.r_pp) as f32;
         let rl = p.r_pp + p.skin;
         u.rlist2 = (rl * rl) as f32;
+        u.skin2 = (p.skin * p.skin) as f32;
         u.gamma_t = p.gamma_t as f32;
         u.gamma_c = p.gamma_c as f32;
         u.gamma_b = p.gamma_b as f32;
@@ -414,7 +418,8 @@ impl GpuBackend {
     }
 
     /// Records the neighbour search: cells sorted in space (a counting sort by bin, then
-    /// by cell id within a bin), particles binned, the compact full list.
+    /// by cell id within a bin), particles binned, the compact full list. Its kernels do
+    /// nothing unless `decide` (recorded before) chose to rebuild; the sets swap either way.
     fn record_build(&mut self, enc: &mut wgpu::CommandEncoder, nbins: u32) {
         let (n, nc) = (self.n(), self.n_cells);
         let b = self.bufs.as_ref().expect("buffers");
@@ -439,7 +444,7 @@ impl GpuBackend {
         self.dispatch(enc, "sort_particles", nbins);
         self.dispatch(enc, "count_nlist", n + 1);
         b.scan_nl.record(&self.ctx, enc, n + 1);
-        self.dispatch(enc, "fill_nlist", n);
+        self.dispatch(enc, "fill_nlist", n + 1);
         // The list's length, checked against its capacity at the next read.
         enc.copy_buffer_to_buffer(
             &b.ncount,
@@ -449,27 +454,30 @@ impl GpuBackend {
             4,
         );
         self.needs_build = false;
-        self.builds += 1;
     }
 
-    fn status_init() -> [u32; buffers::STATUS_WORDS] {
-        [0, u32::MAX, u32::MAX, 0, 0, 0, 0, 0]
+    fn status_init(&self) -> [u32; buffers::STATUS_WORDS] {
+        // The list's length carries over: a step without a rebuild keeps its list.
+        [0, u32::MAX, u32::MAX, 0, 0, 0, 0, self.nl_len, 0, 0]
     }
 
-    fn read_status(&self) -> Result<[u32; buffers::STATUS_WORDS]> {
+    fn read_status(&mut self) -> Result<[u32; buffers::STATUS_WORDS]> {
         let b = self.bufs();
         let r = self
             .ctx
             .read(&[(&b.status, 4 * buffers::STATUS_WORDS as u64)])?;
         let mut s = [0u32; buffers::STATUS_WORDS];
         s.copy_from_slice(words(&r[0]));
-        if s[buffers::S_NTOT] > b.nl_cap {
+        let cap = b.nl_cap;
+        self.nl_len = s[buffers::S_NTOT];
+        self.builds_seen += u64::from(s[buffers::S_BUILDS]);
+        if s[buffers::S_NTOT] > cap {
             return Err(ColonyError::BlowUp {
                 step: self.step,
                 reason: format!(
                     "the neighbour list needs {} entries, more than the {} the GPU backend holds ({} per particle): particles have piled up",
                     s[buffers::S_NTOT],
-                    b.nl_cap,
+                    cap,
                     buffers::NL_PER_PARTICLE
                 ),
             });
@@ -488,7 +496,7 @@ impl GpuBackend {
         let b = self.bufs();
         self.ctx
             .queue
-            .write_buffer(&b.status, 0, bytemuck::cast_slice(&Self::status_init()));
+            .write_buffer(&b.status, 0, bytemuck::cast_slice(&self.status_init()));
         let mut enc = self.encoder();
         self.dispatch(&mut enc, "fate", self.n_cells);
         self.submit(enc);
@@ -522,7 +530,6 @@ impl GpuBackend {
         let (nbins, _, _) = self.geometry(2 * nc_new);
         self.reserve(2 * nc_new, nbins);
         self.u.nkeep = nkeep;
-        self.u.ndiv = div;
         self.u.next_pid = self.next_pid as u32;
         self.u.next_cid = self.next_cid as u32;
         self.u.birth_lo = self.step as u32;
@@ -548,8 +555,10 @@ impl GpuBackend {
     }
 
     /// Records a rebuild (if due) and all forces at the current positions, keyed by `key`.
+    /// The uniform must have been written with `force_build` = `self.needs_build`.
     fn record_refresh(&mut self, enc: &mut wgpu::CommandEncoder, nbins: u32) {
         if self.needs_build {
+            self.dispatch(enc, "decide", 1);
             self.record_build(enc, nbins);
         }
         let n = self.n();
@@ -565,7 +574,14 @@ impl GpuBackend {
         }
         let (nbins, gi, gf) = self.geometry(self.n());
         self.reserve(self.n(), nbins);
+        self.u.force_build = u32::from(self.needs_build);
         self.write_uniform(self.step, Some((gi, gf)));
+        {
+            let b = self.bufs();
+            self.ctx
+                .queue
+                .write_buffer(&b.status, 0, bytemuck::cast_slice(&self.status_init()));
+        }
         let mut enc = self.encoder();
         self.record_refresh(&mut enc, nbins);
         self.submit(enc);
@@ -580,40 +596,60 @@ impl GpuBackend {
         Ok(())
     }
 
-    /// One step on the device, the host state untouched.
+    /// One step on the device, the host state untouched, with one wait for the device
+    /// (at the end: event counts, displacement, bounding box). The bins are sized from
+    /// the bounding box of the step before (particles beyond it share the edge bins,
+    /// which keeps the search complete), and the rebuild is decided on the device.
     fn step_device(&mut self) -> Result<StepInfo> {
         let mut t = Instant::now();
         let info = self.events()?;
         lap(&mut t, &mut self.timers.events);
-        // The events' rebuild and forces (key: the completed step), then steps 1–2.
         let (nbins, gi, gf) = self.geometry(self.n());
         self.reserve(self.n(), nbins);
-        self.write_uniform(self.step, Some((gi, gf)));
         {
             let b = self.bufs();
             self.ctx
                 .queue
-                .write_buffer(&b.status, 0, bytemuck::cast_slice(&Self::status_init()));
+                .write_buffer(&b.status, 0, bytemuck::cast_slice(&self.status_init()));
         }
-        let mut enc = self.encoder();
-        // After events (or a new state) the forces are redone first; after a barostat
-        // rescaling only the list is, after the drift (the kick uses the last forces, as
-        // on the CPU).
+        // After events or a new state: the list and all forces (key: the completed step).
         if !self.forces_current {
+            self.u.force_build = u32::from(self.needs_build);
+            self.write_uniform(self.step, Some((gi, gf)));
+            let mut enc = self.encoder();
             self.record_refresh(&mut enc, nbins);
+            self.submit(enc);
         }
-        self.dispatch(&mut enc, "kick_drift", self.n());
+        // Steps 1–6 keyed by the new step, then the fates of the new step. After a
+        // barostat rescaling the host asks for the rebuild.
+        let next = self.step + 1;
+        self.u.force_build = u32::from(self.needs_build);
+        self.write_uniform(next, Some((gi, gf)));
+        let mut enc = self.encoder();
+        let (n, nc) = (self.n(), self.n_cells);
+        self.dispatch(&mut enc, "kick_drift", n);
+        self.dispatch(&mut enc, "decide", 1);
+        self.record_build(&mut enc, nbins);
+        if self.u.amp_theta > 0.0 {
+            self.dispatch(&mut enc, "polarity", nc);
+        }
+        self.dispatch(&mut enc, "forces_all", n);
+        self.dispatch(&mut enc, "kick", n);
+        self.dispatch(&mut enc, "forces_diss", n);
+        self.dispatch(&mut enc, "fate", nc);
         self.submit(enc);
         let s = self.read_status()?;
-        lap(&mut t, &mut self.timers.integrate);
-        let disp2 = f32::from_bits(s[buffers::S_DISP]);
+        lap(&mut t, &mut self.timers.forces_all);
+        self.step = next;
+        self.forces_current = true;
+        self.fates = Some((next, s[buffers::S_DIE], s[buffers::S_DIV]));
         self.bbox = [
             unord(s[buffers::S_MINX]),
             unord(s[buffers::S_MINX + 1]),
             unord(s[buffers::S_MINX + 2]),
             unord(s[buffers::S_MINX + 3]),
         ];
-        let next = self.step + 1;
+        let disp2 = f32::from_bits(s[buffers::S_DISP]);
         let skin = self.p.skin as f32;
         if !disp2.is_finite() {
             return Err(ColonyError::BlowUp {
@@ -622,8 +658,8 @@ impl GpuBackend {
             });
         }
         if disp2 > skin * skin {
-            // Checked every step and rebuilt at half the skin, so more than a whole skin
-            // since the build means one step moved a particle over half a skin.
+            // Rebuilt at half the skin, so more than a whole skin since the build means
+            // one step moved a particle over half a skin.
             return Err(ColonyError::BlowUp {
                 step: next,
                 reason: format!(
@@ -634,31 +670,6 @@ impl GpuBackend {
                 ),
             });
         }
-        if disp2 > 0.25 * skin * skin {
-            self.needs_build = true;
-        }
-        // Steps 3–6 keyed by the new step, then the fates of the new step.
-        let (nbins, gi, gf) = self.geometry(self.n());
-        self.reserve(self.n(), nbins);
-        self.write_uniform(next, Some((gi, gf)));
-        let mut enc = self.encoder();
-        if self.needs_build {
-            self.record_build(&mut enc, nbins);
-        }
-        let (n, nc) = (self.n(), self.n_cells);
-        if self.u.amp_theta > 0.0 {
-            self.dispatch(&mut enc, "polarity", nc);
-        }
-        self.dispatch(&mut enc, "forces_all", n);
-        self.dispatch(&mut enc, "kick", n);
-        self.dispatch(&mut enc, "forces_diss", n);
-        self.dispatch(&mut enc, "fate", nc);
-        self.submit(enc);
-        self.step = next;
-        let s = self.read_status()?;
-        self.fates = Some((next, s[buffers::S_DIE], s[buffers::S_DIV]));
-        self.forces_current = true;
-        lap(&mut t, &mut self.timers.forces_all);
         Ok(info)
     }
 
@@ -880,7 +891,7 @@ impl Backend for GpuBackend {
 
     fn stats(&self) -> BackendStats {
         BackendStats {
-            neighbor_builds: self.builds,
+            neighbor_builds: self.builds_seen,
             timers: self.timers,
         }
     }

@@ -25,7 +25,7 @@ pub(crate) struct Uniform {
     pub next_pid: u32,
     pub next_cid: u32,
     pub nkeep: u32,
-    pub ndiv: u32,
+    pub force_build: u32,
     pub lx: f32,
     pub ly: f32,
     pub ox: f32,
@@ -54,6 +54,8 @@ pub(crate) struct Uniform {
     pub mu: f32,
     pub birth_lo: u32,
     pub birth_hi: u32,
+    pub skin2: f32,
+    pub pad: [u32; 3],
 }
 
 /// A cell on the device (`Cell` of colony.wgsl).
@@ -76,7 +78,8 @@ pub(crate) const S_MINX: usize = 1;
 pub(crate) const S_DIE: usize = 5;
 pub(crate) const S_DIV: usize = 6;
 pub(crate) const S_NTOT: usize = 7;
-pub(crate) const STATUS_WORDS: usize = 8;
+pub(crate) const S_BUILDS: usize = 9;
+pub(crate) const STATUS_WORDS: usize = 10;
 
 /// One set of the arrays that permutations rewrite.
 pub(crate) struct Set {
@@ -177,6 +180,8 @@ pub(crate) struct Buffers {
     pub div_off: wgpu::Buffer,
     pub status: wgpu::Buffer,
     pub flags: wgpu::Buffer,
+    #[allow(dead_code)] // reached through the bind groups only
+    pub ncnt: wgpu::Buffer,
     /// Bind groups with set 0 or set 1 current.
     pub groups: [wgpu::BindGroup; 2],
     pub scan_bins: Scan,
@@ -220,12 +225,13 @@ impl Buffers {
         let div_off = ctx.storage("div_off", 4 * c);
         let status = ctx.storage("status", 4 * STATUS_WORDS as u64);
         let flags = ctx.storage("flags", 4 * c);
+        let ncnt = ctx.storage("ncnt", 4 * (n + 1));
         let group = |cur: usize| {
             let (s, d) = (&sets[cur], &sets[1 - cur]);
-            let bufs: [&wgpu::Buffer; 21] = [
+            let bufs: [&wgpu::Buffer; 22] = [
                 &uniform, &s.pv, &s.f, &s.pid, &s.cell, &d.pv, &d.f, &d.pid, &d.cell, &wv,
                 &ref_pos, &nl, &ncount, &bin_of, &bcount, &bstart, &order, &keep_off, &div_off,
-                &status, &flags,
+                &status, &flags, &ncnt,
             ];
             let entries: Vec<wgpu::BindGroupEntry> = bufs
                 .iter()
@@ -243,7 +249,7 @@ impl Buffers {
         };
         let groups = [group(0), group(1)];
         let scan_bins = Scan::new(ctx, &bstart, u64::from(bins_cap) + 1);
-        let scan_nl = Scan::new(ctx, &ncount, n + 1);
+        let scan_nl = Scan::new(ctx, &ncnt, n + 1);
         let scan_keep = Scan::new(ctx, &keep_off, c);
         let scan_div = Scan::new(ctx, &div_off, c);
         Buffers {
@@ -265,6 +271,7 @@ impl Buffers {
             div_off,
             status,
             flags,
+            ncnt,
             groups,
             scan_bins,
             scan_nl,

@@ -22,11 +22,12 @@ pub(crate) const KERNELS: &[&str] = &[
     "fill_nlist",
     "fate",
     "apply_events",
+    "decide",
     "probe",
 ];
 
 /// Storage bindings of colony.wgsl (binding 0 is the uniform).
-pub(crate) const N_STORAGE: u32 = 20;
+pub(crate) const N_STORAGE: u32 = 21;
 
 pub(crate) struct Ctx {
     pub device: wgpu::Device,

@@ -9,7 +9,7 @@ struct Params {
     n: u32, nc: u32, key_lo: u32, key_hi: u32,
     seed: u32, per_x: u32, per_y: u32, nbx: u32,
     nby: u32, cap: u32, division: u32, redraw: u32,
-    next_pid: u32, next_cid: u32, nkeep: u32, ndiv: u32,
+    next_pid: u32, next_cid: u32, nkeep: u32, force_build: u32,
     lx: f32, ly: f32, ox: f32, oy: f32,
     inv_bx: f32, inv_by: f32, rlist2: f32, eps: f32,
     sigma_bar: f32, rpp2: f32, inv_rpp: f32, gamma_t: f32,
@@ -17,6 +17,7 @@ struct Params {
     amp_b: f32, g: f32, f_mot: f32, h: f32,
     dt: f32, amp_theta: f32, p_apo: f32, rc2: f32,
     r_d: f32, mu: f32, birth_lo: u32, birth_hi: u32,
+    skin2: f32, pad1: u32, pad2: u32, pad3: u32,
 }
 
 struct Cell {
@@ -46,6 +47,7 @@ struct Cell {
 @group(0) @binding(18) var<storage, read_write> div_off: array<u32>;
 @group(0) @binding(19) var<storage, read_write> status: array<atomic<u32>>;
 @group(0) @binding(20) var<storage, read_write> flags: array<u32>;
+@group(0) @binding(21) var<storage, read_write> ncnt: array<u32>;     // neighbour counts, scanned
 
 // status slots
 const S_DISP: u32 = 0u;   // max |r - r_ref|², f32 bits (inf for NaN)
@@ -56,6 +58,8 @@ const S_MAXY: u32 = 4u;
 const S_DIE: u32 = 5u;
 const S_DIV: u32 = 6u;
 const S_NTOT: u32 = 7u;   // neighbour-list entries (copied from the scan's total)
+const S_BUILD: u32 = 8u;  // 1: this step rebuilds the list (decided on the device)
+const S_BUILDS: u32 = 9u; // rebuilds since the status was reset
 
 const R_M: f32 = 1.122462048309373;
 const TAU: f32 = 6.283185307179586;
@@ -328,11 +332,26 @@ fn forces_diss(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // ---- neighbour search: cells sorted in space by counting sort, then particles binned.
 
+// Whether to rebuild: a particle moved half the skin since the last build, or the host
+// asks (after events, a new state or a rescaling). The build kernels below do nothing
+// otherwise, and gather copies in place, so the host need not wait for the drift.
+@compute @workgroup_size(1)
+fn decide() {
+    let d2 = bitcast<f32>(atomicLoad(&status[S_DISP]));
+    let b = select(0u, 1u, P.force_build != 0u || !(d2 <= 0.25 * P.skin2));
+    atomicStore(&status[S_BUILD], b);
+    atomicAdd(&status[S_BUILDS], b);
+}
+
+fn built() -> bool {
+    return atomicLoad(&status[S_BUILD]) != 0u;
+}
+
 // Bin of each cell (by its first particle) and the bin counts.
 @compute @workgroup_size(64)
 fn bin_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = gid.x;
-    if (c >= P.nc) { return; }
+    if (c >= P.nc || !built()) { return; }
     let b = bin_index(wrap(pv[c << 1u].xy));
     bin_of[c] = b;
     atomicAdd(&bcount[b], 1u);
@@ -341,7 +360,7 @@ fn bin_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn bin_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= P.n) { return; }
+    if (i >= P.n || !built()) { return; }
     let b = bin_index(pv[i].xy);
     bin_of[i] = b;
     atomicAdd(&bcount[b], 1u);
@@ -351,7 +370,7 @@ fn bin_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn scatter_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= P.nc) { return; }
+    if (i >= P.nc || !built()) { return; }
     let b = bin_of[i];
     order[bstart[b] + atomicAdd(&bcount[b], 1u)] = i;
 }
@@ -359,7 +378,7 @@ fn scatter_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn scatter_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= P.n) { return; }
+    if (i >= P.n || !built()) { return; }
     let b = bin_of[i];
     order[bstart[b] + atomicAdd(&bcount[b], 1u)] = i;
 }
@@ -391,28 +410,33 @@ fn sort_bin(b: u32, by_cid: bool) {
 
 @compute @workgroup_size(64)
 fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x < P.nbx * P.nby) { sort_bin(gid.x, true); }
+    if (gid.x < P.nbx * P.nby && built()) { sort_bin(gid.x, true); }
 }
 
 @compute @workgroup_size(64)
 fn sort_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x < P.nbx * P.nby) { sort_bin(gid.x, false); }
+    if (gid.x < P.nbx * P.nby && built()) { sort_bin(gid.x, false); }
 }
 
-// Cells (and their particles) into sorted order in the other set; positions wrapped.
+// Cells (and their particles) into sorted order in the other set, positions wrapped;
+// without a rebuild, the same order (a plain copy: the host swaps the sets either way).
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     let k = gid.x;
     if (k >= P.nc) { return; }
-    let o = order[k];
+    let b = built();
+    let o = select(k, order[k], b);
     cell2[k] = cell[o];
     for (var s = 0u; s < 2u; s = s + 1u) {
         let q = pv[2u * o + s];
-        let r = wrap(q.xy);
+        var r = q.xy;
+        if (b) {
+            r = wrap(q.xy);
+            ref_pos[2u * k + s] = r;
+        }
         pv2[2u * k + s] = vec4<f32>(r, q.zw);
         f2[2u * k + s] = f[2u * o + s];
         pid2[2u * k + s] = pid[2u * o + s];
-        ref_pos[2u * k + s] = r;
     }
 }
 
@@ -435,7 +459,7 @@ fn wrap_bin(b: i32, nb: u32, per: u32) -> i32 {
 
 // Full neighbour list (both directions) within R_PP + skin, partner excluded, in a
 // fixed order (bins row by row, members by index), stored compactly: a counting pass,
-// a scan of the counts into offsets (ncount), then the filling pass.
+// a scan of the counts (ncnt), then the filling pass, which makes them the offsets (ncount).
 fn visit(i: u32, fill: bool) -> u32 {
     let ri = pv[i].xy;
     let bx = i32(bin_coord(ri.x, P.ox, P.inv_bx, P.nbx));
@@ -443,7 +467,7 @@ fn visit(i: u32, fill: bool) -> u32 {
     let rx = axis_range(P.nbx, P.per_x);
     let ry = axis_range(P.nby, P.per_y);
     var at = 0u;
-    if (fill) { at = ncount[i]; }
+    if (fill) { at = ncnt[i]; }
     var cnt = 0u;
     for (var dy = ry.x; dy <= ry.y; dy = dy + 1) {
         let y = wrap_bin(by + dy, P.nby, P.per_y);
@@ -469,14 +493,18 @@ fn visit(i: u32, fill: bool) -> u32 {
 @compute @workgroup_size(64)
 fn count_nlist(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i < P.n) { ncount[i] = visit(i, false); }
-    if (i == P.n) { ncount[i] = 0u; }
+    if (!built()) { return; }
+    if (i < P.n) { ncnt[i] = visit(i, false); }
+    if (i == P.n) { ncnt[i] = 0u; }
 }
 
 @compute @workgroup_size(64)
 fn fill_nlist(@builtin(global_invocation_id) gid: vec3<u32>) {
+    // The scanned counts become the list's offsets only when it was rebuilt.
     let i = gid.x;
+    if (!built()) { return; }
     if (i < P.n) { _ = visit(i, true); }
+    if (i <= P.n) { ncount[i] = ncnt[i]; }
 }
 
 // ---- division and apoptosis (docs/model.md §5), decided from (seed, step, cell id).
