@@ -244,7 +244,7 @@ impl Engine {
             }
             None => colony_core::init::initial_state(&cfg, &p)?,
         };
-        let mut sim = Simulation::new(p, st)?;
+        let mut sim = Simulation::with_kind(p, st, cfg.run.backend)?;
         // The CLI's kernel choice (every kernel gives the same bits).
         let isa = std::env::var("COLONY_ISA")
             .ok()
@@ -997,6 +997,8 @@ fn bulk_measure(
 #[pymodule]
 fn _colony(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    // run.backend = "gpu" as in the command line.
+    colony_gpu::register();
     m.add_class::<Engine>()?;
     m.add_class::<views::ViewGuard>()?;
     m.add_function(wrap_pyfunction!(read_frame, m)?)?;

@@ -1,4 +1,5 @@
 import math
+import os
 
 import numpy as np
 import pytest
@@ -154,3 +155,27 @@ def test_progress_and_repr():
     sim = small()
     sim.run(20, progress=True)
     assert "step=20" in repr(sim)
+
+
+def test_gpu_backend_runs_the_same_model():
+    # The GPU backend through Python: the same config with run.backend = "gpu" (lavapipe
+    # will do); skipped without a Vulkan device unless COLONY_REQUIRE_GPU=1.
+    import tomllib
+
+    d = tomllib.loads(STRIP)
+    d["run"]["backend"] = "gpu"
+    try:
+        sim = colony.Simulation.from_dict(d)
+        sim.run(200)
+    except colony.ConfigError as e:
+        if os.environ.get("COLONY_REQUIRE_GPU") == "1":
+            raise
+        pytest.skip(f"no GPU backend here: {e}")
+    assert sim.step == 200
+    snap = sim.snapshot()
+    assert np.all(np.isfinite(snap.position))
+    assert len(set(snap.particle_id.tolist())) == sim.particles == 2 * sim.cells
+    cpu = small()
+    cpu.run(200)
+    # Different noise streams: the same tissue, not the same bits.
+    assert abs(sim.cells - cpu.cells) <= 0.2 * cpu.cells
