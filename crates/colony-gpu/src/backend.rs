@@ -4,7 +4,7 @@
 //! only when the simulation is looked at.
 
 use crate::buffers::{self, Buffers, DevCell, Uniform};
-use crate::context::Ctx;
+use crate::context::{Ctx, Rec};
 use colony_core::backend::{Backend, BackendStats, CpuBackend, Timers};
 use colony_core::config::{Params, PolarityRule};
 use colony_core::events::StepInfo;
@@ -383,29 +383,32 @@ impl GpuBackend {
             .write_buffer(&b.uniform, 0, bytemuck::bytes_of(&self.u));
     }
 
-    fn dispatch(&self, enc: &mut wgpu::CommandEncoder, kernel: &str, items: u32) {
-        self.dispatch_on(enc, kernel, items, self.cur);
-    }
-
-    fn dispatch_on(&self, enc: &mut wgpu::CommandEncoder, kernel: &str, items: u32, set: usize) {
+    fn dispatch(&self, rec: &mut Rec, kernel: &str, items: u32) {
         if items == 0 {
             return;
         }
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(kernel),
-            timestamp_writes: None,
-        });
+        let pass = rec.pass();
         pass.set_pipeline(self.ctx.kernel(kernel));
-        pass.set_bind_group(0, &self.bufs().groups[set], &[]);
+        pass.set_bind_group(0, &self.bufs().groups[self.cur], &[]);
         pass.dispatch_workgroups(items.div_ceil(WG), 1, 1);
     }
 
-    fn encoder(&self) -> wgpu::CommandEncoder {
-        self.ctx.device.create_command_encoder(&Default::default())
+    /// A build kernel, dispatched with the workgroup count `decide` wrote at `args`
+    /// (zero when the list is not rebuilt).
+    fn dispatch_if(&self, rec: &mut Rec, kernel: &str, args: u64) {
+        let b = self.bufs();
+        let pass = rec.pass();
+        pass.set_pipeline(self.ctx.kernel(kernel));
+        pass.set_bind_group(0, &b.groups[self.cur], &[]);
+        pass.dispatch_workgroups_indirect(&b.dind, args);
     }
 
-    fn submit(&self, enc: wgpu::CommandEncoder) {
-        self.ctx.queue.submit([enc.finish()]);
+    fn encoder(&self) -> Rec {
+        Rec::new(&self.ctx)
+    }
+
+    fn submit(&self, rec: Rec) {
+        self.ctx.queue.submit([rec.finish()]);
     }
 
     /// Makes room for `n` particles and the bins of the current geometry.
@@ -418,41 +421,45 @@ impl GpuBackend {
     }
 
     /// Records the neighbour search: cells sorted in space (a counting sort by bin, then
-    /// by cell id within a bin), particles binned, the compact full list. Its kernels do
-    /// nothing unless `decide` (recorded before) chose to rebuild; the sets swap either way.
-    fn record_build(&mut self, enc: &mut wgpu::CommandEncoder, nbins: u32) {
-        let (n, nc) = (self.n(), self.n_cells);
+    /// by cell id within a bin), particles binned, the compact full list. Its kernels run
+    /// (indirect dispatch) only when `decide`, recorded before, chose to rebuild.
+    fn record_build(&mut self, enc: &mut Rec, nbins: u32) {
+        let n = self.n();
         let b = self.bufs.as_ref().expect("buffers");
-        let bins_bytes = 4 * (u64::from(nbins) + 1);
+        // Size classes of `decide`'s indirect arguments.
+        const CELLS: u64 = 0;
+        const PARTICLES: u64 = 12;
+        const BINS: u64 = 24;
+        const PARTICLES_1: u64 = 36;
+        const BINS_1: u64 = 48;
+        const SCAN_BINS: u64 = 60;
+        const SCAN_NL: u64 = 96;
+        enc.enc()
+            .copy_buffer_to_buffer(&b.dargs, 0, &b.dind, 0, 4 * buffers::DARGS);
         // cells
-        enc.clear_buffer(&b.bcount, 0, Some(bins_bytes));
-        self.dispatch(enc, "bin_cells", nc);
-        enc.copy_buffer_to_buffer(&b.bcount, 0, &b.bstart, 0, bins_bytes);
-        enc.clear_buffer(&b.bcount, 0, Some(bins_bytes));
-        b.scan_bins.record(&self.ctx, enc, nbins + 1);
-        self.dispatch(enc, "scatter_cells", nc);
-        self.dispatch(enc, "sort_cells", nbins);
-        self.dispatch(enc, "gather", nc);
-        self.cur = 1 - self.cur;
+        self.dispatch_if(enc, "clear_bins", BINS_1);
+        self.dispatch_if(enc, "bin_cells", CELLS);
+        self.dispatch_if(enc, "start_bins", BINS_1);
+        b.scan_bins
+            .record_indirect(&self.ctx, enc, nbins + 1, &b.dind, SCAN_BINS);
+        self.dispatch_if(enc, "scatter_cells", CELLS);
+        self.dispatch_if(enc, "sort_cells", BINS);
+        self.dispatch_if(enc, "gather", CELLS);
+        self.dispatch_if(enc, "copy_back", CELLS);
         // particles
-        enc.clear_buffer(&b.bcount, 0, Some(bins_bytes));
-        self.dispatch(enc, "bin_particles", n);
-        enc.copy_buffer_to_buffer(&b.bcount, 0, &b.bstart, 0, bins_bytes);
-        enc.clear_buffer(&b.bcount, 0, Some(bins_bytes));
-        b.scan_bins.record(&self.ctx, enc, nbins + 1);
-        self.dispatch(enc, "scatter_particles", n);
-        self.dispatch(enc, "sort_particles", nbins);
-        self.dispatch(enc, "count_nlist", n + 1);
-        b.scan_nl.record(&self.ctx, enc, n + 1);
-        self.dispatch(enc, "fill_nlist", n + 1);
+        self.dispatch_if(enc, "clear_bins", BINS_1);
+        self.dispatch_if(enc, "bin_particles", PARTICLES);
+        self.dispatch_if(enc, "start_bins", BINS_1);
+        b.scan_bins
+            .record_indirect(&self.ctx, enc, nbins + 1, &b.dind, SCAN_BINS);
+        self.dispatch_if(enc, "scatter_particles", PARTICLES);
+        self.dispatch_if(enc, "sort_particles", BINS);
+        self.dispatch_if(enc, "count_nlist", PARTICLES_1);
+        b.scan_nl
+            .record_indirect(&self.ctx, enc, n + 1, &b.dind, SCAN_NL);
+        self.dispatch_if(enc, "fill_nlist", PARTICLES_1);
         // The list's length, checked against its capacity at the next read.
-        enc.copy_buffer_to_buffer(
-            &b.ncount,
-            4 * u64::from(n),
-            &b.status,
-            4 * buffers::S_NTOT as u64,
-            4,
-        );
+        self.dispatch(enc, "list_length", 1);
         self.needs_build = false;
     }
 
@@ -556,7 +563,7 @@ impl GpuBackend {
 
     /// Records a rebuild (if due) and all forces at the current positions, keyed by `key`.
     /// The uniform must have been written with `force_build` = `self.needs_build`.
-    fn record_refresh(&mut self, enc: &mut wgpu::CommandEncoder, nbins: u32) {
+    fn record_refresh(&mut self, enc: &mut Rec, nbins: u32) {
         if self.needs_build {
             self.dispatch(enc, "decide", 1);
             self.record_build(enc, nbins);

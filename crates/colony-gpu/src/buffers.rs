@@ -3,7 +3,7 @@
 //! bind groups over them. Everything is allocated with room to grow and reallocated
 //! (contents copied) when a colony outgrows it.
 
-use crate::context::Ctx;
+use crate::context::{Ctx, Rec};
 use bytemuck::{Pod, Zeroable};
 
 /// The uniform of colony.wgsl (`Params`), field for field.
@@ -80,6 +80,8 @@ pub(crate) const S_DIV: usize = 6;
 pub(crate) const S_NTOT: usize = 7;
 pub(crate) const S_BUILDS: usize = 9;
 pub(crate) const STATUS_WORDS: usize = 10;
+/// Words of `decide`'s indirect arguments: 11 size classes of (x, y, z).
+pub(crate) const DARGS: u64 = 33;
 
 /// One set of the arrays that permutations rewrite.
 pub(crate) struct Set {
@@ -131,8 +133,52 @@ impl Scan {
         Scan { levels }
     }
 
+    /// [`Scan::record`] with the workgroup counts of each level read from `args` at
+    /// `offset` (three levels at most, each 12 bytes; zero workgroups when not building).
+    pub fn record_indirect(
+        &self,
+        ctx: &Ctx,
+        rec: &mut Rec,
+        n: u32,
+        args: &wgpu::Buffer,
+        offset: u64,
+    ) {
+        let used = self.write_sizes(ctx, n);
+        assert!(
+            used <= 3,
+            "a scan of {n} items needs more than three levels"
+        );
+        let pass = rec.pass();
+        for l in 0..used {
+            pass.set_pipeline(&ctx.scan_block);
+            pass.set_bind_group(0, &self.levels[l].2, &[]);
+            pass.dispatch_workgroups_indirect(args, offset + 12 * l as u64);
+        }
+        for l in (0..used.saturating_sub(1)).rev() {
+            pass.set_pipeline(&ctx.scan_add);
+            pass.set_bind_group(0, &self.levels[l].2, &[]);
+            pass.dispatch_workgroups_indirect(args, offset + 12 * l as u64);
+        }
+    }
+
+    /// Writes each level's length; returns the number of levels used.
+    fn write_sizes(&self, ctx: &Ctx, n: u32) -> usize {
+        let mut m = n.max(1);
+        let mut used = 0;
+        for (u, _, _) in &self.levels {
+            ctx.queue
+                .write_buffer(u, 0, bytemuck::cast_slice(&[m, 0u32, 0, 0]));
+            used += 1;
+            if m <= 256 {
+                break;
+            }
+            m = m.div_ceil(256);
+        }
+        used
+    }
+
     /// Records an exclusive scan of the first `n` words (n within the capacity).
-    pub fn record(&self, ctx: &Ctx, enc: &mut wgpu::CommandEncoder, n: u32) {
+    pub fn record(&self, ctx: &Ctx, rec: &mut Rec, n: u32) {
         let mut ns = Vec::new();
         let mut m = n.max(1);
         for (u, _, _) in &self.levels {
@@ -145,7 +191,7 @@ impl Scan {
             m = m.div_ceil(256);
         }
         let used = ns.len();
-        let mut pass = enc.begin_compute_pass(&Default::default());
+        let pass = rec.pass();
         for (l, &m) in ns.iter().enumerate() {
             pass.set_pipeline(&ctx.scan_block);
             pass.set_bind_group(0, &self.levels[l].2, &[]);
@@ -173,7 +219,9 @@ pub(crate) struct Buffers {
     pub ncount: wgpu::Buffer,
     #[allow(dead_code)] // reached through the bind groups only
     pub bin_of: wgpu::Buffer,
+    #[allow(dead_code)] // reached through the bind groups only
     pub bcount: wgpu::Buffer,
+    #[allow(dead_code)] // reached through the bind groups only
     pub bstart: wgpu::Buffer,
     pub order: wgpu::Buffer,
     pub keep_off: wgpu::Buffer,
@@ -182,6 +230,10 @@ pub(crate) struct Buffers {
     pub flags: wgpu::Buffer,
     #[allow(dead_code)] // reached through the bind groups only
     pub ncnt: wgpu::Buffer,
+    /// Workgroup counts of the build kernels, written by `decide`, and their copy
+    /// that the indirect dispatches read.
+    pub dargs: wgpu::Buffer,
+    pub dind: wgpu::Buffer,
     /// Bind groups with set 0 or set 1 current.
     pub groups: [wgpu::BindGroup; 2],
     pub scan_bins: Scan,
@@ -226,12 +278,14 @@ impl Buffers {
         let status = ctx.storage("status", 4 * STATUS_WORDS as u64);
         let flags = ctx.storage("flags", 4 * c);
         let ncnt = ctx.storage("ncnt", 4 * (n + 1));
+        let dargs = ctx.storage("dispatch args", 4 * DARGS);
+        let dind = ctx.indirect("indirect args", 4 * DARGS);
         let group = |cur: usize| {
             let (s, d) = (&sets[cur], &sets[1 - cur]);
-            let bufs: [&wgpu::Buffer; 22] = [
+            let bufs: [&wgpu::Buffer; 23] = [
                 &uniform, &s.pv, &s.f, &s.pid, &s.cell, &d.pv, &d.f, &d.pid, &d.cell, &wv,
                 &ref_pos, &nl, &ncount, &bin_of, &bcount, &bstart, &order, &keep_off, &div_off,
-                &status, &flags, &ncnt,
+                &status, &flags, &ncnt, &dargs,
             ];
             let entries: Vec<wgpu::BindGroupEntry> = bufs
                 .iter()
@@ -272,6 +326,8 @@ impl Buffers {
             status,
             flags,
             ncnt,
+            dargs,
+            dind,
             groups,
             scan_bins,
             scan_nl,

@@ -23,11 +23,15 @@ pub(crate) const KERNELS: &[&str] = &[
     "fate",
     "apply_events",
     "decide",
+    "copy_back",
+    "clear_bins",
+    "start_bins",
+    "list_length",
     "probe",
 ];
 
 /// Storage bindings of colony.wgsl (binding 0 is the uniform).
-pub(crate) const N_STORAGE: u32 = 21;
+pub(crate) const N_STORAGE: u32 = 22;
 
 pub(crate) struct Ctx {
     pub device: wgpu::Device,
@@ -202,6 +206,17 @@ impl Ctx {
         })
     }
 
+    /// A buffer of indirect dispatch arguments (filled by a copy: a dispatch may not
+    /// bind its own argument buffer).
+    pub fn indirect(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes.next_multiple_of(16),
+            usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
     pub fn uniform(&self, label: &str, bytes: u64) -> wgpu::Buffer {
         self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
@@ -274,5 +289,43 @@ impl Ctx {
         drop(view);
         staging.unmap();
         Ok(out)
+    }
+}
+
+/// A command encoder that keeps one compute pass open across dispatches (a pass per
+/// dispatch costs the driver and wgpu), closing it only for copies and clears.
+pub(crate) struct Rec {
+    enc: wgpu::CommandEncoder,
+    pass: Option<wgpu::ComputePass<'static>>,
+}
+
+impl Rec {
+    pub fn new(ctx: &Ctx) -> Rec {
+        Rec {
+            enc: ctx.device.create_command_encoder(&Default::default()),
+            pass: None,
+        }
+    }
+
+    pub fn pass(&mut self) -> &mut wgpu::ComputePass<'static> {
+        if self.pass.is_none() {
+            let p = self
+                .enc
+                .begin_compute_pass(&Default::default())
+                .forget_lifetime();
+            self.pass = Some(p);
+        }
+        self.pass.as_mut().expect("an open pass")
+    }
+
+    /// The encoder for a transfer command (ends the open pass).
+    pub fn enc(&mut self) -> &mut wgpu::CommandEncoder {
+        self.pass = None;
+        &mut self.enc
+    }
+
+    pub fn finish(mut self) -> wgpu::CommandBuffer {
+        self.pass = None;
+        self.enc.finish()
     }
 }

@@ -48,6 +48,8 @@ struct Cell {
 @group(0) @binding(19) var<storage, read_write> status: array<atomic<u32>>;
 @group(0) @binding(20) var<storage, read_write> flags: array<u32>;
 @group(0) @binding(21) var<storage, read_write> ncnt: array<u32>;     // neighbour counts, scanned
+// Workgroup counts of the build kernels (indirect dispatch): zero when not rebuilding.
+@group(0) @binding(22) var<storage, read_write> dargs: array<u32>;
 
 // status slots
 const S_DISP: u32 = 0u;   // max |r - r_ref|², f32 bits (inf for NaN)
@@ -341,10 +343,50 @@ fn decide() {
     let b = select(0u, 1u, P.force_build != 0u || !(d2 <= 0.25 * P.skin2));
     atomicStore(&status[S_BUILD], b);
     atomicAdd(&status[S_BUILDS], b);
+    // Per size class (cells, particles, bins, particles + 1, bins + 1): x, y, z workgroups.
+    let m = array<u32, 5>(P.nc, P.n, P.nbx * P.nby, P.n + 1u, P.nbx * P.nby + 1u);
+    for (var k = 0u; k < 5u; k = k + 1u) {
+        dargs[3u * k] = b * ((m[k] + 63u) / 64u);
+        dargs[3u * k + 1u] = 1u;
+        dargs[3u * k + 2u] = 1u;
+    }
+    // The two scans of the build (bins + 1, particles + 1), three levels of 256 each.
+    let top = array<u32, 2>(P.nbx * P.nby + 1u, P.n + 1u);
+    for (var q = 0u; q < 2u; q = q + 1u) {
+        var w = top[q];
+        for (var l = 0u; l < 3u; l = l + 1u) {
+            let k = 5u + 3u * q + l;
+            w = (w + 255u) / 256u;
+            dargs[3u * k] = b * w;
+            dargs[3u * k + 1u] = 1u;
+            dargs[3u * k + 2u] = 1u;
+        }
+    }
 }
 
 fn built() -> bool {
     return atomicLoad(&status[S_BUILD]) != 0u;
+}
+
+// The bin counts zeroed, and turned into the scan's input (zeroed again, for the
+// scatters' cursors): kernels rather than copies keep the build in one compute pass.
+@compute @workgroup_size(64)
+fn clear_bins(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x <= P.nbx * P.nby) { atomicStore(&bcount[gid.x], 0u); }
+}
+
+@compute @workgroup_size(64)
+fn start_bins(@builtin(global_invocation_id) gid: vec3<u32>) {
+    if (gid.x <= P.nbx * P.nby) {
+        bstart[gid.x] = atomicLoad(&bcount[gid.x]);
+        atomicStore(&bcount[gid.x], 0u);
+    }
+}
+
+// The list's length, checked by the host against its capacity.
+@compute @workgroup_size(1)
+fn list_length() {
+    atomicStore(&status[S_NTOT], ncount[P.n]);
 }
 
 // Bin of each cell (by its first particle) and the bin counts.
@@ -419,24 +461,32 @@ fn sort_particles(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 // Cells (and their particles) into sorted order in the other set, positions wrapped;
-// without a rebuild, the same order (a plain copy: the host swaps the sets either way).
+// copy_back returns them, so the current set stays current (run only when rebuilding).
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     let k = gid.x;
     if (k >= P.nc) { return; }
-    let b = built();
-    let o = select(k, order[k], b);
+    let o = order[k];
     cell2[k] = cell[o];
     for (var s = 0u; s < 2u; s = s + 1u) {
         let q = pv[2u * o + s];
-        var r = q.xy;
-        if (b) {
-            r = wrap(q.xy);
-            ref_pos[2u * k + s] = r;
-        }
+        let r = wrap(q.xy);
+        ref_pos[2u * k + s] = r;
         pv2[2u * k + s] = vec4<f32>(r, q.zw);
         f2[2u * k + s] = f[2u * o + s];
         pid2[2u * k + s] = pid[2u * o + s];
+    }
+}
+
+@compute @workgroup_size(64)
+fn copy_back(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let k = gid.x;
+    if (k >= P.nc) { return; }
+    cell[k] = cell2[k];
+    for (var s = 2u * k; s < 2u * k + 2u; s = s + 1u) {
+        pv[s] = pv2[s];
+        f[s] = f2[s];
+        pid[s] = pid2[s];
     }
 }
 
