@@ -195,35 +195,30 @@ impl Ctx {
         &self.pipelines[k]
     }
 
-    pub fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+    fn buffer(&self, label: &str, bytes: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {
         self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some(label),
             size: bytes.max(16).next_multiple_of(16),
-            usage: wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_SRC
-                | wgpu::BufferUsages::COPY_DST,
+            usage,
             mapped_at_creation: false,
         })
+    }
+
+    pub fn storage(&self, label: &str, bytes: u64) -> wgpu::Buffer {
+        use wgpu::BufferUsages as U;
+        self.buffer(label, bytes, U::STORAGE | U::COPY_SRC | U::COPY_DST)
     }
 
     /// A buffer of indirect dispatch arguments (filled by a copy: a dispatch may not
     /// bind its own argument buffer).
     pub fn indirect(&self, label: &str, bytes: u64) -> wgpu::Buffer {
-        self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: bytes.next_multiple_of(16),
-            usage: wgpu::BufferUsages::INDIRECT | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
+        use wgpu::BufferUsages as U;
+        self.buffer(label, bytes, U::INDIRECT | U::COPY_DST)
     }
 
     pub fn uniform(&self, label: &str, bytes: u64) -> wgpu::Buffer {
-        self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: bytes.next_multiple_of(16),
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
+        use wgpu::BufferUsages as U;
+        self.buffer(label, bytes, U::UNIFORM | U::COPY_DST)
     }
 
     /// Copies `bytes` from the start of each buffer to the host, in one submission.

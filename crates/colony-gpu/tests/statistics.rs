@@ -58,10 +58,8 @@ fn kinetic_temperature_is_k_bt_on_both_backends() {
     );
 }
 
-/// The bulk tests' fast-turnover point: a cell cycle within 1/k_a = 1e4 steps.
-const FAST: &str = r#"
-[run]
-seed = 7
+/// The bulk tests' fast-turnover parameters: a cell cycle within 1/k_a = 1e4 steps.
+const FAST_MODEL: &str = r#"
 [model]
 units = "simulation"
 G = 16.4
@@ -70,12 +68,14 @@ k_a = 0.1
 gamma_c = 10.0
 gamma_t = 5.0
 gamma_b = 1.0
-[bulk]
-box = [{L:14}, {L:14}]
-init_density = 0.45
-relax_max = 3.0
-measure = 1.5
 "#;
+
+/// A bulk point at those parameters.
+fn fast_bulk() -> String {
+    format!(
+        "[run]\nseed = 7\n{FAST_MODEL}[bulk]\nbox = [{{L:14}}, {{L:14}}]\ninit_density = 0.45\nrelax_max = 3.0\nmeasure = 1.5\n"
+    )
+}
 
 #[test]
 fn homeostatic_pressure_and_density_agree_with_the_cpu() {
@@ -83,7 +83,7 @@ fn homeostatic_pressure_and_density_agree_with_the_cpu() {
         return;
     }
     let point = |kind: BackendKind| {
-        let mut b = BulkInput::from_toml_str(&common::scaled(FAST)).unwrap();
+        let mut b = BulkInput::from_toml_str(&common::scaled(&fast_bulk())).unwrap();
         b.config.run.backend = kind;
         let (h, _) = colony_bulk::measure::homeostatic(&b.config, &b.options, "fast", &|_| {});
         assert!(h.relaxed, "{kind:?}: {:?}", h.message);
@@ -98,19 +98,11 @@ fn homeostatic_pressure_and_density_agree_with_the_cpu() {
     agree("rho_H", c.1, g.1);
 }
 
-/// A growing non-motile strip, fast turnover, measured over its second half.
-const STRIP: &str = r#"
-[run]
-steps = 12000
-seed = 4
-[model]
-units = "simulation"
-G = 16.4
-epsilon = 2.0
-k_a = 0.1
-gamma_c = 10.0
-gamma_t = 5.0
-gamma_b = 1.0
+/// A growing non-motile strip at those parameters, measured over its second half.
+fn strip() -> String {
+    format!(
+        "[run]\nsteps = 12000\nseed = 4\n{FAST_MODEL}{}",
+        r#"
 [geometry]
 kind = "strip"
 Ly = {L:12}
@@ -126,7 +118,9 @@ every = 50
 series_every = 1000
 window = [0.6, 1.2]
 blocks = 10
-"#;
+"#
+    )
+}
 
 fn profile(dir: &std::path::Path, name: &str) -> Vec<(f64, f64, f64)> {
     std::fs::read_to_string(dir.join("analysis").join(name))
@@ -149,7 +143,7 @@ fn strip_pressure_and_velocity_profiles_agree_with_the_cpu() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let cfg = common::config(&common::scaled(STRIP));
+    let cfg = common::config(&common::scaled(&strip()));
     for kind in [Cpu, Gpu] {
         let out = dir.path().join(kind.name());
         let mut sim = common::sim(&cfg, kind);

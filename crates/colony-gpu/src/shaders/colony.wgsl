@@ -239,6 +239,19 @@ fn rescale(@builtin(global_invocation_id) gid: vec3<u32>) {
     ref_pos[i] = ref_pos[i] * P.mu;
 }
 
+// The within-cell pair of the cell whose first particle is a: separation, axis (along
+// x for coincident particles) and the dissipative magnitude.
+struct CellPair { dab: vec2<f32>, e: vec2<f32>, fdc: f32 }
+
+fn cell_pair(a: u32) -> CellPair {
+    let qa = pv[a];
+    let qb = pv[a + 1u];
+    let dab = min_image(qa.xy - qb.xy);
+    let rab = length(dab);
+    let e = select(vec2<f32>(1.0, 0.0), dab / rab, rab > 0.0);
+    return CellPair(dab, e, -P.gamma_c * dot(e, qa.zw - qb.zw));
+}
+
 // DPD-VV step 3: every force at the current positions, random numbers keyed by the
 // step; W gets ½ r ⊗ (F^C + F^R).
 @compute @workgroup_size(64)
@@ -248,13 +261,11 @@ fn forces_all(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = i >> 1u;
     let a = c << 1u;
     let qi = pv[i];
-    let qa = pv[a];
-    let qb = pv[a + 1u];
     // within the cell: growth, dissipative, random; no cutoff
-    let dab = min_image(qa.xy - qb.xy);
-    let rab = length(dab);
-    let e = select(vec2<f32>(1.0, 0.0), dab / rab, rab > 0.0);
-    let fdc = -P.gamma_c * dot(e, qa.zw - qb.zw);
+    let cp = cell_pair(a);
+    let dab = cp.dab;
+    let e = cp.e;
+    let fdc = cp.fdc;
     let ida = pid[a];
     let idb = pid[a + 1u];
     let xc = normal2(draw(min(ida, idb), max(ida, idb), CELL_NOISE)).x;
@@ -300,15 +311,11 @@ fn forces_all(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn forces_diss(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if (i >= P.n) { return; }
-    let c = i >> 1u;
-    let a = c << 1u;
+    let a = (i >> 1u) << 1u;
     let qi = pv[i];
-    let qa = pv[a];
-    let qb = pv[a + 1u];
-    let dab = min_image(qa.xy - qb.xy);
-    let rab = length(dab);
-    let e = select(vec2<f32>(1.0, 0.0), dab / rab, rab > 0.0);
-    let fdc = -P.gamma_c * dot(e, qa.zw - qb.zw) * e;
+    let cp = cell_pair(a);
+    let dab = cp.dab;
+    let fdc = cp.fdc * cp.e;
     let sgn = select(-1.0, 1.0, i == a);
     var fd = sgn * fdc - P.gamma_b * qi.zw;
     var w = outer(0.5 * dab, fdc);
