@@ -186,7 +186,9 @@ impl GpuBackend {
         }
         let nc = st.cells.len();
         let n = 2 * nc as u32;
-        let bins = self.geometry_for(st).0;
+        self.sim_box = st.sim_box;
+        self.bbox = bbox_of(st);
+        let bins = self.geometry(n).0;
         let need_new = self
             .bufs
             .as_ref()
@@ -249,8 +251,6 @@ impl GpuBackend {
         self.next_cid = st.next_cell_id;
         self.n_divisions = st.n_divisions;
         self.n_apoptoses = st.n_apoptoses;
-        self.sim_box = st.sim_box;
-        self.bbox = bbox_of(st);
         self.uploaded = true;
         self.forces_current = false;
         self.needs_build = true;
@@ -358,12 +358,6 @@ impl GpuBackend {
         )
     }
 
-    fn geometry_for(&mut self, st: &State) -> (u32, [u32; 4], [f32; 6]) {
-        self.sim_box = st.sim_box;
-        self.bbox = bbox_of(st);
-        self.geometry(st.particles.len() as u32)
-    }
-
     /// Writes the uniform for key `key` and the current sizes.
     fn write_uniform(&mut self, key: u64, geo: Option<([u32; 4], [f32; 6])>) {
         let u = &mut self.u;
@@ -412,12 +406,19 @@ impl GpuBackend {
     }
 
     /// Makes room for `n` particles and the bins of the current geometry.
-    fn reserve(&mut self, n: u32, bins: u32) {
+    fn reserve(&mut self, n: u32, bins: u32) -> Result<()> {
+        if n >= buffers::SCAN_MAX || bins >= buffers::SCAN_MAX {
+            return Err(ColonyError::Config(format!(
+                "the GPU backend holds fewer than {} particles and bins ({n} particles, {bins} bins asked for)",
+                buffers::SCAN_MAX
+            )));
+        }
         let b = self.bufs();
         if b.n_cap < n || b.bins_cap < bins {
             let nb = b.grown(&self.ctx, self.cur, n, bins);
             self.bufs = Some(nb);
         }
+        Ok(())
     }
 
     /// Records the neighbour search: cells sorted in space (a counting sort by bin, then
@@ -436,24 +437,21 @@ impl GpuBackend {
         const SCAN_NL: u64 = 96;
         enc.enc()
             .copy_buffer_to_buffer(&b.dargs, 0, &b.dind, 0, 4 * buffers::DARGS);
-        // cells
-        self.dispatch_if(enc, "clear_bins", BINS_1);
-        self.dispatch_if(enc, "bin_cells", CELLS);
-        self.dispatch_if(enc, "start_bins", BINS_1);
-        b.scan_bins
-            .record_indirect(&self.ctx, enc, nbins + 1, &b.dind, SCAN_BINS);
-        self.dispatch_if(enc, "scatter_cells", CELLS);
-        self.dispatch_if(enc, "sort_cells", BINS);
+        // Counting sort into bins, then each bin's members by a stable key.
+        let bin = |enc: &mut Rec, what: &str, class: u64| {
+            self.dispatch_if(enc, "clear_bins", BINS_1);
+            self.dispatch_if(enc, &format!("bin_{what}"), class);
+            self.dispatch_if(enc, "start_bins", BINS_1);
+            b.scan_bins
+                .record_indirect(&self.ctx, enc, nbins + 1, &b.dind, SCAN_BINS);
+            self.dispatch_if(enc, &format!("scatter_{what}"), class);
+            self.dispatch_if(enc, &format!("sort_{what}"), BINS);
+        };
+        bin(enc, "cells", CELLS);
+        // The cells into that order, so particles are ordered in space too.
         self.dispatch_if(enc, "gather", CELLS);
         self.dispatch_if(enc, "copy_back", CELLS);
-        // particles
-        self.dispatch_if(enc, "clear_bins", BINS_1);
-        self.dispatch_if(enc, "bin_particles", PARTICLES);
-        self.dispatch_if(enc, "start_bins", BINS_1);
-        b.scan_bins
-            .record_indirect(&self.ctx, enc, nbins + 1, &b.dind, SCAN_BINS);
-        self.dispatch_if(enc, "scatter_particles", PARTICLES);
-        self.dispatch_if(enc, "sort_particles", BINS);
+        bin(enc, "particles", PARTICLES);
         self.dispatch_if(enc, "count_nlist", PARTICLES_1);
         b.scan_nl
             .record_indirect(&self.ctx, enc, n + 1, &b.dind, SCAN_NL);
@@ -535,7 +533,7 @@ impl GpuBackend {
             ));
         }
         let (nbins, _, _) = self.geometry(2 * nc_new);
-        self.reserve(2 * nc_new, nbins);
+        self.reserve(2 * nc_new, nbins)?;
         self.u.nkeep = nkeep;
         self.u.next_pid = self.next_pid as u32;
         self.u.next_cid = self.next_cid as u32;
@@ -580,7 +578,7 @@ impl GpuBackend {
             return Ok(());
         }
         let (nbins, gi, gf) = self.geometry(self.n());
-        self.reserve(self.n(), nbins);
+        self.reserve(self.n(), nbins)?;
         self.u.force_build = u32::from(self.needs_build);
         self.write_uniform(self.step, Some((gi, gf)));
         {
@@ -612,7 +610,7 @@ impl GpuBackend {
         let info = self.events()?;
         lap(&mut t, &mut self.timers.events);
         let (nbins, gi, gf) = self.geometry(self.n());
-        self.reserve(self.n(), nbins);
+        self.reserve(self.n(), nbins)?;
         {
             let b = self.bufs();
             self.ctx
@@ -646,7 +644,8 @@ impl GpuBackend {
         self.dispatch(&mut enc, "fate", nc);
         self.submit(enc);
         let s = self.read_status()?;
-        lap(&mut t, &mut self.timers.forces_all);
+        // The device runs the step as one submission: no per-phase times.
+        lap(&mut t, &mut self.timers.other);
         self.step = next;
         self.forces_current = true;
         self.fates = Some((next, s[buffers::S_DIE], s[buffers::S_DIV]));

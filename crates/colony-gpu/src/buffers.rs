@@ -82,6 +82,8 @@ pub(crate) const S_BUILDS: usize = 9;
 pub(crate) const STATUS_WORDS: usize = 10;
 /// Words of `decide`'s indirect arguments: 11 size classes of (x, y, z).
 pub(crate) const DARGS: u64 = 33;
+/// Most items of one scan: `decide` writes three levels of 256.
+pub(crate) const SCAN_MAX: u32 = 256 * 256 * 256;
 
 /// One set of the arrays that permutations rewrite.
 pub(crate) struct Set {
@@ -143,42 +145,27 @@ impl Scan {
         args: &wgpu::Buffer,
         offset: u64,
     ) {
-        let used = self.write_sizes(ctx, n);
-        assert!(
-            used <= 3,
-            "a scan of {n} items needs more than three levels"
-        );
-        let pass = rec.pass();
-        for l in 0..used {
-            pass.set_pipeline(&ctx.scan_block);
-            pass.set_bind_group(0, &self.levels[l].2, &[]);
-            pass.dispatch_workgroups_indirect(args, offset + 12 * l as u64);
-        }
-        for l in (0..used.saturating_sub(1)).rev() {
-            pass.set_pipeline(&ctx.scan_add);
-            pass.set_bind_group(0, &self.levels[l].2, &[]);
-            pass.dispatch_workgroups_indirect(args, offset + 12 * l as u64);
-        }
-    }
-
-    /// Writes each level's length; returns the number of levels used.
-    fn write_sizes(&self, ctx: &Ctx, n: u32) -> usize {
-        let mut m = n.max(1);
-        let mut used = 0;
-        for (u, _, _) in &self.levels {
-            ctx.queue
-                .write_buffer(u, 0, bytemuck::cast_slice(&[m, 0u32, 0, 0]));
-            used += 1;
-            if m <= 256 {
-                break;
-            }
-            m = m.div_ceil(256);
-        }
-        used
+        self.record_with(ctx, rec, n, |pass, l, _| {
+            pass.dispatch_workgroups_indirect(args, offset + 12 * l as u64)
+        });
     }
 
     /// Records an exclusive scan of the first `n` words (n within the capacity).
     pub fn record(&self, ctx: &Ctx, rec: &mut Rec, n: u32) {
+        self.record_with(ctx, rec, n, |pass, _, m| {
+            pass.dispatch_workgroups(m.div_ceil(256), 1, 1)
+        });
+    }
+
+    /// Writes each level's length, then the block scans up and the additions down;
+    /// `go(pass, level, length)` dispatches one level.
+    fn record_with(
+        &self,
+        ctx: &Ctx,
+        rec: &mut Rec,
+        n: u32,
+        go: impl Fn(&mut wgpu::ComputePass<'static>, usize, u32),
+    ) {
         let mut ns = Vec::new();
         let mut m = n.max(1);
         for (u, _, _) in &self.levels {
@@ -190,17 +177,16 @@ impl Scan {
             }
             m = m.div_ceil(256);
         }
-        let used = ns.len();
         let pass = rec.pass();
         for (l, &m) in ns.iter().enumerate() {
             pass.set_pipeline(&ctx.scan_block);
             pass.set_bind_group(0, &self.levels[l].2, &[]);
-            pass.dispatch_workgroups(m.div_ceil(256), 1, 1);
+            go(pass, l, m);
         }
-        for l in (0..used.saturating_sub(1)).rev() {
+        for l in (0..ns.len().saturating_sub(1)).rev() {
             pass.set_pipeline(&ctx.scan_add);
             pass.set_bind_group(0, &self.levels[l].2, &[]);
-            pass.dispatch_workgroups(ns[l].div_ceil(256), 1, 1);
+            go(pass, l, ns[l]);
         }
     }
 }

@@ -164,7 +164,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
                     let t0 = Instant::now();
                     sim.advance(a.steps)?;
                     let tm = sim.stats().timers;
-                    eprintln!(
+                    // The device runs a step as one submission: it has no phase split.
+                    if !gpu {
+                        eprintln!(
                         "#   {np} particles, {t} thread(s): forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
                         100.0 * tm.forces_all / tm.total(),
                         100.0 * tm.forces_dissipative / tm.total(),
@@ -173,6 +175,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         100.0 * tm.events / tm.total(),
                         100.0 * tm.other / tm.total()
                     );
+                    }
                     Ok((t0.elapsed().as_secs_f64(), np, sim.stats().neighbor_builds - b0))
                 })?;
                 if best.is_none_or(|b| r.0 < b.0) {
