@@ -96,6 +96,18 @@ pub enum PolarityRule {
     Redraw,
 }
 
+/// How the motility force F^M = γ_b·v0 of a cell is applied (the paper's text reads "each
+/// particle is subject to" F^M; the other reading is kept as a switch for calibration).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum MotilityForce {
+    /// F^M on each particle: 2F^M on the cell (the paper's text).
+    #[default]
+    Particle,
+    /// F^M on the cell, F^M/2 on each of its particles.
+    Cell,
+}
+
 /// A named set of model defaults. Keys a config gives override it; the ones it leaves out
 /// come from it, so that runs made with an older version's defaults can be repeated.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
@@ -150,9 +162,14 @@ pub struct ModelConfig {
     pub r_c: f64,
     /// Daughter offset r_d in σ.
     pub r_d: f64,
+    /// ELJ cutoff in σ; default R_PP (one cutoff for ELJ and DPD, as the paper writes).
+    #[serde(rename = "R_ELJ")]
+    pub r_elj: Option<f64>,
     /// Rotational diffusion D_R; default 3 k_BT/(γ_b σ²).
     #[serde(rename = "D_R")]
     pub d_r: Option<f64>,
+    /// Whether F^M acts on each particle or is shared by the cell's two.
+    pub motility_force: MotilityForce,
     pub polarity: PolarityRule,
     pub growth: bool,
     pub division: bool,
@@ -198,7 +215,9 @@ impl ModelConfig {
             sigma_bar: 0.3,
             r_c: 1.27,
             r_d: 1e-5,
+            r_elj: None,
             d_r: None,
+            motility_force: MotilityForce::Particle,
             polarity: PolarityRule::Inherit,
             growth: true,
             division: true,
@@ -343,10 +362,13 @@ pub struct Params {
     pub gamma_t: f64,
     pub gamma_b: f64,
     pub r_pp: f64,
+    /// ELJ cutoff (≤ R_PP).
+    pub r_elj: f64,
     pub sigma_bar: f64,
     pub r_c: f64,
     pub r_d: f64,
     pub d_r: f64,
+    pub motility_force: MotilityForce,
     pub polarity: PolarityRule,
     pub growth: bool,
     pub division: bool,
@@ -543,6 +565,8 @@ impl Config {
             m.r_pp > r_m + m.sigma_bar,
             &format!("R_PP > r_m + σ̄ = {:.4}", r_m + m.sigma_bar),
         )?;
+        let r_elj = m.r_elj.unwrap_or(m.r_pp);
+        check_r_elj("model.R_ELJ", r_elj, m.r_pp)?;
         // r_c matters only when cells divide.
         check(
             "model.r_c",
@@ -602,10 +626,12 @@ impl Config {
             gamma_t: m.gamma_t * gs,
             gamma_b,
             r_pp: m.r_pp,
+            r_elj,
             sigma_bar: m.sigma_bar,
             r_c: m.r_c,
             r_d: m.r_d,
             d_r,
+            motility_force: m.motility_force,
             polarity: m.polarity,
             growth: m.growth,
             division: m.division,
@@ -684,7 +710,26 @@ impl Config {
     }
 }
 
+/// The ELJ cutoff: from r_m (below it would cut the repulsive core) up to the pair cutoff
+/// R_PP, which bounds the neighbour list.
+fn check_r_elj(field: &str, r_elj: f64, r_pp: f64) -> Result<()> {
+    check(
+        field,
+        r_elj,
+        r_elj >= elj::R_M && r_elj <= r_pp,
+        &format!("r_m = {:.4} <= R_ELJ <= R_PP = {r_pp} σ", elj::R_M),
+    )
+}
+
 impl Params {
+    /// Motility force on each particle: γ_b·v0, or half of it when the cell shares it.
+    pub fn f_mot(&self) -> f64 {
+        match self.motility_force {
+            MotilityForce::Particle => self.gamma_b * self.v0,
+            MotilityForce::Cell => 0.5 * self.gamma_b * self.v0,
+        }
+    }
+
     /// Checks parameters set directly (not from a config), in simulation units: the
     /// same ranges as [`Config::params`] with the field names of [`Params`].
     pub fn validate(&self) -> Result<()> {
@@ -711,6 +756,7 @@ impl Params {
             self.r_pp > r_m + self.sigma_bar,
             &format!("R_PP > r_m + σ̄ = {:.4}", r_m + self.sigma_bar),
         )?;
+        check_r_elj("params.r_elj", self.r_elj, self.r_pp)?;
         check(
             "params.r_c",
             self.r_c,

@@ -45,7 +45,7 @@ pub mod run;
 pub mod simulation;
 pub mod state;
 
-pub use config::{Config, Params, Preset};
+pub use config::{Config, MotilityForce, Params, Preset};
 pub use error::{ColonyError, Result};
 pub use events::StepInfo;
 pub use simulation::Simulation;

@@ -370,3 +370,77 @@ fn a_restart_frame_must_match_the_configured_box() {
     let e = colony.check_state_box(&st).unwrap_err().to_string();
     assert!(e.contains("geometry.kind") && e.contains("strip"), "{e}");
 }
+
+#[test]
+fn a_motile_free_cell_moves_at_v0_or_half_of_it_when_the_cell_shares_f_m() {
+    // Free cells (no adhesion, growth, events, noise, rotation) drift at F^M/γ_b: v0 when
+    // each particle carries F^M (the paper's reading), v0/2 when the cell shares it.
+    for (rule, factor) in [("particle", 1.0), ("cell", 0.5)] {
+        let cfg = common::config(&format!(
+            "[run]\nsteps = 10\nseed = 4\n[model]\nunits = \"simulation\"\nepsilon = 0.0\nG = 0.0\nv0 = 0.3\nD_R = 0.0\ngamma_b = 2.0\ngamma_t = 0.0\nkBT = 0.0\ngrowth = false\ndivision = false\napoptosis = false\nmotility_force = \"{rule}\"\n[geometry]\nkind = \"bulk\"\nLx = 20.0\nLy = 20.0\n[init]\nkind = \"fill\"\ndensity = 0.3\n"
+        ));
+        let mut sim = common::sim(&cfg);
+        assert!(
+            (sim.params().f_mot() - factor * 0.6).abs() < 1e-15,
+            "{rule}"
+        );
+        // 10 τ = 20 relaxation times m/γ_b.
+        for _ in 0..(10.0 / sim.params().dt) as usize {
+            sim.step().unwrap();
+        }
+        let st = sim.state();
+        for c in 0..st.cells.len() {
+            let th = st.cells.theta[c];
+            let v = st.particles.vel[st.cells.a[c] as usize];
+            let along = v[0] * th.cos() + v[1] * th.sin();
+            assert!((along - factor * 0.3).abs() < 1e-6, "{rule}: {along}");
+        }
+    }
+}
+
+#[test]
+fn the_elj_cutoff_removes_adhesion_beyond_it_and_keeps_the_thermostat() {
+    let text = |r_elj: &str| {
+        format!(
+            "[run]\nsteps = 10\nseed = 2\n[model]\n{r_elj}\n[geometry]\nkind = \"bulk\"\nLx = 14.0\nLy = 14.0\n[init]\nkind = \"fill\"\ndensity = 0.6\n"
+        )
+    };
+    let mut full = common::sim(&common::config(&text("")));
+    let mut cut = common::sim(&common::config(&text("R_ELJ = 1.8")));
+    full.prepare().unwrap();
+    cut.prepare().unwrap();
+    assert_eq!(full.params().r_elj, full.params().r_pp);
+    let (tf, tc) = (full.pair_terms(), cut.pair_terms());
+    assert_eq!(tf.len(), tc.len(), "the same pairs: R_PP bounds the list");
+    let (mut beyond, mut inside) = (0, 0);
+    for (a, b) in tf.iter().zip(&tc) {
+        if a.kind != PairKind::Adhesion {
+            continue;
+        }
+        let r = (a.r[0].powi(2) + a.r[1].powi(2)).sqrt();
+        assert_eq!(a.dissipative, b.dissipative, "DPD unchanged");
+        assert_eq!(a.random, b.random, "DPD unchanged");
+        if r >= 1.8 {
+            beyond += 1;
+            assert_eq!(b.conservative, [0.0; 2], "no ELJ at r = {r}");
+            assert!(a.conservative != [0.0; 2], "the full tail pulls at r = {r}");
+        } else {
+            inside += 1;
+            assert_eq!(a.conservative, b.conservative, "r = {r}");
+        }
+    }
+    assert!(beyond > 10 && inside > 10, "{beyond} {inside}");
+    // Its energy is cut where its force is: E(full) − E(cut) is the tail energy beyond 1.8σ.
+    let tail: f64 = tf
+        .iter()
+        .filter(|t| t.kind == PairKind::Adhesion)
+        .map(|t| (t.r[0].powi(2) + t.r[1].powi(2)).sqrt())
+        .filter(|&r| r >= 1.8)
+        .map(|r| colony_core::forces::elj::energy(r, 2.0, 0.3))
+        .sum();
+    let de = full.potential_energy() - cut.potential_energy();
+    assert!(
+        (de - tail).abs() < 1e-9 * tail.abs().max(1.0),
+        "{de} vs {tail}"
+    );
+}

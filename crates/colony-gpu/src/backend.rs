@@ -126,6 +126,8 @@ impl GpuBackend {
         u.sigma_bar = p.sigma_bar as f32;
         u.rpp2 = (p.r_pp * p.r_pp) as f32;
         u.inv_rpp = (1.0 / p.r_pp) as f32;
+        // Rounded like rpp2, so R_ELJ = R_PP cuts nothing inside the pair cutoff.
+        u.relj2 = (p.r_elj * p.r_elj) as f32;
         let rl = p.r_pp + p.skin;
         u.rlist2 = (rl * rl) as f32;
         u.skin2 = (p.skin * p.skin) as f32;
@@ -136,7 +138,7 @@ impl GpuBackend {
         u.amp_c = amp(p.gamma_c);
         u.amp_b = amp(p.gamma_b);
         u.g = if p.growth { p.g as f32 } else { 0.0 };
-        u.f_mot = (p.gamma_b * p.v0) as f32;
+        u.f_mot = p.f_mot() as f32;
         u.h = (0.5 * p.dt / p.mass) as f32;
         u.dt = p.dt as f32;
         u.amp_theta = if p.v0 != 0.0 && p.d_r != 0.0 {

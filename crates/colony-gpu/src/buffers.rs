@@ -55,7 +55,9 @@ pub(crate) struct Uniform {
     pub birth_lo: u32,
     pub birth_hi: u32,
     pub skin2: f32,
-    pub pad: [u32; 3],
+    /// R_ELJ².
+    pub relj2: f32,
+    pub pad: [u32; 2],
 }
 
 /// A cell on the device (`Cell` of colony.wgsl).

@@ -257,7 +257,7 @@ impl Analyzer {
         let consts = Consts {
             mass: ctx.params.mass,
             gamma_b: ctx.params.gamma_b,
-            v0: ctx.params.v0,
+            f_mot: ctx.params.f_mot(),
         };
         let mut accs = Vec::new();
         for &k in &ctx.profiles {

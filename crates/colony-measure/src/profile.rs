@@ -296,7 +296,8 @@ pub const QUANTITIES: [Quantity; 12] = [
 pub struct Consts {
     pub mass: f64,
     pub gamma_b: f64,
-    pub v0: f64,
+    /// Motility force on each particle, F^M (Params::f_mot).
+    pub f_mot: f64,
 }
 
 /// Value of a quantity from sums over `samples` samples of a bin of `area`; `None` where
@@ -320,7 +321,7 @@ pub fn derive(q: Quantity, s: &Sums, samples: f64, area: f64, c: &Consts) -> Opt
         Quantity::Div => rate(s.divisions),
         Quantity::Apo => rate(s.apoptoses),
         Quantity::FFric => Some(-c.gamma_b * s.v1 / sa),
-        Quantity::FMot => Some(c.gamma_b * c.v0 * s.p1 / sa),
+        Quantity::FMot => Some(c.f_mot * s.p1 / sa),
     }
 }
 

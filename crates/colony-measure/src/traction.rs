@@ -66,7 +66,7 @@ fn integrand(acc: &ProfileAcc, k: i64, s: &Sums, samples: f64) -> Option<Integra
         fric,
         mot,
         fric_in: -c.gamma_b * s.v1_in / sa,
-        mot_in: c.gamma_b * c.v0 * s.p1_in / sa,
+        mot_in: c.f_mot * s.p1_in / sa,
         hoop,
         p1,
     })

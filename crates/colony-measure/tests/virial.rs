@@ -148,7 +148,7 @@ fn one_sample_acc(
     let consts = Consts {
         mass: 1.0,
         gamma_b: 1.0,
-        v0: 0.0,
+        f_mot: 0.0,
     };
     let mut acc = ProfileAcc::new(
         kind,

@@ -10,6 +10,7 @@ use super::{Kernel, elj};
 /// What the pair law needs of a pair besides its random number.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PairGeom {
+    pub r2: f64,
     pub r: f64,
     pub inv_r: f64,
     /// Unit vector from j to i.
@@ -29,6 +30,7 @@ pub(crate) fn geometry(k: &Kernel, dr: [f64; 2], r2: f64) -> PairGeom {
     let r = r2.sqrt();
     let inv_r = 1.0 / r;
     PairGeom {
+        r2,
         r,
         inv_r,
         e: [dr[0] * inv_r, dr[1] * inv_r],
@@ -41,8 +43,11 @@ pub(crate) fn geometry(k: &Kernel, dr: [f64; 2], r2: f64) -> PairGeom {
 pub(crate) fn magnitudes(k: &Kernel, g: &PairGeom, dv: [f64; 2]) -> PairMags {
     let ev = g.e[0] * dv[0] + g.e[1] * dv[1];
     let c = k.gamma_t * g.w * g.w;
+    let f = elj::force_inv(g.r, g.inv_r, k.eps, k.sigma_bar);
     PairMags {
-        elj: elj::force_inv(g.r, g.inv_r, k.eps, k.sigma_bar),
+        // r² against R_ELJ² as the pair loop compares r² with R_PP²: with the default
+        // R_ELJ = R_PP no pair inside the cutoff changes.
+        elj: if g.r2 < k.relj2 { f } else { 0.0 },
         dissipative: -c * ev,
     }
 }

@@ -165,7 +165,7 @@ pub(crate) fn potential_energy(st: &State, nl: &NeighborList, k: &Kernel) -> f64
                     let (i, j) = (i as usize, j as usize);
                     let d = bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
                     let r2 = d[0] * d[0] + d[1] * d[1];
-                    if r2 < k.rpp2 {
+                    if r2 < k.rpp2 && r2 < k.relj2 {
                         super::elj::energy(r2.sqrt(), k.eps, k.sigma_bar)
                     } else {
                         0.0

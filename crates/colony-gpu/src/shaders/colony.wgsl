@@ -17,7 +17,7 @@ struct Params {
     amp_b: f32, g: f32, f_mot: f32, h: f32,
     dt: f32, amp_theta: f32, p_apo: f32, rc2: f32,
     r_d: f32, mu: f32, birth_lo: u32, birth_hi: u32,
-    skin2: f32, pad1: u32, pad2: u32, pad3: u32,
+    skin2: f32, relj2: f32, pad2: u32, pad3: u32,
 }
 
 struct Cell {
@@ -295,7 +295,7 @@ fn forces_all(@builtin(global_invocation_id) gid: vec3<u32>) {
             let wt = 1.0 - r * P.inv_rpp;
             let idj = pid[j];
             let xi = normal2(draw(min(idi, idj), max(idi, idj), PAIR_NOISE)).x;
-            let fm = elj_force(r, inv_r) + P.amp_t * wt * xi;
+            let fm = select(0.0, elj_force(r, inv_r), r2 < P.relj2) + P.amp_t * wt * xi;
             let fp = fm * ep;
             fcr = fcr + fp;
             fd = fd - P.gamma_t * wt * wt * dot(ep, qi.zw - qj.zw) * ep;
