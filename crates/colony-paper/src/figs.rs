@@ -18,13 +18,13 @@ use colony_theory::{BulkParams, DEFAULT_DX, PiecewiseStrip, dk_from_speed_piecew
 /// Steps per t·k_a with the defaults (Δt = 1e-3 τ, k_a = 0.01/τ).
 const STEPS_PER_TKA: f64 = 1e5;
 
-struct StripSize {
-    ly: f64,
-    width: f64,
-    dur: f64,
-    win0: f64,
-    traj: u64,
-    every: u64,
+pub(crate) struct StripSize {
+    pub ly: f64,
+    pub width: f64,
+    pub dur: f64,
+    pub win0: f64,
+    pub traj: u64,
+    pub every: u64,
 }
 
 fn strip_size(s: Scale) -> StripSize {
@@ -74,7 +74,7 @@ fn strip_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
     strip_group_sized(name, strip_size(s), points)
 }
 
-fn strip_group_sized(name: &str, z: StripSize, points: Vec<Pt>) -> Group {
+pub(crate) fn strip_group_sized(name: &str, z: StripSize, points: Vec<Pt>) -> Group {
     let cells = z.ly * z.width * 0.6;
     let base = format!(
         r#"[run]
@@ -1225,6 +1225,14 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(supp_groups),
             evaluate: Some(supp_eval),
+        },
+        Figure {
+            id: "map",
+            title: "Phase map over friction and motility: where the paper's points sit",
+            paper: "The paper gives no substrate friction γ_b; its motile points (v0* = 42.1, 238.5 at ε* = 2; up to 100 at ε* = 1) hold together in its figures.",
+            claims: &[],
+            groups: Some(crate::map::groups),
+            evaluate: Some(crate::map::evaluate),
         },
     ]
 }

@@ -6,6 +6,7 @@
 //! - [`figs`]: the figure definitions (points per scale, evaluation, claims).
 //! - [`verdict`]: agrees / disagrees / inconclusive from value ± error.
 //! - [`fit`]: the least-squares fits the claims use.
+//! - [`map`]: the friction–motility phase map that locates the paper's points (`colony paper map`).
 //! - [`data`]: reading the runs' outputs; [`report`]: `report.md`.
 //!
 //! The library prints nothing; `colony paper` reports.
@@ -15,6 +16,7 @@ pub mod error;
 pub mod figs;
 pub mod figure;
 pub mod fit;
+pub mod map;
 pub mod report;
 pub mod verdict;
 
