@@ -9,6 +9,10 @@
 //! DIR/plots/TARGET__PARAM.png  each target against each searched parameter
 //! ```
 //!
+//! A spec with `[screen]` runs its Latin hypercube design instead (all of it in round 0)
+//! and writes `screen.csv`, `screen-ranking.csv`, `screen.json` and `plots/screen-*.png`
+//! (see [`crate::screen_report`]).
+//!
 //! Every stage is written before its runs start, and each run is a sweep point (run once,
 //! resumable, local or SLURM), so an interrupted calibration continues where it stopped and
 //! proposes the same points again.
@@ -75,6 +79,8 @@ pub enum Outcome {
     Done(Box<crate::report::Report>),
     /// Points are still queued or running (SLURM, or another process): call again later.
     Waiting { pending: usize, note: String },
+    /// A screening is done; its tables are written.
+    Screened(Box<crate::screen_report::ScreenReport>),
 }
 
 fn fingerprint(spec: &CalSpec) -> String {
@@ -89,8 +95,13 @@ fn fingerprint(spec: &CalSpec) -> String {
         })
         .collect();
     // [refine] is left out: more rounds or replicas extend a calibration, they do not
-    // change what its runs mean.
-    serde_json::json!({"params": spec.params, "targets": targets}).to_string()
+    // change what its runs mean. [screen] is in only when present, so that calibrations
+    // started before screening existed still resume.
+    let mut fp = serde_json::json!({"params": spec.params, "targets": targets});
+    if let Some(s) = &spec.screen {
+        fp["screen"] = serde_json::json!(s);
+    }
+    fp.to_string()
 }
 
 impl State {
@@ -131,7 +142,11 @@ impl State {
                 ),
             ));
         }
-        let candidates = search::grid(&spec.params)
+        let design = match &spec.screen {
+            Some(s) => crate::screen::design(&spec.params, s.points, s.seed),
+            None => search::grid(&spec.params),
+        };
+        let candidates = design
             .into_iter()
             .enumerate()
             .map(|(id, u)| candidate(spec, id, 0, &u, 1))
@@ -222,7 +237,7 @@ fn sync_plans(spec: &CalSpec, st: &State, out: &Path) -> Result<()> {
                     .params
                     .iter()
                     .zip(&c.values)
-                    .map(|(p, v)| (p.path.clone(), toml::Value::Float(*v)))
+                    .map(|(p, v)| (p.path.clone(), p.config_value(*v)))
                     .collect();
                 params.push((
                     "run.seed".into(),
@@ -418,8 +433,14 @@ pub fn calibrate(
         on(Progress::Stage {
             round: 0,
             new_points: st.candidates.len(),
-            what: "grid".into(),
+            what: match &spec.screen {
+                Some(s) => format!("screening, Latin hypercube with seed {}", s.seed),
+                None => "grid".into(),
+            },
         });
+    }
+    if spec.screen.is_some() {
+        return screen(spec, &st, out, runner, on);
     }
     loop {
         st.save(out)?;
@@ -492,6 +513,29 @@ pub fn calibrate(
         let rep = crate::report::write(spec, &st, &res, &model, out)?;
         return Ok(Outcome::Done(Box::new(rep)));
     }
+}
+
+/// A screening: the design (in state.json before anything runs), its runs, the tables.
+fn screen(
+    spec: &CalSpec,
+    st: &State,
+    out: &Path,
+    runner: &Runner,
+    on: &mut dyn FnMut(Progress),
+) -> Result<Outcome> {
+    st.save(out)?;
+    sync_plans(spec, st, out)?;
+    let (pending, note) = run_pending(spec, out, runner, on)?;
+    let unfinished = unfinished_points(spec, out)?;
+    if pending > 0 || unfinished > 0 {
+        return Ok(Outcome::Waiting {
+            pending: pending.max(unfinished),
+            note,
+        });
+    }
+    let res = evaluate(spec, st, out)?;
+    let rep = crate::screen_report::write(spec, st, &res, out)?;
+    Ok(Outcome::Screened(Box::new(rep)))
 }
 
 /// The surrogate in the trust region of the next round about candidate `centre`.

@@ -9,6 +9,9 @@
 //!   runs locally or on SLURM and resumes where it stopped.
 //! - [`report`]: `calibration.json`, `points.csv` and plots of each target against each
 //!   searched parameter.
+//! - [`screen`] and [`screen_report`]: screening instead of calibration (`[screen]`): a
+//!   Latin hypercube over the searched ranges, each knob ranked per target by its partial
+//!   rank correlation (PRCC), `screen.csv`, `screen-ranking.csv`, `screen.json`, plots.
 //!
 //! The library prints nothing; the `colony calibrate` command line reports.
 
@@ -16,6 +19,8 @@ pub mod driver;
 pub mod error;
 pub mod observe;
 pub mod report;
+pub mod screen;
+pub mod screen_report;
 pub mod search;
 pub mod spec;
 pub mod surrogate;

@@ -318,7 +318,7 @@ fn plots(
 
 /// An axis label for a parameter path or a measured quantity: its symbol and unit where
 /// known, the path itself otherwise.
-fn readable(path: &str) -> String {
+pub(crate) fn readable(path: &str) -> String {
     let known = match path {
         "model.G" => "G*",
         "model.epsilon" => "ε*",
@@ -338,7 +338,7 @@ fn readable(path: &str) -> String {
     known.to_string()
 }
 
-fn phase_number(s: &str) -> f64 {
+pub(crate) fn phase_number(s: &str) -> f64 {
     match s {
         "I" => 1.0,
         "II" => 2.0,

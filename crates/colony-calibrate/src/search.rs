@@ -385,6 +385,7 @@ mod tests {
             max: 1.0,
             log: true,
             grid: 3,
+            levels: Vec::new(),
         };
         let g = grid(&[p.clone(), p.clone()]);
         assert_eq!(g.len(), 9);

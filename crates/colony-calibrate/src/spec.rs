@@ -8,6 +8,7 @@
 //! [search]                        # parameters searched, with their ranges
 //! "model.gamma_b" = { min = 0.01, max = 0.3, log = true, grid = 4 }
 //! "model.r_c" = { min = 1.15, max = 1.40, grid = 3 }
+//! "model.polarity" = { values = ["inherit", "redraw"] }   # categorical: [screen] only
 //!
 //! [set]                           # fixed for every run of every target
 //! "model.kBT" = 0.1
@@ -16,6 +17,11 @@
 //! rounds = 2                      # refinement rounds after the grid
 //! points = 3                      # new points per round
 //! replicas = 3                    # seeds of the best point at the end
+//!
+//! [screen]                        # optional: screening instead of grid and refinement
+//! design = "lhs"                  # Latin hypercube (the only design)
+//! points = 24                     # design points (>= 4)
+//! seed = 1                        # design seed
 //!
 //! [physical]                      # only for profile targets in physical units
 //! sigma = "20um"
@@ -32,6 +38,11 @@
 //! # phase = "II"                  # or a phase (observable = "phase")
 //! weight = 1.0
 //! ```
+//!
+//! With `[screen]` every target is run at the points of a Latin hypercube over the
+//! `[search]` ranges (`grid` is ignored, `log = true` ranges are sampled uniformly in log,
+//! categorical values as evenly as the design allows) and each parameter is ranked by its
+//! partial rank correlation with each target (see [`crate::screen`]); `[refine]` is unused.
 
 use crate::error::{CalError, Result};
 use colony_core::Config;
@@ -41,6 +52,8 @@ use std::path::{Path, PathBuf};
 
 /// More grid points than this is almost surely a typo.
 pub const MAX_GRID: usize = 400;
+/// Screening points above this are almost surely a typo too.
+pub const MAX_SCREEN: usize = 5000;
 
 #[derive(Clone, Debug)]
 pub struct CalSpec {
@@ -51,6 +64,17 @@ pub struct CalSpec {
     pub targets: Vec<Target>,
     pub refine: Refine,
     pub threads: usize,
+    /// Screening design; when set it replaces grid and refinement.
+    pub screen: Option<Screen>,
+}
+
+/// The `[screen]` table.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Screen {
+    /// Always "lhs" (Latin hypercube).
+    pub design: String,
+    pub points: usize,
+    pub seed: u64,
 }
 
 /// One searched parameter: a dotted config path and its range.
@@ -63,13 +87,22 @@ pub struct SearchParam {
     pub log: bool,
     /// Grid points along this axis in the first round.
     pub grid: usize,
+    /// Values of a categorical parameter (screening only); then min = 0, max = k − 1 and a
+    /// point's value is the index of its level.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub levels: Vec<toml::Value>,
 }
 
 impl SearchParam {
-    /// Unit coordinate u in [0, 1] to the parameter value.
+    pub fn is_categorical(&self) -> bool {
+        !self.levels.is_empty()
+    }
+    /// Unit coordinate u in [0, 1] to the parameter value (a categorical level's index).
     pub fn value(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
-        if self.log {
+        if self.is_categorical() {
+            (u * self.max).round()
+        } else if self.log {
             (self.min.ln() + u * (self.max.ln() - self.min.ln())).exp()
         } else {
             self.min + u * (self.max - self.min)
@@ -77,10 +110,26 @@ impl SearchParam {
     }
     /// Parameter value to its unit coordinate.
     pub fn unit(&self, v: f64) -> f64 {
-        if self.log {
+        if self.is_categorical() {
+            v / self.max
+        } else if self.log {
             (v.ln() - self.min.ln()) / (self.max.ln() - self.min.ln())
         } else {
             (v - self.min) / (self.max - self.min)
+        }
+    }
+    /// What a run's config gets for value `v`.
+    pub fn config_value(&self, v: f64) -> toml::Value {
+        match self.levels.get(v.round().max(0.0) as usize) {
+            Some(l) if self.is_categorical() => l.clone(),
+            _ => toml::Value::Float(v),
+        }
+    }
+    /// `v` as written in tables: the level for a categorical parameter.
+    pub fn label(&self, v: f64) -> String {
+        match self.config_value(v) {
+            toml::Value::String(s) => s,
+            other => other.to_string(),
         }
     }
 }
@@ -195,10 +244,10 @@ impl CalSpec {
         for k in raw.keys() {
             if !matches!(
                 k.as_str(),
-                "name" | "threads" | "search" | "set" | "refine" | "physical" | "target"
+                "name" | "threads" | "search" | "set" | "refine" | "screen" | "physical" | "target"
             ) {
                 return Err(err(format!(
-                    "unknown key `{k}` (allowed: name, threads, search, set, refine, physical, target)"
+                    "unknown key `{k}` (allowed: name, threads, search, set, refine, screen, physical, target)"
                 )));
             }
         }
@@ -227,12 +276,22 @@ impl CalSpec {
         for (path, v) in &search {
             params.push(search_param(path, v).map_err(|m| err(format!("search `{path}`: {m}")))?);
         }
+        let screen = screen(raw.get("screen")).map_err(|m| err(format!("[screen]: {m}")))?;
+        if screen.is_none()
+            && let Some(p) = params.iter().find(|p| p.is_categorical())
+        {
+            return Err(err(format!(
+                "search `{}`: categorical `values` are only searched by a screening ([screen]); give min and max for a calibration",
+                p.path
+            )));
+        }
         let grid: usize = params
             .iter()
             .map(|p| p.grid)
             .try_fold(1usize, |a, g| a.checked_mul(g))
             .unwrap_or(usize::MAX);
-        if grid > MAX_GRID {
+        // A screening ignores `grid`.
+        if screen.is_none() && grid > MAX_GRID {
             return Err(err(format!(
                 "the first-round grid has {grid} points, more than {MAX_GRID}: lower `grid` of the searched parameters"
             )));
@@ -281,6 +340,7 @@ impl CalSpec {
             targets,
             refine,
             threads,
+            screen,
         })
     }
 }
@@ -327,6 +387,9 @@ fn search_param(path: &str, v: &toml::Value) -> std::result::Result<SearchParam,
     let toml::Value::Table(t) = v else {
         return Err("give a table { min = .., max = .. } (optionally log = true, grid = 3)".into());
     };
+    if t.contains_key("values") {
+        return categorical_param(path, t);
+    }
     for k in t.keys() {
         if !matches!(k.as_str(), "min" | "max" | "log" | "grid") {
             return Err(format!("unknown key `{k}` (allowed: min, max, log, grid)"));
@@ -351,6 +414,19 @@ fn search_param(path: &str, v: &toml::Value) -> std::result::Result<SearchParam,
         return Err(format!("min = {min}: a log-scaled range needs min > 0"));
     }
     // The parameter must exist in the config (its type is checked when runs are planned).
+    probe_config(path, toml::Value::Float(min))?;
+    Ok(SearchParam {
+        path: path.to_string(),
+        min,
+        max,
+        log,
+        grid,
+        levels: Vec::new(),
+    })
+}
+
+/// A config table with the defaults, to check that a key exists and takes a value.
+fn probe_config(path: &str, v: toml::Value) -> std::result::Result<(), String> {
     let mut probe: toml::Table =
         toml::from_str(&Config::default().to_toml_string()).map_err(|e| e.to_string())?;
     if get_path(&probe, path).is_none() && !path.starts_with("model.D_R") {
@@ -359,14 +435,78 @@ fn search_param(path: &str, v: &toml::Value) -> std::result::Result<SearchParam,
                 .into(),
         );
     }
-    set_path(&mut probe, path, toml::Value::Float(min))?;
+    set_path(&mut probe, path, v)
+}
+
+/// `{ values = ["a", "b"] }`: a knob with a list of strings (or booleans).
+fn categorical_param(path: &str, t: &toml::Table) -> std::result::Result<SearchParam, String> {
+    if let Some(k) = t.keys().find(|k| k.as_str() != "values") {
+        return Err(format!(
+            "unknown key `{k}` next to `values` (a categorical parameter has only `values`)"
+        ));
+    }
+    let Some(toml::Value::Array(vals)) = t.get("values") else {
+        return Err("`values` must be a list, e.g. values = [\"inherit\", \"redraw\"]".into());
+    };
+    if vals.len() < 2 {
+        return Err(format!(
+            "`values` has {} value(s): a categorical parameter needs at least 2",
+            vals.len()
+        ));
+    }
+    for (i, v) in vals.iter().enumerate() {
+        if !matches!(v, toml::Value::String(_) | toml::Value::Boolean(_)) {
+            return Err(format!("`values`: {v} is not a string (or boolean)"));
+        }
+        if vals[..i].contains(v) {
+            return Err(format!("`values`: {v} is given twice"));
+        }
+    }
+    probe_config(path, vals[0].clone())?;
     Ok(SearchParam {
         path: path.to_string(),
-        min,
-        max,
-        log,
-        grid,
+        min: 0.0,
+        max: (vals.len() - 1) as f64,
+        log: false,
+        grid: vals.len(),
+        levels: vals.clone(),
     })
+}
+
+fn screen(v: Option<&toml::Value>) -> std::result::Result<Option<Screen>, String> {
+    let Some(v) = v else { return Ok(None) };
+    let toml::Value::Table(t) = v else {
+        return Err("must be a table".into());
+    };
+    let mut s = Screen {
+        design: "lhs".into(),
+        points: 24,
+        seed: 1,
+    };
+    for (k, v) in t {
+        match (k.as_str(), v) {
+            ("design", toml::Value::String(d)) if d == "lhs" => s.design = d.clone(),
+            ("design", _) => {
+                return Err(format!(
+                    "`design` = {v}: the only design is \"lhs\" (Latin hypercube)"
+                ));
+            }
+            ("points", toml::Value::Integer(n)) if (4..=MAX_SCREEN as i64).contains(n) => {
+                s.points = *n as usize
+            }
+            ("points", _) => {
+                return Err(format!(
+                    "`points` = {v}: must be an integer in 4..={MAX_SCREEN}"
+                ));
+            }
+            ("seed", toml::Value::Integer(n)) if *n >= 0 => s.seed = *n as u64,
+            ("seed", _) => return Err(format!("`seed` = {v}: must be an integer >= 0")),
+            _ => {
+                return Err(format!("unknown key `{k}` (allowed: design, points, seed)"));
+            }
+        }
+    }
+    Ok(Some(s))
 }
 
 fn refine(v: Option<&toml::Value>) -> std::result::Result<Refine, String> {
@@ -547,11 +687,23 @@ fn target(
     // A searched key is set by every run; pinning it here keeps the target's identity (and
     // a resumed calibration) independent of that key's default in this version.
     for p in params {
-        set_path(&mut base, &p.path, toml::Value::Float(p.min))?;
+        set_path(&mut base, &p.path, p.config_value(p.min))?;
     }
     let probe = toml::to_string(&base).map_err(|e| e.to_string())?;
     let cfg = Config::from_toml_str(&probe).map_err(|e| format!("config: {e}"))?;
     cfg.params().map_err(|e| format!("config: {e}"))?;
+    // Every value of a categorical knob must make a valid run, before anything runs.
+    for p in params.iter().filter(|p| p.is_categorical()) {
+        for l in &p.levels[1..] {
+            let mut b = base.clone();
+            set_path(&mut b, &p.path, l.clone())?;
+            let text = toml::to_string(&b).map_err(|e| e.to_string())?;
+            Config::from_toml_str(&text)
+                .map_err(|e| e.to_string())
+                .and_then(|c| c.params().map(|_| ()).map_err(|e| e.to_string()))
+                .map_err(|e| format!("search `{}` = {l}: config: {e}", p.path))?;
+        }
+    }
 
     let obs_name = match t.get("observable") {
         Some(toml::Value::String(s)) => s.clone(),
@@ -695,4 +847,127 @@ fn last_line(s: &str) -> String {
         .rfind(|l| !l.is_empty())
         .unwrap_or(s)
         .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TARGET: &str = "[[target]]\nbase = {}\nobservable = \"speed\"\nrange = [0, 1]\n";
+
+    fn parse(text: &str) -> Result<CalSpec> {
+        CalSpec::parse(text, Path::new("."), "test.toml", "test")
+    }
+
+    fn refused(text: &str) -> String {
+        match parse(text) {
+            Ok(_) => panic!("accepted:\n{text}"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn a_screening_spec_reads_its_design_and_categorical_knobs() {
+        let s = parse(&format!(
+            "[search]\n\"model.gamma_b\" = {{ min = 0.01, max = 1, log = true, grid = 50 }}\n\
+             \"model.r_c\" = {{ min = 1.15, max = 1.4, grid = 50 }}\n\
+             \"model.polarity\" = {{ values = [\"inherit\", \"redraw\"] }}\n\
+             [screen]\ndesign = \"lhs\"\npoints = 8\nseed = 5\n{TARGET}"
+        ))
+        .unwrap();
+        // `grid` is ignored: 50·50·2 grid points would be refused in a calibration.
+        assert_eq!(
+            s.screen,
+            Some(Screen {
+                design: "lhs".into(),
+                points: 8,
+                seed: 5
+            })
+        );
+        let p = s
+            .params
+            .iter()
+            .find(|p| p.path == "model.polarity")
+            .unwrap();
+        assert!(p.is_categorical());
+        assert_eq!((p.min, p.max), (0.0, 1.0));
+        assert_eq!(p.config_value(1.0), toml::Value::String("redraw".into()));
+        assert_eq!(p.label(0.0), "inherit");
+        assert_eq!(p.value(0.4), 0.0);
+        assert_eq!(p.value(0.6), 1.0);
+        let d = parse(&format!(
+            "[search]\n\"model.gamma_b\" = {{ min = 0.01, max = 1 }}\n[screen]\n{TARGET}"
+        ))
+        .unwrap();
+        assert_eq!(d.screen.unwrap().points, 24);
+    }
+
+    #[test]
+    fn bad_screening_specs_name_the_field() {
+        let knob = "[search]\n\"model.gamma_b\" = { min = 0.01, max = 1 }\n";
+        let cases = [
+            (
+                format!("{knob}[screen]\npoints = 8\nrepeats = 2\n{TARGET}"),
+                "[screen]: unknown key `repeats` (allowed: design, points, seed)",
+            ),
+            (
+                format!("{knob}[screen]\npoints = 3\n{TARGET}"),
+                "[screen]: `points` = 3: must be an integer in 4..=",
+            ),
+            (
+                format!("{knob}[screen]\npoints = 0\n{TARGET}"),
+                "[screen]: `points` = 0",
+            ),
+            (
+                format!("{knob}[screen]\ndesign = \"sobol\"\n{TARGET}"),
+                "[screen]: `design` = \"sobol\": the only design is \"lhs\"",
+            ),
+            (
+                format!("{knob}[screen]\nseed = -1\n{TARGET}"),
+                "[screen]: `seed` = -1",
+            ),
+            (
+                format!("screen = 3\n{knob}{TARGET}"),
+                "[screen]: must be a table",
+            ),
+            (
+                format!(
+                    "[search]\n\"model.polarity\" = {{ values = [\"inherit\"] }}\n[screen]\n{TARGET}"
+                ),
+                "search `model.polarity`: `values` has 1 value(s): a categorical parameter needs at least 2",
+            ),
+            (
+                format!(
+                    "[search]\n\"model.polarity\" = {{ values = [\"inherit\", \"inherit\"] }}\n[screen]\n{TARGET}"
+                ),
+                "search `model.polarity`: `values`: \"inherit\" is given twice",
+            ),
+            (
+                format!("[search]\n\"model.polarity\" = {{ values = [1, 2] }}\n[screen]\n{TARGET}"),
+                "search `model.polarity`: `values`: 1 is not a string",
+            ),
+            (
+                format!(
+                    "[search]\n\"model.polarity\" = {{ values = [\"inherit\", \"redraw\"], grid = 2 }}\n[screen]\n{TARGET}"
+                ),
+                "search `model.polarity`: unknown key `grid` next to `values`",
+            ),
+            (
+                format!(
+                    "[search]\n\"model.polarity\" = {{ values = [\"inherit\", \"sideways\"] }}\n[screen]\n{TARGET}"
+                ),
+                "search `model.polarity` = \"sideways\": config:",
+            ),
+            (
+                format!(
+                    "[search]\n\"model.polarity\" = {{ values = [\"inherit\", \"redraw\"] }}\n{TARGET}"
+                ),
+                "search `model.polarity`: categorical `values` are only searched by a screening ([screen])",
+            ),
+        ];
+        for (text, want) in &cases {
+            let e = refused(text);
+            assert!(e.contains(want), "`{e}` lacks `{want}`");
+        }
+    }
 }

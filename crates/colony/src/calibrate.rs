@@ -1,14 +1,17 @@
 //! `colony calibrate SPEC`: search unstated parameters against run and bulk targets (grid,
 //! then surrogate refinement, then replicas of the best point), through the sweep machinery.
+//! A spec with `[screen]` instead runs a Latin hypercube and ranks every searched knob by
+//! its partial rank correlation with each target.
 
 use anyhow::{Context, Result, bail};
+use colony_calibrate::screen_report::ScreenReport;
 use colony_calibrate::{CalSpec, Outcome, Progress, Runner, calibrate};
 use colony_sweep::slurm::SlurmOptions;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct CalibrateArgs {
-    /// Calibration spec (TOML): [search], [set], [refine], [[target]] (see the README).
+    /// Calibration spec (TOML): [search], [set], [refine] or [screen], [[target]] (see the README).
     pub spec: PathBuf,
     /// Output directory; calling again with the same spec continues where it stopped.
     #[arg(long, default_value = "calibration")]
@@ -79,6 +82,7 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
                 }
             );
         }
+        Outcome::Screened(r) => print_screen(&r, &a.out),
         Outcome::Done(r) => {
             println!(
                 "calibration `{}`: best point c{:03} (loss {:.3}), {} candidates, {} runs, {:.0} CPU s",
@@ -119,4 +123,67 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Knobs listed per target; the rest are in screen-ranking.csv.
+const TOP: usize = 10;
+
+fn print_screen(r: &ScreenReport, out: &std::path::Path) {
+    println!(
+        "screening `{}`: {} points (Latin hypercube, seed {}), {} knobs",
+        r.name,
+        r.points,
+        r.seed,
+        r.knobs.len()
+    );
+    let w = r
+        .knobs
+        .iter()
+        .map(|k| k.chars().count())
+        .max()
+        .unwrap_or(4)
+        .max(4);
+    let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:+.3}"));
+    for t in &r.targets {
+        println!(
+            "  target {} ({}): {} of {} points with a value",
+            t.name, t.observable, t.n, r.points
+        );
+        if let Some(n) = &t.note {
+            println!("    {n}");
+        }
+        if let Some((id, why)) = t.missing.first() {
+            println!(
+                "    {} point(s) without a value, e.g. c{id:03}: {why}",
+                t.missing.len()
+            );
+        }
+        println!(
+            "    rank  {:<w$}  {:>7}  {:>8}  {:>8}",
+            "knob", "PRCC", "t", "Spearman"
+        );
+        for k in t.knobs.iter().take(TOP) {
+            let tt = k.t.map_or("n/a".to_string(), |v| format!("{v:.2}"));
+            println!(
+                "    {:>4}  {:<w$}  {:>7}  {:>7}{}  {:>8}",
+                k.rank,
+                k.knob,
+                f(k.prcc),
+                tt,
+                if k.significant { "*" } else { " " },
+                f(k.spearman)
+            );
+        }
+        if t.knobs.len() > TOP {
+            println!("    ... {} more in screen-ranking.csv", t.knobs.len() - TOP);
+        }
+    }
+    println!("  * |t| > 2: significant");
+    for e in &r.plot_errors {
+        eprintln!("warning: plot not drawn: {e}");
+    }
+    println!(
+        "results in {0}/screen.csv, {0}/screen-ranking.csv, {0}/screen.json, {0}/plots/",
+        out.display()
+    );
 }
