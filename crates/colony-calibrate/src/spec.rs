@@ -425,11 +425,14 @@ fn search_param(path: &str, v: &toml::Value) -> std::result::Result<SearchParam,
     })
 }
 
+/// Config keys whose default is "not given" (absent from the defaults table).
+const OPTIONAL_KEYS: [&str; 2] = ["model.D_R", "model.R_ELJ"];
+
 /// A config table with the defaults, to check that a key exists and takes a value.
 fn probe_config(path: &str, v: toml::Value) -> std::result::Result<(), String> {
     let mut probe: toml::Table =
         toml::from_str(&Config::default().to_toml_string()).map_err(|e| e.to_string())?;
-    if get_path(&probe, path).is_none() && !path.starts_with("model.D_R") {
+    if get_path(&probe, path).is_none() && !OPTIONAL_KEYS.contains(&path) {
         return Err(
             "not a config parameter (use the dotted path of a config key, e.g. model.gamma_b)"
                 .into(),
@@ -863,6 +866,17 @@ mod tests {
         match parse(text) {
             Ok(_) => panic!("accepted:\n{text}"),
             Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn keys_whose_default_is_absent_can_be_searched() {
+        for key in OPTIONAL_KEYS {
+            let s = parse(&format!(
+                "[search]\n\"{key}\" = {{ min = 1.5, max = 2.0, grid = 2 }}\n{TARGET}"
+            ))
+            .unwrap();
+            assert_eq!(s.params[0].path, key);
         }
     }
 
