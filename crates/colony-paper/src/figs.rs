@@ -1087,6 +1087,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig1ab_groups),
             evaluate: Some(fig1ab_eval),
+            preset: None,
         },
         Figure {
             id: "1cd",
@@ -1104,6 +1105,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig1cd_groups),
             evaluate: Some(fig1cd_eval),
+            preset: None,
         },
         Figure {
             id: "1e",
@@ -1118,6 +1120,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig1e_groups),
             evaluate: Some(fig1e_eval),
+            preset: None,
         },
         Figure {
             id: "2a",
@@ -1126,6 +1129,7 @@ pub fn all() -> Vec<Figure> {
             claims: &[("N_t2", "N ∝ t² for colonies that keep growing (α = 2)")],
             groups: Some(fig2a_groups),
             evaluate: Some(fig2a_eval),
+            preset: None,
         },
         Figure {
             id: "2b",
@@ -1143,6 +1147,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig2b_groups),
             evaluate: Some(fig2b_eval),
+            preset: None,
         },
         Figure {
             id: "3",
@@ -1161,6 +1166,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig3_groups),
             evaluate: Some(fig3_eval),
+            preset: None,
         },
         Figure {
             id: "4",
@@ -1176,6 +1182,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig4_groups),
             evaluate: Some(fig4_eval),
+            preset: None,
         },
         Figure {
             id: "5",
@@ -1197,6 +1204,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig5_groups),
             evaluate: Some(fig5_eval),
+            preset: None,
         },
         Figure {
             id: "6",
@@ -1208,6 +1216,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig6_groups),
             evaluate: Some(fig6_eval),
+            preset: None,
         },
         Figure {
             id: "supp",
@@ -1225,6 +1234,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(supp_groups),
             evaluate: Some(supp_eval),
+            preset: None,
         },
         Figure {
             id: "map",
@@ -1233,6 +1243,7 @@ pub fn all() -> Vec<Figure> {
             claims: &[],
             groups: Some(crate::map::groups),
             evaluate: Some(crate::map::evaluate),
+            preset: None,
         },
     ]
 }

@@ -16,6 +16,7 @@
 use crate::data::Run;
 use crate::error::{PaperError, Result};
 use crate::verdict::{Target, Verdict, judge};
+use colony_core::Preset;
 use colony_sweep::point::{self, PointState};
 use colony_sweep::spec::{Axis, PointSpec, Spec};
 use serde::{Deserialize, Serialize};
@@ -102,6 +103,9 @@ pub struct Figure {
     /// None: not yet implemented (listed honestly, never faked).
     pub groups: Option<fn(Scale) -> Vec<Group>>,
     pub evaluate: Option<fn(&mut Eval) -> Result<()>>,
+    /// The model preset its runs use and why (`None`: the default preset, which every
+    /// figure not calibrated on its own targets uses).
+    pub preset: Option<(Preset, &'static str)>,
 }
 
 impl Figure {
@@ -109,7 +113,23 @@ impl Figure {
         self.groups.is_some() && self.evaluate.is_some()
     }
     pub fn groups(&self, s: Scale) -> Vec<Group> {
-        self.groups.map(|g| g(s)).unwrap_or_default()
+        let mut gs = self.groups.map(|g| g(s)).unwrap_or_default();
+        if let Some((p, _)) = self.preset {
+            for g in &mut gs {
+                g.base = with_preset(&g.base, p);
+            }
+        }
+        gs
+    }
+    /// The preset's name and the reason, for notes and `paper list`.
+    pub fn preset_note(&self) -> String {
+        match self.preset {
+            Some((p, why)) => format!("model preset {}: {why}", p.name()),
+            None => format!(
+                "model preset {} (the default: calibrated on the non-motile headline point)",
+                Preset::default().name()
+            ),
+        }
     }
     /// (runs, particle-steps) estimated at a scale.
     pub fn cost(&self, s: Scale) -> (usize, f64) {
@@ -119,6 +139,18 @@ impl Figure {
                 ps + g.est_particle_steps * g.points.len() as f64,
             )
         })
+    }
+}
+
+/// `base` (a run config) with `model.preset = p`: the keys it gives still override.
+pub fn with_preset(base: &str, p: Preset) -> String {
+    let line = format!("preset = \"{}\"\n", p.name());
+    match base.find("[model]\n") {
+        Some(i) => {
+            let at = i + "[model]\n".len();
+            format!("{}{line}{}", &base[..at], &base[at..])
+        }
+        None => format!("{base}\n[model]\n{line}"),
     }
 }
 
@@ -489,6 +521,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
         notes: Vec::new(),
         claim_defs: fig.claims,
     };
+    e.note(fig.preset_note());
     // A figure whose runs lack something (a run stopped before its measurement window,
     // say) is still reported: the claims it did not reach are inconclusive, with the reason.
     if let Err(err) = ev(&mut e) {

@@ -98,3 +98,26 @@ fn a_point_no_figure_needs_any_more_stays_planned_and_is_not_run() {
         before
     );
 }
+
+#[test]
+fn a_figure_preset_reaches_every_run_config_and_given_keys_still_win() {
+    use colony_core::{Config, Preset};
+    use colony_paper::figure::with_preset;
+    let base = "[run]\nseed = 1\n[model]\nG = 12.0\n";
+    let c = Config::from_toml_str(&with_preset(base, Preset::V0_1)).unwrap();
+    assert_eq!(c.model.preset, Preset::V0_1);
+    assert_eq!(c.model.g, 12.0, "a key the base gives overrides the preset");
+    assert_eq!(
+        c.model.gamma_b, 0.01,
+        "a key it leaves out comes from the preset"
+    );
+    let c = Config::from_toml_str(&with_preset("[run]\nseed = 1\n", Preset::V0_1)).unwrap();
+    assert_eq!(c.model.preset, Preset::V0_1);
+    let mut f = colony_paper::find("1e").unwrap();
+    f.preset = Some((Preset::V0_1, "test"));
+    for g in f.groups(colony_paper::Scale::Test) {
+        let c = Config::from_toml_str(&g.base).unwrap();
+        assert_eq!(c.model.preset, Preset::V0_1, "group {}", g.name);
+    }
+    assert!(f.preset_note().contains("v0.1"));
+}

@@ -18,6 +18,10 @@ pub struct PaperArgs {
     /// test (seconds per figure), quick (≤ about 20 min per figure on 2 cores), full (the paper's sizes).
     #[arg(long, default_value = "quick")]
     pub scale: String,
+    /// Run every figure under this model preset instead of the one it names (see `colony
+    /// paper list`): to compare a claim's verdict across presets, one --out per preset.
+    #[arg(long)]
+    pub preset: Option<String>,
     /// Output directory (default paper-SCALE); rerunning skips the runs that are done.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -54,6 +58,7 @@ fn list() {
         println!("{:<5} {} [{status}]", f.id, f.title);
         println!("      {}", f.paper);
         if f.implemented() {
+            println!("      {}", f.preset_note());
             for s in Scale::ALL {
                 let (n, ps) = f.cost(s);
                 let pts: Vec<String> = f
@@ -140,6 +145,18 @@ pub fn run(a: PaperArgs) -> Result<()> {
                 );
             }
             figs.push(f);
+        }
+    }
+    if let Some(name) = &a.preset {
+        let p = colony_core::Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .with_context(|| {
+                let names: Vec<&str> = colony_core::Preset::ALL.iter().map(|p| p.name()).collect();
+                format!("--preset {name}: choose one of {}", names.join(", "))
+            })?;
+        for f in &mut figs {
+            f.preset = Some((p, "chosen with --preset"));
         }
     }
     let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
