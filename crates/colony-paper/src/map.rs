@@ -98,7 +98,7 @@ struct Cell {
     g: f64,
     gb: f64,
     v0: f64,
-    /// 0 = I … 3 = IV, 4 = uncertain, 5 = no result.
+    /// 0 = I … 3 = IV, 4 = uncertain, 5 = runaway (max_cells before the window), 6 = no result.
     phase: usize,
     speed: Option<Est>,
     bulk_p: Option<Est>,
@@ -106,21 +106,23 @@ struct Cell {
     status: String,
 }
 
-const LABELS: [&str; 6] = [
+const LABELS: [&str; 7] = [
     "I finite",
     "II growing under tension",
     "III growing under pressure",
     "IV scattered",
     "uncertain",
+    "runaway: max_cells before the window (III or IV)",
     "no result",
 ];
 
-const COLORS: [Rgb; 6] = [
+const COLORS: [Rgb; 7] = [
     Rgb(31, 119, 180),
     Rgb(214, 39, 40),
     Rgb(148, 103, 189),
     Rgb(44, 160, 44),
     Rgb(170, 170, 170),
+    Rgb(255, 187, 120),
     Rgb(0, 0, 0),
 ];
 
@@ -131,7 +133,7 @@ fn read(e: &Eval, p: &Pt) -> Cell {
         g: get("model.G"),
         gb: get("model.gamma_b"),
         v0: get("model.v0"),
-        phase: 5,
+        phase: 6,
         speed: None,
         bulk_p: None,
         cluster: None,
@@ -147,6 +149,10 @@ fn read(e: &Eval, p: &Pt) -> Cell {
         .unwrap_or("?")
         .to_string();
     let Ok(ph) = run.phases() else {
+        // It tripled its cells before the measurement window opened.
+        if c.status == "max_cells" {
+            c.phase = 5;
+        }
         return c;
     };
     c.speed = est_at(&ph, &["speed", "value"]);
@@ -163,7 +169,7 @@ fn read(e: &Eval, p: &Pt) -> Cell {
         .and_then(|v| v.as_bool())
         .unwrap_or(true);
     c.phase = match (phase, uncertain) {
-        ("", _) => 5,
+        ("", _) => 6,
         (_, true) => 4,
         ("I", _) => 0,
         ("II", _) => 1,
@@ -206,7 +212,7 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
         ))
         .labels("log10 γ_b*  (substrate friction, reduced)", "log10 v0*")
         // Room above the grid for the legend.
-        .view((x0, x1), (ylo, yhi + 1.6))
+        .view((x0, x1), (ylo, yhi + 2.1))
         .marker(colony_plot::Marker::Pixels(9));
         for (k, (x, y)) in cats.into_iter().enumerate() {
             plot = plot.category_with(Category {
@@ -263,7 +269,7 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
         .collect();
     e.table(
         "map.csv",
-        "epsilon,G,gamma_b,v0,F_M,phase_index(0=I..3=IV;4=uncertain;5=no result),speed,speed_err,bulk_P,bulk_P_err,largest_cluster_fraction,stopped_at_max_cells",
+        "epsilon,G,gamma_b,v0,F_M,phase_index(0=I..3=IV;4=uncertain;5=runaway;6=no result),speed,speed_err,bulk_P,bulk_P_err,largest_cluster_fraction,stopped_at_max_cells",
         &rows,
     )?;
     let z = size(e.scale);
@@ -297,7 +303,7 @@ fn summary(cells: &[Cell], eps: f64, g: f64) -> String {
         .collect();
     by_v0.sort_by(f64::total_cmp);
     by_v0.dedup();
-    let short = ["I", "II", "III", "IV", "?", "–"];
+    let short = ["I", "II", "III", "IV", "?", "runaway", "–"];
     let rows: Vec<String> = by_v0
         .iter()
         .map(|&v0| {
