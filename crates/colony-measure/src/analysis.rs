@@ -129,6 +129,8 @@ pub struct SeriesRow {
     /// Time in output units.
     pub t: f64,
     pub cells: usize,
+    /// Colony: cells on the outer edge (alpha shape, `edge`); strip and bulk: the
+    /// angular-gap rule, as `boundary_cells_all`.
     pub boundary_cells: usize,
     pub x0_left: Option<f64>,
     pub x0_right: Option<f64>,
@@ -139,6 +141,15 @@ pub struct SeriesRow {
     pub largest_cluster_fraction: f64,
     pub divisions: u64,
     pub apoptoses: u64,
+    /// Boundary cells by the angular-gap rule: the outer edge and the rims of holes.
+    pub boundary_cells_all: usize,
+    /// Colony: relative rms deviation of the outer-edge cells' distances from r0.
+    pub edge_roughness: Option<f64>,
+    /// Colony: holes of at least `hole_min_area`, their total area (σ²) and the cells on
+    /// their contours.
+    pub holes: Option<usize>,
+    pub hole_area: Option<f64>,
+    pub hole_cells: Option<usize>,
 }
 
 /// Data of the last frame for the snapshot plots.
@@ -156,6 +167,8 @@ pub struct Snapshot {
     /// Cell age per particle in output time units.
     pub age: Vec<f64>,
     pub boundary: Vec<bool>,
+    /// Colony: outer edge and holes of the frame.
+    pub edge: Option<crate::edge::ColonyEdge>,
 }
 
 struct PrevCells {
@@ -214,8 +227,10 @@ pub struct Fits {
     pub speed_right: Option<Estimate>,
     /// N ∝ t^α over the fit window (t from the start of the run).
     pub alpha: Option<Estimate>,
-    /// N_b ∝ N^β over the fit window.
+    /// N_b ∝ N^β over the fit window (colony: outer-edge cells).
     pub beta: Option<Estimate>,
+    /// The same with the angular-gap count `boundary_cells_all` (holes included).
+    pub beta_all: Option<Estimate>,
     /// dN/dt over the fit window (cells per output time unit).
     pub growth: Option<Estimate>,
     /// Largest retrograde (inward) flow: −min of the outward velocity over the bins of the
@@ -441,18 +456,16 @@ impl Analyzer {
         } else {
             None
         };
-        let boundary = shape::boundary_cells(s, o.boundary_radius, o.boundary_angle);
-        let r0 = if self.ctx.geometry == Geometry::Colony {
-            shape::colony_radius(s, &boundary)
-        } else {
-            None
-        };
+        let all = shape::boundary_cells(s, o.boundary_radius, o.boundary_angle);
+        let all = all.iter().filter(|&&b| b).count();
         let cl = shape::clusters(s, o.cluster_link);
+        let edge = colony_edge(&self.ctx, s, &cl);
+        let r0 = edge.as_ref().and_then(|e| e.r0);
         self.series.push(SeriesRow {
             step: s.step,
             t: self.ctx.time_of(s.step),
             cells: s.n_cells(),
-            boundary_cells: boundary.iter().filter(|&&b| b).count(),
+            boundary_cells: edge.as_ref().map_or(all, |e| e.cells),
             x0_left: fronts.map(|f| f.left),
             x0_right: fronts.map(|f| f.right),
             half_width: fronts.map(|f| f.half_width()),
@@ -462,6 +475,11 @@ impl Analyzer {
             largest_cluster_fraction: cl.largest_fraction,
             divisions: s.n_divisions,
             apoptoses: s.n_apoptoses,
+            boundary_cells_all: all,
+            edge_roughness: edge.as_ref().and_then(|e| e.roughness),
+            holes: edge.as_ref().map(|e| e.holes.len()),
+            hole_area: edge.as_ref().map(|e| e.hole_area()),
+            hole_cells: edge.as_ref().map(|e| e.hole_cells()),
         });
     }
 
@@ -649,6 +667,8 @@ impl Analyzer {
         fits.alpha = stats::power_law_exponent(&t, &n, nb);
         let nbv: Vec<f64> = rows.iter().map(|r| r.boundary_cells as f64).collect();
         fits.beta = stats::power_law_exponent(&n, &nbv, nb);
+        let nbv: Vec<f64> = rows.iter().map(|r| r.boundary_cells_all as f64).collect();
+        fits.beta_all = stats::power_law_exponent(&n, &nbv, nb);
         fits.growth = stats::slope_with_block_error(&t, &n, nb);
         if !n.is_empty() {
             fits.n_mean = Some(n.iter().sum::<f64>() / n.len() as f64);
@@ -682,6 +702,16 @@ fn retrograde(profiles: &[(Profile, Option<Balance>)]) -> Option<Estimate> {
                 p.kind.name()
             )),
     )
+}
+
+/// The outer edge and holes of a colony's largest cluster; `None` for strips and bulk,
+/// whose periodic axis the alpha shape does not follow (they keep the angular-gap rule).
+fn colony_edge(ctx: &Context, s: &Sample, cl: &shape::Clusters) -> Option<crate::edge::ColonyEdge> {
+    if ctx.geometry != Geometry::Colony {
+        return None;
+    }
+    let o = &ctx.opts;
+    crate::edge::colony_edge(s, cl, o.edge_link(), o.hole_min_area()).ok()
 }
 
 /// √2·R_g about `com`: the radius of the disk with the same radius of gyration.
@@ -853,6 +883,7 @@ fn snapshot(
         polarization: pol,
         age,
         boundary: bc,
+        edge: colony_edge(ctx, s, &shape::clusters(s, o.cluster_link)),
     }
 }
 
@@ -1099,6 +1130,11 @@ mod phase_rule_tests {
                     largest_cluster_fraction: 1.0,
                     divisions: 0,
                     apoptoses: 0,
+                    boundary_cells_all: 30,
+                    edge_roughness: None,
+                    holes: None,
+                    hole_area: None,
+                    hole_cells: None,
                 }
             })
             .collect();
@@ -1135,5 +1171,68 @@ mod phase_rule_tests {
         // A long run counts without it.
         let p = phase_of(500_000, 900, 1080);
         assert!(!p.uncertain, "{}", p.reason);
+    }
+}
+
+#[cfg(test)]
+mod edge_series_tests {
+    use super::*;
+    use colony_core::geometry::SimBox;
+    use colony_core::state::{NO_PARENT, NewCell};
+
+    /// The series row of a square lattice of 12 × 12 sites (spacing 1.05, cells along x)
+    /// with the 4 × 4 sites 4..8 in x and y left out, in `bx`.
+    fn row_in(bx: SimBox) -> SeriesRow {
+        let mut st = colony_core::State::new(bx);
+        let a = 1.05;
+        for j in 0..12 {
+            for i in (0..12).step_by(2) {
+                if (4..8).contains(&i) && (4..8).contains(&j) {
+                    continue;
+                }
+                let (x, y) = (i as f64 * a - 6.0, j as f64 * a - 6.0);
+                st.add_cell(NewCell {
+                    pos_a: bx.wrap([x, y]),
+                    pos_b: bx.wrap([x + a, y]),
+                    vel_a: [0.0; 2],
+                    vel_b: [0.0; 2],
+                    theta: 0.0,
+                    parent: NO_PARENT,
+                    generation: 0,
+                })
+                .unwrap();
+            }
+        }
+        let params = colony_core::Config::default().params().unwrap();
+        let ctx = Context::new(params, MeasureOptions::default(), &bx).unwrap();
+        let mut an = Analyzer::new(ctx, [0, 10], [0, 10], "test").unwrap();
+        an.add_series_sample(&Sample::from_state(&st, None));
+        an.series.pop().unwrap()
+    }
+
+    #[test]
+    fn a_colony_counts_its_outer_edge_and_its_hole_apart() {
+        let r = row_in(SimBox::open());
+        // The rim: rows 0 and 11 (6 cells each), and the end cells of rows 1..10.
+        assert_eq!(r.boundary_cells, 2 * 6 + 2 * 10);
+        // The hole's contour runs through sites 3 and 8, cutting the corners along the
+        // diagonals (1.48σ, tissue): a square of side 5a less 4 half cells, 12 cells.
+        assert_eq!((r.holes, r.hole_cells), (Some(1), Some(12)));
+        let area = r.hole_area.unwrap();
+        assert!(
+            (area - 23.0 * 1.05f64.powi(2)).abs() < 1e-9,
+            "hole area {area}"
+        );
+        // The angular-gap rule sees both rims: the same cells.
+        assert_eq!(r.boundary_cells_all, 32 + 12);
+        assert!(r.r0.is_some() && r.edge_roughness.is_some());
+    }
+
+    #[test]
+    fn a_strip_keeps_the_angular_gap_count() {
+        let r = row_in(SimBox::strip(30.0));
+        assert_eq!(r.boundary_cells, r.boundary_cells_all);
+        assert_eq!((r.holes, r.hole_area, r.hole_cells), (None, None, None));
+        assert_eq!((r.r0, r.edge_roughness), (None, None));
     }
 }

@@ -10,6 +10,7 @@
 //! - [`traction`]: the traction balance of the normal pressure, split into friction and
 //!   motility parts (and the hoop term for colonies), and the motility tension T.
 //! - [`shape`]: strip fronts, boundary cells (angular-gap rule), colony radius, clusters.
+//! - [`edge`]: the outer edge and the holes of a 2D colony (alpha shape), r0 and roughness.
 //! - [`analysis`]: the analyzer that ties them together, fits (speed, α, β) and the phase.
 //! - [`observer`]: the in-run observer; [`trajectory`]: the same on a saved GSD file.
 //! - [`output`], [`plots`]: CSV tables, `phases.json` and PNG plots.
@@ -36,6 +37,7 @@
 //! | `kinetic_reference` | `bin` | ū of the kinetic stress: the bin's or the `global` mean |
 //! | `boundary_angle`, `boundary_radius` | 90°, 1.8 σ | angular-gap rule |
 //! | `cluster_link`, `scattered_fraction` | 1.8 σ, 0.9 | clusters and phase IV |
+//! | `edge_link`, `hole_min_area` | `cluster_link`, `edge_link`² | colony outer edge and holes (alpha shape) |
 //! | `front_row` | 1.0 σ | row height of the strip front average |
 //! | `bulk_depth` | half the depth | the bulk of the phase's bulk pressure, σ from the edge |
 //! | `finite_growth` | 0.02 | phase I below this dN/dt / N per t·k_a |
@@ -53,6 +55,7 @@
 //! and roughly halves the error bars.
 
 pub mod analysis;
+pub mod edge;
 pub mod error;
 pub mod grid;
 pub mod observer;

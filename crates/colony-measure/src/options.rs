@@ -126,6 +126,13 @@ pub struct MeasureOptions {
     pub boundary_radius: f64,
     /// Cluster linking distance (σ).
     pub cluster_link: f64,
+    /// Colony outer edge and holes: Delaunay triangles with every edge shorter than this
+    /// (σ) are tissue; default `cluster_link`.
+    pub edge_link: Option<f64>,
+    /// Gaps inside the colony enclosing less than this area (σ², through the particle
+    /// centres) are not holes; default `edge_link`², above the smallest gap a long link
+    /// leaves (two triangles, ≈ link²/2) and a single missing particle (≈ 3 σ²).
+    pub hole_min_area: Option<f64>,
     /// The colony is scattered when the largest cluster holds less than this fraction of cells.
     pub scattered_fraction: f64,
     /// Height (σ) of the rows of y over which the strip front is averaged.
@@ -168,6 +175,8 @@ impl Default for MeasureOptions {
             boundary_angle: 90.0,
             boundary_radius: 1.8,
             cluster_link: 1.8,
+            edge_link: None,
+            hole_min_area: None,
             scattered_fraction: 0.9,
             front_row: 1.0,
             bulk_depth: None,
@@ -260,6 +269,17 @@ impl MeasureOptions {
         }
         positive("boundary_radius", self.boundary_radius)?;
         positive("cluster_link", self.cluster_link)?;
+        if let Some(l) = self.edge_link {
+            positive("edge_link", l)?;
+        }
+        if let Some(a) = self.hole_min_area
+            && !(a.is_finite() && a >= 0.0)
+        {
+            return Err(MeasureError::option(
+                "hole_min_area",
+                format!("{a} must be a finite area >= 0 (σ²)"),
+            ));
+        }
         positive("front_row", self.front_row)?;
         positive("snapshot_radius", self.snapshot_radius)?;
         if !(self.scattered_fraction > 0.0 && self.scattered_fraction <= 1.0) {
@@ -292,6 +312,16 @@ impl MeasureOptions {
             }
         }
         Ok(())
+    }
+
+    /// Link length of the colony's alpha shape (σ).
+    pub fn edge_link(&self) -> f64 {
+        self.edge_link.unwrap_or(self.cluster_link)
+    }
+
+    /// Smallest counted hole (σ²).
+    pub fn hole_min_area(&self) -> f64 {
+        self.hole_min_area.unwrap_or(self.edge_link().powi(2))
     }
 
     pub fn series_every(&self) -> u64 {

@@ -182,12 +182,14 @@ fn opt(v: Option<f64>) -> String {
 
 fn series_csv(a: &Analysis) -> String {
     let mut s = String::from(
-        "step,t,cells,boundary_cells,x0_left,x0_right,half_width,r0,com_x,com_y,clusters,largest_cluster_fraction,divisions,apoptoses\n",
+        "step,t,cells,boundary_cells,x0_left,x0_right,half_width,r0,com_x,com_y,clusters,largest_cluster_fraction,divisions,apoptoses,\
+         boundary_cells_all,edge_roughness,holes,hole_area,hole_cells\n",
     );
+    let count = |v: Option<usize>| v.map_or_else(String::new, |x| x.to_string());
     for r in &a.series {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.step,
             r.t,
             r.cells,
@@ -201,10 +203,37 @@ fn series_csv(a: &Analysis) -> String {
             r.clusters,
             r.largest_cluster_fraction,
             r.divisions,
-            r.apoptoses
+            r.apoptoses,
+            r.boundary_cells_all,
+            opt(r.edge_roughness),
+            count(r.holes),
+            opt(r.hole_area),
+            count(r.hole_cells)
         );
     }
     s
+}
+
+/// What the edge columns mean, with the options used.
+fn edge_doc(a: &Analysis) -> serde_json::Value {
+    let o = &a.ctx.opts;
+    let colony = a.ctx.geometry == crate::options::Geometry::Colony;
+    serde_json::json!({
+        "boundary_cells": if colony {
+            "cells with a particle on the outer contour of the largest cluster (alpha shape)"
+        } else {
+            "boundary cells by the angular-gap rule (periodic axis: no alpha shape)"
+        },
+        "boundary_cells_all": format!(
+            "cells with a particle whose neighbours within {} σ leave a gap > {}°: outer edge and holes",
+            o.boundary_radius, o.boundary_angle
+        ),
+        "edge_roughness": "rms of the outer-edge cells' distance from the largest cluster's centre of mass over its mean r0",
+        "holes": "gaps of the alpha shape inside the outer contour enclosing at least hole_min_area; hole_area (σ²) their total, hole_cells the cells on their contours",
+        "edge_link": o.edge_link(),
+        "hole_min_area": o.hole_min_area(),
+        "measured": colony,
+    })
 }
 
 fn phases_json(
@@ -260,7 +289,10 @@ fn phases_json(
             "step": r.step, "t": r.t, "cells": r.cells, "boundary_cells": r.boundary_cells,
             "x0_left": r.x0_left, "x0_right": r.x0_right, "r0": r.r0,
             "clusters": r.clusters, "largest_cluster_fraction": r.largest_cluster_fraction,
+            "boundary_cells_all": r.boundary_cells_all, "edge_roughness": r.edge_roughness,
+            "holes": r.holes, "hole_area": r.hole_area, "hole_cells": r.hole_cells,
         })),
+        "edge": edge_doc(a),
         "speed": {
             "value": a.fits.speed,
             "left": a.fits.speed_left,
@@ -268,7 +300,7 @@ fn phases_json(
             "unit": u.v_label,
             "meaning": match c.geometry {
                 crate::options::Geometry::Strip => "d(half width)/dt of the strip; left and right: outward speed of each front",
-                crate::options::Geometry::Colony => "dr0/dt, r0 = mean distance of boundary cells from the centre of mass",
+                crate::options::Geometry::Colony => "dr0/dt, r0 = mean distance of the outer-edge cells from the largest cluster's centre of mass",
                 crate::options::Geometry::Bulk => "no front in a periodic box",
             },
         },
@@ -278,7 +310,8 @@ fn phases_json(
             "meaning": "largest inward (retrograde) flow: −min of the outward velocity profile over well-filled bins; 0 when all flow is outward",
         },
         "alpha": {"value": a.fits.alpha, "meaning": "N ∝ t^α over the fit window"},
-        "beta": {"value": a.fits.beta, "meaning": "N_b ∝ N^β over the fit window"},
+        "beta": {"value": a.fits.beta, "meaning": "N_b ∝ N^β over the fit window (colony: N_b = outer-edge cells)"},
+        "beta_all": {"value": a.fits.beta_all, "meaning": "N_b,all ∝ N^β with the angular-gap count boundary_cells_all (outer edge and holes)"},
         "growth": {"value": a.fits.growth, "unit": format!("cells per {}", u.time_label)},
         "tension_T": tension,
         "traction_balance": balance,

@@ -8,7 +8,8 @@ use crate::output::coordinate;
 use crate::profile::{Profile, Row};
 use crate::traction::Balance;
 use colony_plot::{
-    ColorMap, Legend, LinePlot, LineStyle, Rgb, ScatterPlot, Series, palette, save_grid_png,
+    CategoricalPlot, Category, ColorMap, Curve, Legend, LinePlot, LineStyle, Marker, Rgb,
+    ScatterPlot, Series, palette, save_grid_png,
 };
 use std::path::{Path, PathBuf};
 
@@ -65,6 +66,7 @@ pub fn draw_all(a: &Analysis, dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>)>
         warnings: Vec::new(),
     };
     snapshots(a, dir, &mut out);
+    edge_plot(a, dir, &mut out);
     for (p, b) in &a.profiles {
         stress_plot(a, p, dir, &mut out);
         if let Some(b) = b {
@@ -139,6 +141,74 @@ fn snapshots(a: &Analysis, dir: &Path, out: &mut Out) {
         .value_label(format!("age [{}]", u.time_label))
         .save_png(&path);
     out.record(path, r);
+}
+
+/// `edge.png`: the last frame's particles with the outer edge and the hole contours.
+fn edge_plot(a: &Analysis, dir: &Path, out: &mut Out) {
+    let Some(s) = &a.snapshot else { return };
+    let Some(e) = &s.edge else { return };
+    let (x, y): (Vec<f64>, Vec<f64>) = s.pos.iter().map(|p| (p[0], p[1])).unzip();
+    let Some(view) = view_with_room_right(&x, &y) else {
+        return;
+    };
+    let o = &a.ctx.opts;
+    let hole_lines: Vec<Vec<(f64, f64)>> = e
+        .holes
+        .iter()
+        .flat_map(|h| crate::edge::polylines(&h.links, &s.pos))
+        .collect();
+    let title = format!(
+        "outer edge and holes (alpha shape, link {} σ), {} = {:.3}: N_b = {} of {} cells, r0 = {}, \
+         {} hole(s) ≥ {:.2} σ² (area {:.1} σ², {} cells)",
+        o.edge_link(),
+        a.ctx.units.time_label,
+        s.t,
+        e.cells,
+        e.outer_cell.len(),
+        e.r0.map_or("–".into(), |r| format!("{r:.2} σ")),
+        e.holes.len(),
+        o.hole_min_area(),
+        e.hole_area(),
+        e.hole_cells()
+    );
+    let plot = CategoricalPlot::new(title)
+        .labels("x [σ]", "y [σ]")
+        .category_with(Category {
+            label: "particles".into(),
+            color: Some(Rgb(185, 185, 185)),
+            x,
+            y,
+        })
+        .marker(Marker::DataRadius(0.5))
+        .equal_aspect(true)
+        .view(view.0, view.1)
+        .legend(Legend::UpperRight)
+        .curve(Curve {
+            label: "outer edge".into(),
+            color: Rgb(31, 90, 180),
+            dashed: false,
+            lines: crate::edge::polylines(&e.outer_links, &s.pos),
+        })
+        .curve(Curve {
+            label: "holes".into(),
+            color: Rgb(215, 48, 39),
+            dashed: false,
+            lines: hole_lines,
+        });
+    let path = dir.join("edge.png");
+    let r = plot.save_png(&path);
+    out.record(path, r);
+}
+
+/// The data extent padded by a particle, with a third more on the right for the legend.
+fn view_with_room_right(x: &[f64], y: &[f64]) -> Option<((f64, f64), (f64, f64))> {
+    let range = |v: &[f64]| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo.is_finite() && hi.is_finite()).then_some((lo - 1.0, hi + 1.0))
+    };
+    let ((x0, x1), (y0, y1)) = (range(x)?, range(y)?);
+    Some(((x0, x1 + 0.45 * (x1 - x0)), (y0, y1)))
 }
 
 fn stress_plot(a: &Analysis, p: &Profile, dir: &Path, out: &mut Out) {
@@ -408,29 +478,56 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
         gn.sort_by(f64::total_cmp);
         gn.dedup();
         let guide: Vec<f64> = gn.iter().map(|x| bl * (x / nn).sqrt()).collect();
-        let all_b: Vec<f64> = nb.iter().chain(&guide).copied().collect();
+        let o = &a.ctx.opts;
+        let gap_rule = format!("gap > {}° within {} σ", o.boundary_angle, o.boundary_radius);
+        // A colony's N_b is its outer edge; the angular-gap count (holes too) is shown beside it.
+        let colony = a.ctx.geometry == Geometry::Colony;
+        let nb_all: Vec<f64> = rows.iter().map(|r| r.boundary_cells_all as f64).collect();
+        let mut all_b: Vec<f64> = nb.iter().chain(&guide).copied().collect();
+        if colony {
+            all_b.extend(&nb_all);
+        }
         let path = dir.join("nb_vs_n.png");
-        let plot = LinePlot::new(format!(
-            "boundary cells (gap > {}° within {} σ){}",
-            a.ctx.opts.boundary_angle,
-            a.ctx.opts.boundary_radius,
-            fmt(&a.fits.beta, "β")
-        ))
-        .x_label("N (cells)")
-        .y_label("N_b (boundary cells)")
-        .log_x(true)
-        .log_y(true)
-        .legend(Legend::Best)
-        .series(
-            Series::new("N_b(N)", n.clone(), nb)
+        let what = if colony {
+            format!("outer-edge cells (alpha shape, link {} σ)", o.edge_link())
+        } else {
+            format!("boundary cells ({gap_rule})")
+        };
+        let mut plot = LinePlot::new(format!("{what}{}", fmt(&a.fits.beta, "β")))
+            .x_label("N (cells)")
+            .y_label("N_b (boundary cells)")
+            .log_x(true)
+            .log_y(true)
+            .legend(Legend::Best);
+        // Drawn first, so the outer edge shows on top where the two agree (no holes).
+        if colony {
+            plot = plot.series(
+                Series::new(format!("all contours ({gap_rule})"), n.clone(), nb_all)
+                    .style(LineStyle::Points)
+                    .color(palette(1))
+                    .width(3),
+            );
+        }
+        let plot = plot
+            .series(
+                Series::new(
+                    if colony {
+                        "outer edge N_b(N)"
+                    } else {
+                        "N_b(N)"
+                    },
+                    n.clone(),
+                    nb,
+                )
                 .style(LineStyle::Points)
+                .color(palette(0))
                 .width(3),
-        )
-        .series(
-            Series::new("N_b ∝ N^(1/2)", gn, guide)
-                .style(LineStyle::Dashed)
-                .color(BLACK),
-        );
+            )
+            .series(
+                Series::new("N_b ∝ N^(1/2)", gn, guide)
+                    .style(LineStyle::Dashed)
+                    .color(BLACK),
+            );
         let r = log_ranges(plot, &n, &all_b).save_png(&path);
         out.record(path, r);
     }

@@ -91,7 +91,9 @@ pub fn boundary_cells(s: &Sample, radius: f64, angle_deg: f64) -> Vec<bool> {
         .collect()
 }
 
-/// Colony radius r0: the mean distance of boundary cells from the centre of mass.
+/// Mean distance of the marked cells from the centre of mass of all particles. The
+/// analysis' r0 is that of the outer edge ([`crate::edge::ColonyEdge::r0`]), not of the
+/// angular-gap cells, which include the rims of holes.
 pub fn colony_radius(s: &Sample, boundary: &[bool]) -> Option<f64> {
     let com = s.com();
     let centres = s.cell_centres();

@@ -171,3 +171,59 @@ fn run_and_trajectory_analysis_agree() {
     }
     assert_eq!(an.series.len(), 31);
 }
+
+/// A colony writes its outer edge, holes and the all-contour count beside each other.
+#[test]
+fn a_colony_run_writes_its_edge() {
+    let text = r#"
+[run]
+steps = 1000
+seed = 2
+[geometry]
+kind = "colony"
+[init]
+kind = "disk"
+radius = 6.0
+density = 0.5
+[output]
+trajectory_every = 500
+timeseries_every = 100
+[measure]
+every = 100
+series_every = 100
+window = [0.0, 0.01]
+blocks = 5
+"#;
+    let dir = tempfile::tempdir().unwrap();
+    run_with_measure(text, dir.path());
+    let a = dir.path().join(ANALYSIS_DIR);
+    assert!(a.join("edge.png").is_file());
+    let rows = read_csv(&a.join("series.csv"));
+    let col = |name: &str| rows[0].iter().position(|c| c == name).unwrap();
+    let (nb, all, holes) = (
+        col("boundary_cells"),
+        col("boundary_cells_all"),
+        col("holes"),
+    );
+    // The old columns first, as before: readers by position keep working.
+    let old = "step,t,cells,boundary_cells,x0_left,x0_right,half_width,r0,com_x,com_y,clusters,largest_cluster_fraction,divisions,apoptoses";
+    assert_eq!(rows[0][..14].join(","), old);
+    for r in &rows[1..] {
+        let (b, ba): (usize, usize) = (r[nb].parse().unwrap(), r[all].parse().unwrap());
+        assert!(b > 0 && b <= ba + 2, "outer edge {b}, all contours {ba}");
+        assert!(r[holes].parse::<usize>().is_ok());
+    }
+    let ph: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("phases.json")).unwrap()).unwrap();
+    for k in [
+        "boundary_cells",
+        "boundary_cells_all",
+        "r0",
+        "edge_roughness",
+        "holes",
+        "hole_area",
+    ] {
+        assert!(!ph["final"][k].is_null(), "final.{k} missing");
+    }
+    assert_eq!(ph["edge"]["measured"], true);
+}
