@@ -318,6 +318,18 @@ fn short(path: &str) -> &str {
     path.rsplit('.').next().unwrap_or(path)
 }
 
+/// Twenty distinguishable colours (the palette's ten, then lighter twins), so that up to
+/// twenty knobs get a colour each.
+fn knob_color(j: usize) -> Rgb {
+    let Rgb(r, g, b) = palette(j % 10);
+    if (j / 10) % 2 == 0 {
+        Rgb(r, g, b)
+    } else {
+        let light = |c: u8| c + (255 - c) / 2;
+        Rgb(light(r), light(g), light(b))
+    }
+}
+
 /// |PRCC| as grouped bars: targets along x, one coloured bar per knob in each group; the
 /// legend names each knob with its signed PRCC per target.
 fn prcc_plot(
@@ -329,7 +341,7 @@ fn prcc_plot(
     let nt = spec.targets.len();
     let slot = 0.8 / k as f64;
     // Bars fill about 70% of their slot on the default 900 px wide plot.
-    let bar_px = ((780.0 * slot / (nt as f64 + 0.2)) * 0.7).clamp(2.0, 40.0) as u32;
+    let bar_px = ((1080.0 * slot / (nt as f64 + 0.2)) * 0.7).clamp(2.0, 40.0) as u32;
     let targets = spec
         .targets
         .iter()
@@ -337,42 +349,42 @@ fn prcc_plot(
         .map(|(i, t)| format!("{} {}", i + 1, t.name))
         .collect::<Vec<_>>()
         .join(", ");
+    let height = (620 + 60 * k as u32).min(1600);
+    // Legend rows are about 36 px; the plotting area is the image less about 520 px of
+    // title, labels and margins.
+    let (legend_px, plot_px) = (36.0 * k as f64 + 40.0, (height as f64 - 520.0).max(200.0));
+    // The title names the targets (it wraps; an axis label would be clipped), and the
+    // y range leaves room above |PRCC| = 1 for the legend, so it covers no bar.
     let mut plot = LinePlot::new(format!(
-        "|PRCC| of each knob per target, {} points; bars above the dashed line have |t| > {T_SIGNIFICANT}",
+        "|PRCC| of each knob per target ({targets}); {} points; bars above the dashed line have |t| > {T_SIGNIFICANT}; the legend gives the signed PRCC per target",
         rep.points
     ))
-    .x_label(format!("target: {targets}"))
+    .x_label("target (numbered as in the title)")
     .y_label("|PRCC|")
     .x_range(0.5, nt as f64 + 0.5)
-    .size(900, (560 + 24 * k as u32).min(1400))
-    .legend(Legend::Best);
+    .y_range(0.0, 1.12 / (1.0 - legend_px / plot_px).max(0.2))
+    .size(1200, height)
+    .legend(Legend::UpperLeft);
     for (j, p) in spec.params.iter().enumerate() {
         let values: Vec<String> = stats
             .iter()
-            .enumerate()
-            .map(|(ti, s)| {
-                let v = s.knobs[j].prcc.map_or("n/a".into(), |r| format!("{r:+.2}"));
-                if nt > 1 {
-                    format!("{v} ({})", ti + 1)
-                } else {
-                    v
-                }
-            })
+            .map(|s| s.knobs[j].prcc.map_or("n/a".into(), |r| format!("{r:+.2}")))
             .collect();
-        let label = format!("{}: {}", short(&p.path), values.join(", "));
+        // Signed PRCC per target, in the order of the targets' numbers.
+        let label = format!("{}: {}", short(&p.path), values.join("  "));
         let x = |ti: usize| ti as f64 + 1.0 - 0.4 + slot * (j as f64 + 0.5);
         // The legend entry is a zero-length line under the first bar, so that its glyph
         // keeps a legend row's height however wide the bars are.
         plot = plot.series(
             Series::new(label, vec![x(0), x(0)], vec![0.0, 0.0])
-                .color(palette(j))
+                .color(knob_color(j))
                 .width(10),
         );
         for (ti, s) in stats.iter().enumerate() {
             let h = s.knobs[j].prcc.map_or(0.0, f64::abs);
             plot = plot.series(
                 Series::new("", vec![x(ti), x(ti)], vec![0.0, h])
-                    .color(palette(j))
+                    .color(knob_color(j))
                     .width(bar_px),
             );
         }

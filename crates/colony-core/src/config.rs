@@ -120,14 +120,23 @@ pub enum Preset {
     #[default]
     #[serde(rename = "v0.2")]
     V0_2,
+    /// Calibrated on the non-motile headline point (phase II) and the Fig. 1c colony
+    /// staying cohesive (T1 + T3): a lower friction and a shorter ELJ tail.
+    #[serde(rename = "v0.3")]
+    V0_3,
+    /// Calibrated on the Fig. 1e strip's expansion speed alone (T2): a far lower friction.
+    #[serde(rename = "fig1e")]
+    Fig1e,
 }
 
 impl Preset {
-    pub const ALL: [Preset; 2] = [Preset::V0_1, Preset::V0_2];
+    pub const ALL: [Preset; 4] = [Preset::V0_1, Preset::V0_2, Preset::V0_3, Preset::Fig1e];
     pub fn name(self) -> &'static str {
         match self {
             Preset::V0_1 => "v0.1",
             Preset::V0_2 => "v0.2",
+            Preset::V0_3 => "v0.3",
+            Preset::Fig1e => "fig1e",
         }
     }
 }
@@ -193,6 +202,21 @@ impl ModelConfig {
             Preset::V0_2 => ModelConfig {
                 preset: Preset::V0_2,
                 gamma_b: 0.2236,
+                ..v01
+            },
+            // The joint calibration of T1 + T3 (model document, section 12): the ELJ tail
+            // cut at 2.3σ raises P_H enough for phase II at a friction low enough that
+            // the Fig. 1c motility does not tear the colony.
+            Preset::V0_3 => ModelConfig {
+                preset: Preset::V0_3,
+                gamma_b: 0.06,
+                r_elj: Some(2.3),
+                ..v01
+            },
+            // T2 alone: the Fig. 1e strip expands at 0.6 σ·k_a near this friction.
+            Preset::Fig1e => ModelConfig {
+                preset: Preset::Fig1e,
+                gamma_b: 0.0082,
                 ..v01
             },
         }

@@ -63,7 +63,7 @@ fn an_unknown_preset_is_refused_with_the_allowed_names() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("v9") && e.contains("v0.1") && e.contains("v0.2"),
+        e.contains("v9") && e.contains("v0.1") && e.contains("v0.2") && e.contains("fig1e"),
         "{e}"
     );
 }
@@ -81,4 +81,34 @@ fn a_file_naming_the_old_preset_gets_its_defaults() {
     std::fs::write(&path, "[model]\nnope = 1\n").unwrap();
     let e = Config::from_file(&path).unwrap_err().to_string();
     assert!(e.contains("old.toml") && e.contains("nope"), "{e}");
+}
+
+#[test]
+fn the_motile_presets_change_only_their_calibrated_keys() {
+    let v02 = ModelConfig::preset(Preset::V0_2);
+    let v03 = ModelConfig::preset(Preset::V0_3);
+    assert_eq!((v03.gamma_b, v03.r_elj), (0.06, Some(2.3)));
+    assert_eq!(
+        ModelConfig {
+            preset: Preset::V0_2,
+            gamma_b: v02.gamma_b,
+            r_elj: None,
+            ..v03
+        },
+        v02
+    );
+    let f = ModelConfig::preset(Preset::Fig1e);
+    assert_eq!(
+        ModelConfig {
+            preset: Preset::V0_2,
+            gamma_b: v02.gamma_b,
+            ..f
+        },
+        v02
+    );
+    // R_ELJ reaches the parameters; without it the ELJ is cut at R_PP.
+    let p = Config::from_toml_str("[model]\npreset = \"v0.3\"\n").unwrap().params().unwrap();
+    assert_eq!((p.r_elj, p.r_pp), (2.3, 2.8));
+    let p = Config::from_toml_str("").unwrap().params().unwrap();
+    assert_eq!(p.r_elj, p.r_pp);
 }

@@ -1,6 +1,8 @@
 //! The figures: parameter points at each scale, and how each is measured and judged.
 //!
-//! Every run uses the calibrated defaults (model preset v0.2) and sets only G*, ε*, v0*.
+//! Every run sets only G*, ε*, v0* on the model preset its figure names: `fig1e` for
+//! Fig. 1e (calibrated on that strip), `v0.3` for the others (calibrated on the non-motile
+//! headline point and the Fig. 1c colony); the friction map runs on the default preset.
 //! Strips start from a band at 0.45 cells/σ², below ρ_H ≈ 0.6 (a band at 0.6 starts at
 //! P ≈ 100 ε/σ² with a hot tissue), and their profiles and fits leave out the start-up
 //! transient: the first half of a test run, the first 1 (quick) or 2 (full) t·k_a.
@@ -13,7 +15,11 @@ use crate::verdict::Target;
 use colony_plot::{
     CategoricalPlot, Category, Curve, LinePlot, LineStyle, Rgb, Series, contour, palette,
 };
+use colony_core::Preset;
 use colony_theory::{BulkParams, DEFAULT_DX, PiecewiseStrip, dk_from_speed_piecewise};
+
+const WHY_V03: &str = "calibrated on the non-motile headline point (phase II, T1) and on the Fig. 1c colony staying cohesive (T3); the paper states no friction or cutoff for this figure";
+const WHY_FIG1E: &str = "calibrated on this figure's own numbers (T2: the strip's expansion speed and retrograde flow), which the paper reached \"with the right parameters\"; no set that meets T1 and T3 meets them";
 
 /// Steps per t·k_a with the defaults (Δt = 1e-3 τ, k_a = 0.01/τ).
 const STEPS_PER_TKA: f64 = 1e5;
@@ -1087,7 +1093,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig1ab_groups),
             evaluate: Some(fig1ab_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "1cd",
@@ -1105,7 +1111,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig1cd_groups),
             evaluate: Some(fig1cd_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "1e",
@@ -1120,7 +1126,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig1e_groups),
             evaluate: Some(fig1e_eval),
-            preset: None,
+            preset: Some((Preset::Fig1e, WHY_FIG1E)),
         },
         Figure {
             id: "2a",
@@ -1129,7 +1135,7 @@ pub fn all() -> Vec<Figure> {
             claims: &[("N_t2", "N ∝ t² for colonies that keep growing (α = 2)")],
             groups: Some(fig2a_groups),
             evaluate: Some(fig2a_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "2b",
@@ -1147,7 +1153,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig2b_groups),
             evaluate: Some(fig2b_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "3",
@@ -1166,7 +1172,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig3_groups),
             evaluate: Some(fig3_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "4",
@@ -1182,7 +1188,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig4_groups),
             evaluate: Some(fig4_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "5",
@@ -1204,7 +1210,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig5_groups),
             evaluate: Some(fig5_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "6",
@@ -1216,7 +1222,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(fig6_groups),
             evaluate: Some(fig6_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "supp",
@@ -1234,7 +1240,7 @@ pub fn all() -> Vec<Figure> {
             ],
             groups: Some(supp_groups),
             evaluate: Some(supp_eval),
-            preset: None,
+            preset: Some((Preset::V0_3, WHY_V03)),
         },
         Figure {
             id: "map",
@@ -1243,6 +1249,7 @@ pub fn all() -> Vec<Figure> {
             claims: &[],
             groups: Some(crate::map::groups),
             evaluate: Some(crate::map::evaluate),
+            // The map sets γ_b* itself on the default preset (ELJ cut at R_PP).
             preset: None,
         },
     ]
