@@ -425,8 +425,14 @@ class Simulation:
 
         - ``boundary_particles`` (N,) and ``boundary_cells`` (C,) bool arrays: a particle
           whose neighbours within ``radius`` σ leave an empty sector wider than ``angle``
-          degrees; a cell with such a particle. ``n_boundary_cells`` counts them.
-        - ``r0``: mean distance of boundary cells from the centre of mass (2D colonies).
+          degrees; a cell with such a particle. ``n_boundary_cells`` counts them. This is
+          the strips' edge rule; in a 2D colony it also counts the cells around holes.
+        - ``r0``: mean distance of those boundary cells from the centre of mass.
+        - ``outer_edge`` (open 2D colonies; None otherwise): the outer contour of the
+          largest cluster and its holes (alpha shape with links shorter than ``link``),
+          which ``colony analyze`` reports as a colony's N_b and r0: a dict with
+          ``n_boundary_cells``, ``r0``, ``roughness``, ``holes``, ``hole_area``,
+          ``hole_cells`` and ``boundary_cells`` (C,).
         - ``x0_left``, ``x0_right``, ``half_width``: strip fronts, the outermost particle
           on each side per row of height ``row`` σ, averaged over rows (None without a
           periodic y axis).

@@ -551,6 +551,23 @@ impl Engine {
         let c = shape::clusters(&s, link);
         d.set_item("n_clusters", c.n_clusters)?;
         d.set_item("largest_cluster_fraction", c.largest_fraction)?;
+        // An open colony: the outer edge of its largest cluster and its holes, which
+        // `colony analyze` reports as the colony's N_b and r0 (the angular-gap count above
+        // includes the cells around holes).
+        match colony_measure::edge::colony_edge(&s, &c, link, link * link) {
+            Ok(e) => {
+                let o = PyDict::new(py);
+                o.set_item("n_boundary_cells", e.cells)?;
+                o.set_item("r0", e.r0)?;
+                o.set_item("roughness", e.roughness)?;
+                o.set_item("holes", e.holes.len())?;
+                o.set_item("hole_area", e.hole_area())?;
+                o.set_item("hole_cells", e.hole_cells())?;
+                o.set_item("boundary_cells", PyArray1::from_vec(py, e.outer_cell))?;
+                d.set_item("outer_edge", o)?;
+            }
+            Err(_) => d.set_item("outer_edge", py.None())?,
+        }
         d.set_item("cluster_label", PyArray1::from_vec(py, c.cell_label))?;
         Ok(d)
     }

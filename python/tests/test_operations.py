@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import colony
-from conftest import STRIP
+from conftest import STRIP, run_cli
 from test_cli import assert_same_frames
 
 
@@ -131,6 +131,39 @@ def test_shape_equals_the_cli_final_snapshot(cli_run):
         sim.shape(angle=400)
     p = sim.local_pressure(2.5)
     assert p.shape == (sim.particles,) and np.isfinite(p).all()
+
+
+COLONY = """
+[run]
+steps = 3000
+seed = 3
+[geometry]
+kind = "colony"
+[init]
+kind = "disk"
+radius = 7.0
+[output]
+trajectory_every = 1000
+[measure]
+every = 100
+series_every = 1000
+"""
+
+
+def test_shape_outer_edge_equals_the_cli_colony_snapshot(colony_bin, tmp_path):
+    """A colony's outer edge (N_b, r0, holes) as the CLI's final analysis reports it."""
+    cfg = tmp_path / "colony.toml"
+    cfg.write_text(COLONY)
+    run_cli(colony_bin, "run", cfg, "--out", tmp_path / "run", "--threads", "1")
+    ph = json.loads((tmp_path / "run" / "analysis" / "phases.json").read_text())["final"]
+    sim = colony.Simulation.from_gsd(tmp_path / "run", frame=-1)
+    e = sim.shape()["outer_edge"]
+    assert e["n_boundary_cells"] == ph["boundary_cells"]
+    assert e["r0"] == pytest.approx(ph["r0"], rel=1e-12)
+    assert e["holes"] == ph["holes"]
+    assert e["boundary_cells"].shape == (sim.cells,)
+    # The angular-gap count also holds the cells around holes: never fewer.
+    assert sim.shape()["n_boundary_cells"] >= e["n_boundary_cells"]
 
 
 def test_theory_in_physical_units():

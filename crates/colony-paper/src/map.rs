@@ -86,9 +86,12 @@ pub fn groups(s: Scale) -> Vec<Group> {
     }
     let z = size(s);
     let mut g = strip_group_sized("strips", size(s), pts);
-    // The phase of a short strip: decided from the whole run (documented in the notes).
-    g.base
-        .push_str(&format!("min_phase_duration = {}\n", z.dur));
+    // The phase of a short strip: decided from the whole run (documented in the notes);
+    // the test scale checks the pipeline and decides nothing, as every figure's.
+    if s != Scale::Test {
+        g.base
+            .push_str(&format!("min_phase_duration = {}\n", z.dur));
+    }
     vec![g]
 }
 
@@ -283,6 +286,9 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
         dur = z.dur,
         w0 = z.win0,
     ));
+    if e.scale == Scale::Test {
+        e.note("At the test scale the phase rule is not relaxed: every phase is uncertain.");
+    }
     e.note(
         "γ_b* = γ_b k_a σ²/ε; F^M = γ_b·v0 per particle (model.motility_force = \"particle\"), \
          in ε/σ equal to γ_b*·v0*; D_R = 3k_BT/(γ_b σ²) (the Einstein relation), so the \
