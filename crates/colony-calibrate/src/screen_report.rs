@@ -322,7 +322,7 @@ fn short(path: &str) -> &str {
 /// twenty knobs get a colour each.
 fn knob_color(j: usize) -> Rgb {
     let Rgb(r, g, b) = palette(j % 10);
-    if (j / 10) % 2 == 0 {
+    if (j / 10).is_multiple_of(2) {
         Rgb(r, g, b)
     } else {
         let light = |c: u8| c + (255 - c) / 2;
