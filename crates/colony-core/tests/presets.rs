@@ -107,7 +107,10 @@ fn the_motile_presets_change_only_their_calibrated_keys() {
         v02
     );
     // R_ELJ reaches the parameters; without it the ELJ is cut at R_PP.
-    let p = Config::from_toml_str("[model]\npreset = \"v0.3\"\n").unwrap().params().unwrap();
+    let p = Config::from_toml_str("[model]\npreset = \"v0.3\"\n")
+        .unwrap()
+        .params()
+        .unwrap();
     assert_eq!((p.r_elj, p.r_pp), (2.3, 2.8));
     let p = Config::from_toml_str("").unwrap().params().unwrap();
     assert_eq!(p.r_elj, p.r_pp);

@@ -12,10 +12,10 @@ use crate::error::{PaperError, Result};
 use crate::figure::{Eval, Figure, Group, Pt, Scale};
 use crate::fit;
 use crate::verdict::Target;
+use colony_core::Preset;
 use colony_plot::{
     CategoricalPlot, Category, Curve, LinePlot, LineStyle, Rgb, Series, contour, palette,
 };
-use colony_core::Preset;
 use colony_theory::{BulkParams, DEFAULT_DX, PiecewiseStrip, dk_from_speed_piecewise};
 
 const WHY_V03: &str = "calibrated on the non-motile headline point (phase II, T1) and on the Fig. 1c colony staying cohesive (T3); the paper states no friction or cutoff for this figure";
