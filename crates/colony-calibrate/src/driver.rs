@@ -443,15 +443,8 @@ pub fn calibrate(
         return screen(spec, &st, out, runner, on);
     }
     loop {
-        st.save(out)?;
-        sync_plans(spec, &st, out)?;
-        let (pending, note) = run_pending(spec, out, runner, on)?;
-        let unfinished = unfinished_points(spec, out)?;
-        if pending > 0 || unfinished > 0 {
-            return Ok(Outcome::Waiting {
-                pending: pending.max(unfinished),
-                note,
-            });
+        if let Some(w) = run_stage(spec, &st, out, runner, on)? {
+            return Ok(w);
         }
         let res = evaluate(spec, &st, out)?;
         let b = best_any(spec, &st, &res);
@@ -515,6 +508,24 @@ pub fn calibrate(
     }
 }
 
+/// Saves the state, plans and runs the stage's points; `Waiting` while any is unfinished.
+fn run_stage(
+    spec: &CalSpec,
+    st: &State,
+    out: &Path,
+    runner: &Runner,
+    on: &mut dyn FnMut(Progress),
+) -> Result<Option<Outcome>> {
+    st.save(out)?;
+    sync_plans(spec, st, out)?;
+    let (pending, note) = run_pending(spec, out, runner, on)?;
+    let unfinished = unfinished_points(spec, out)?;
+    Ok((pending > 0 || unfinished > 0).then(|| Outcome::Waiting {
+        pending: pending.max(unfinished),
+        note,
+    }))
+}
+
 /// A screening: the design (in state.json before anything runs), its runs, the tables.
 fn screen(
     spec: &CalSpec,
@@ -523,15 +534,8 @@ fn screen(
     runner: &Runner,
     on: &mut dyn FnMut(Progress),
 ) -> Result<Outcome> {
-    st.save(out)?;
-    sync_plans(spec, st, out)?;
-    let (pending, note) = run_pending(spec, out, runner, on)?;
-    let unfinished = unfinished_points(spec, out)?;
-    if pending > 0 || unfinished > 0 {
-        return Ok(Outcome::Waiting {
-            pending: pending.max(unfinished),
-            note,
-        });
+    if let Some(w) = run_stage(spec, st, out, runner, on)? {
+        return Ok(w);
     }
     let res = evaluate(spec, st, out)?;
     let rep = crate::screen_report::write(spec, st, &res, out)?;

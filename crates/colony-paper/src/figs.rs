@@ -33,7 +33,7 @@ pub(crate) struct StripSize {
     pub every: u64,
 }
 
-fn strip_size(s: Scale) -> StripSize {
+pub(crate) fn strip_size(s: Scale) -> StripSize {
     match s {
         Scale::Test => StripSize {
             ly: 10.0,

@@ -7,7 +7,7 @@
 
 use crate::data::{Est, est_at};
 use crate::error::Result;
-use crate::figs::{StripSize, strip_group_sized};
+use crate::figs::{StripSize, strip_group_sized, strip_size};
 use crate::figure::{Eval, Group, Pt, Scale};
 use colony_plot::{CategoricalPlot, Category, Curve, Rgb};
 
@@ -41,14 +41,8 @@ pub fn grid(s: Scale) -> (Vec<f64>, Vec<f64>) {
 
 fn size(s: Scale) -> StripSize {
     match s {
-        Scale::Test => StripSize {
-            ly: 10.0,
-            width: 6.0,
-            dur: 0.1,
-            win0: 0.05,
-            traj: 2000,
-            every: 50,
-        },
+        // The figures' test strips: the pipeline, not a phase.
+        Scale::Test => strip_size(s),
         Scale::Quick => StripSize {
             ly: 12.0,
             width: 24.0,

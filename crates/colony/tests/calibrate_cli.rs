@@ -2,42 +2,8 @@
 //! (no adhesion, no growth, no events) whose centres diffuse with D = k_BT/(2γ_b). The
 //! search must recover the γ_b that gives the target D from runs alone.
 
-use std::path::Path;
-use std::process::Command;
-
-fn colony(args: &[&str], dir: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_colony"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("colony runs")
-}
-
-const FREE: &str = r#"
-[run]
-steps = 20000
-dt = 0.01
-seed = 1
-[model]
-units = "simulation"
-epsilon = 0.0
-G = 0.0
-gamma_c = 1.0
-gamma_t = 0.0
-kBT = 0.1
-growth = false
-division = false
-apoptosis = false
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 25.0
-density = 0.08
-[output]
-trajectory_every = 500
-timeseries_every = 1000
-"#;
+mod common;
+use common::{colony_in as colony, free_cells};
 
 const SPEC: &str = r#"
 name = "free-diffusion"
@@ -58,7 +24,11 @@ factor = 1.1
 #[test]
 fn recovers_the_friction_of_a_known_diffusion_constant() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(d.path().join("free.toml"), FREE).unwrap();
+    std::fs::write(
+        d.path().join("free.toml"),
+        free_cells(20000, 25.0, 500, 1000),
+    )
+    .unwrap();
     std::fs::write(d.path().join("spec.toml"), SPEC).unwrap();
     let o = colony(
         &["calibrate", "spec.toml", "--out", "cal", "--quiet"],
@@ -147,7 +117,11 @@ fn recovers_the_friction_of_a_known_diffusion_constant() {
 #[test]
 fn bad_specs_name_the_key_and_what_is_allowed() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(d.path().join("free.toml"), FREE).unwrap();
+    std::fs::write(
+        d.path().join("free.toml"),
+        free_cells(20000, 25.0, 500, 1000),
+    )
+    .unwrap();
     let cases = [
         ("stray = 1\n", "unknown key `stray`"),
         (

@@ -2,42 +2,9 @@
 //! cells whose diffusion constant D = k_BT/(2γ_b) depends on γ_b and k_BT, a categorical
 //! knob, and a target no run can measure (its points are missing, with the reason).
 
+mod common;
+use common::{colony_in as colony, free_cells};
 use std::path::Path;
-use std::process::Command;
-
-fn colony(args: &[&str], dir: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_colony"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("colony runs")
-}
-
-const FREE: &str = r#"
-[run]
-steps = 2000
-dt = 0.01
-seed = 1
-[model]
-units = "simulation"
-epsilon = 0.0
-G = 0.0
-gamma_c = 1.0
-gamma_t = 0.0
-kBT = 0.1
-growth = false
-division = false
-apoptosis = false
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 10.0
-density = 0.08
-[output]
-trajectory_every = 200
-timeseries_every = 200
-"#;
 
 const SPEC: &str = r#"
 name = "free-screen"
@@ -82,7 +49,7 @@ fn candidates(state: &Path) -> serde_json::Value {
 #[test]
 fn screening_ranks_knobs_and_resumes_with_the_same_design() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(d.path().join("free.toml"), FREE).unwrap();
+    std::fs::write(d.path().join("free.toml"), free_cells(2000, 10.0, 200, 200)).unwrap();
     std::fs::write(d.path().join("spec.toml"), SPEC).unwrap();
     let cal = d.path().join("cal");
 
@@ -224,7 +191,7 @@ fn screening_ranks_knobs_and_resumes_with_the_same_design() {
 #[test]
 fn bad_screen_tables_are_refused_before_any_run() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(d.path().join("free.toml"), FREE).unwrap();
+    std::fs::write(d.path().join("free.toml"), free_cells(2000, 10.0, 200, 200)).unwrap();
     let cases = [
         ("points = 5", "points = 2", "`points` = 2"),
         (
