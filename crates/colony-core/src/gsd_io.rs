@@ -66,6 +66,12 @@ impl TrajectoryWriter {
     /// Writes one complete frame and syncs it to disk, so a killed run leaves a file
     /// readable up to its last frame. `config` is stored with the first frame.
     pub fn write(&mut self, st: &State, config: Option<&str>) -> Result<()> {
+        self.write_with_lz(st, config, 0.0)
+    }
+
+    /// [`TrajectoryWriter::write`] with the box's Lz given (tests write files of earlier
+    /// versions, which stored Lz = 1).
+    fn write_with_lz(&mut self, st: &State, config: Option<&str>, lz: f32) -> Result<()> {
         let n = st.particles.len();
         if n == 0 {
             return Err(ColonyError::traj(
@@ -93,9 +99,11 @@ impl TrajectoryWriter {
             .map_err(e)?;
         f.write_scalars("configuration/dimensions", [2u8])
             .map_err(e)?;
+        // Lz = 0: HOOMD's (and freud's) convention for a 2D box. Files written with
+        // Lz = 1 before still read: the reader never looks at Lz.
         f.write_scalars(
             "configuration/box",
-            [bl[0] as f32, bl[1] as f32, 1.0, 0.0, 0.0, 0.0],
+            [bl[0] as f32, bl[1] as f32, lz, 0.0, 0.0, 0.0],
         )
         .map_err(e)?;
         f.write_scalars("particles/N", [n as u32]).map_err(e)?;
@@ -950,4 +958,55 @@ impl Trajectory {
 /// Reads the state of one frame of a trajectory.
 pub fn read_state(path: &Path, frame: i64) -> Result<State> {
     Trajectory::open(path)?.read(frame)
+}
+
+#[cfg(test)]
+mod box_tests {
+    use super::*;
+    use crate::geometry::SimBox;
+    use crate::state::NewCell;
+
+    fn one_cell(l: [Option<f64>; 2]) -> State {
+        let mut st = State::new(SimBox { l });
+        st.add_cell(NewCell {
+            pos_a: [0.0, 0.0],
+            pos_b: [0.5, 0.0],
+            vel_a: [0.0; 2],
+            vel_b: [0.0; 2],
+            theta: 0.0,
+            parent: u64::MAX,
+            generation: 0,
+        });
+        st
+    }
+
+    fn box6(path: &Path) -> Vec<f32> {
+        let t = Trajectory::open(path).unwrap();
+        t.scalars::<f32>(0, "configuration/box").unwrap()
+    }
+
+    #[test]
+    fn two_d_frames_have_lz_zero_and_old_lz_one_files_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.gsd");
+        let mut w = TrajectoryWriter::create(&p).unwrap();
+        w.write(&one_cell([Some(12.0), Some(8.0)]), None).unwrap();
+        drop(w);
+        assert_eq!(box6(&p), vec![12.0, 8.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(
+            read_state(&p, 0).unwrap().sim_box.l,
+            [Some(12.0), Some(8.0)]
+        );
+
+        // A file of an earlier version: Lz = 1.
+        let old = dir.path().join("old.gsd");
+        let mut w = TrajectoryWriter::create(&old).unwrap();
+        w.write_with_lz(&one_cell([Some(12.0), None]), None, 1.0)
+            .unwrap();
+        drop(w);
+        assert_eq!(box6(&old)[2], 1.0);
+        let st = read_state(&old, 0).unwrap();
+        assert_eq!(st.sim_box.l[0], Some(12.0));
+        assert_eq!(st.sim_box.l[1], None);
+    }
 }
