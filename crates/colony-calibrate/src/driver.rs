@@ -370,6 +370,7 @@ pub fn evaluate(spec: &CalSpec, st: &State, out: &Path) -> Result<Vec<Vec<Target
         let dir = out.join(TARGETS_DIR).join(run_dir_name(spec, ti));
         let table = colony_sweep::collect(&dir)?;
         let plan = colony_sweep::Plan::load(&dir)?;
+        check_column_exists(t, &table)?;
         let mut by_cand = Vec::new();
         for c in &st.candidates {
             let mut runs: Vec<std::result::Result<Measured, String>> = Vec::new();
@@ -400,23 +401,74 @@ pub fn evaluate(spec: &CalSpec, st: &State, out: &Path) -> Result<Vec<Vec<Target
         .collect())
 }
 
-/// Index of the candidate with the least loss among those with the most seeds that reach
-/// `replicas` (once any does), else among all; more seeds win among equals.
+/// A results column that no finished run has is a mistake of the spec, not a property of
+/// the points: stop and name it, with the columns closest to it.
+fn check_column_exists(t: &crate::spec::Target, table: &colony_sweep::Table) -> Result<()> {
+    let crate::spec::Observable::Column { value, .. } = &t.observable else {
+        return Ok(());
+    };
+    let done = table
+        .column("state")
+        .is_some_and(|c| table.rows.iter().any(|r| r[c] == "done"));
+    if !done || table.column(value).is_some() {
+        return Ok(());
+    }
+    let mut near: Vec<&String> = table.columns.iter().collect();
+    near.sort_by_key(|c| strsim::levenshtein(c, value));
+    let near: Vec<&str> = near.iter().take(3).map(|c| c.as_str()).collect();
+    Err(CalError::target(
+        &t.name,
+        format!(
+            "observable `{value}`: no finished run has this results column; the closest are {}",
+            near.join(", ")
+        ),
+    ))
+}
+
+/// Index of the valid candidate with the least loss among those with the most seeds that
+/// reach `replicas` (once any does), else among all valid ones; more seeds win among
+/// equals. None when no candidate is valid.
 pub fn best(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> Option<usize> {
-    let full: Vec<usize> = (0..st.candidates.len())
+    let loss = |i: usize| search::loss(&spec.targets, &res[i]);
+    let valid: Vec<usize> = (0..st.candidates.len())
+        .filter(|&i| loss(i).is_some())
+        .collect();
+    let full: Vec<usize> = valid
+        .iter()
+        .copied()
         .filter(|&i| st.candidates[i].seeds >= spec.refine.replicas)
         .collect();
-    let pool: Vec<usize> = if full.is_empty() || spec.refine.replicas <= 1 {
-        (0..st.candidates.len()).collect()
+    let pool = if full.is_empty() || spec.refine.replicas <= 1 {
+        valid
     } else {
         full
     };
     pool.into_iter().min_by(|&a, &b| {
-        let la = search::loss(&spec.targets, &res[a]);
-        let lb = search::loss(&spec.targets, &res[b]);
-        la.total_cmp(&lb)
+        loss(a)
+            .unwrap_or(f64::INFINITY)
+            .total_cmp(&loss(b).unwrap_or(f64::INFINITY))
             .then(st.candidates[b].seeds.cmp(&st.candidates[a].seeds))
     })
+}
+
+/// The error when no candidate could be measured for every target.
+fn no_valid_point(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>], out: &Path) -> CalError {
+    let first = st
+        .candidates
+        .iter()
+        .zip(res)
+        .find_map(|(c, r)| {
+            search::invalid_reason(&spec.targets, r).map(|w| format!("c{:03}: {w}", c.id))
+        })
+        .unwrap_or_else(|| "no candidate".into());
+    CalError::dir(
+        out,
+        format!(
+            "none of the {} point(s) has a value for every target, so there is no best point; e.g. {first} (every point's reason is in {})",
+            st.candidates.len(),
+            out.join(crate::report::POINTS).display()
+        ),
+    )
 }
 
 /// Runs (or continues) the calibration of `spec` in `out`.
@@ -426,6 +478,12 @@ pub fn calibrate(
     runner: &Runner,
     on: &mut dyn FnMut(Progress),
 ) -> Result<Outcome> {
+    if out.exists() && !out.is_dir() {
+        return Err(CalError::dir(
+            out,
+            "is a file, not a directory: give --out a new directory (or the one this calibration started in)",
+        ));
+    }
     let mut st = State::load_or_new(spec, out)?;
     std::fs::create_dir_all(out).map_err(|e| CalError::io(out, e))?;
     point::write_atomic(&out.join(SPEC_COPY), spec.text.as_bytes())?;
@@ -448,6 +506,10 @@ pub fn calibrate(
         }
         let res = evaluate(spec, &st, out)?;
         let b = best_any(spec, &st, &res);
+        if b.is_none() {
+            crate::report::write_points(spec, &st, &res, out)?;
+            return Err(no_valid_point(spec, &st, &res, out));
+        }
         // A best point well inside every goal needs no more refinement, only replicas.
         let settled = b.is_some_and(|i| res[i].iter().all(|r| r.z.abs() <= 0.5));
         if st.rounds < spec.refine.rounds && !settled {
@@ -555,13 +617,16 @@ fn model_about(
     (model, c, width)
 }
 
-/// The candidate with the least loss regardless of seeds.
+/// The valid candidate with the least loss regardless of seeds.
 fn best_any(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> Option<usize> {
-    (0..st.candidates.len()).min_by(|&a, &b| {
-        search::loss(&spec.targets, &res[a])
-            .total_cmp(&search::loss(&spec.targets, &res[b]))
-            .then(st.candidates[b].seeds.cmp(&st.candidates[a].seeds))
-    })
+    let loss = |i: usize| search::loss(&spec.targets, &res[i]);
+    (0..st.candidates.len())
+        .filter_map(|i| loss(i).map(|l| (i, l)))
+        .min_by(|a, b| {
+            a.1.total_cmp(&b.1)
+                .then(st.candidates[b.0].seeds.cmp(&st.candidates[a.0].seeds))
+        })
+        .map(|x| x.0)
 }
 
 fn unfinished_points(spec: &CalSpec, out: &Path) -> Result<usize> {

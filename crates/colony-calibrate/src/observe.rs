@@ -25,10 +25,17 @@ pub fn measure(
 ) -> Result<Measured, String> {
     match obs {
         Observable::Column { value, error } => {
-            let v = table
-                .get_f64(row, value)
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| format!("no value in column `{value}`"))?;
+            if table.column(value).is_none() {
+                return Err(format!("the results have no column `{value}`"));
+            }
+            let v = match table.get(row, value) {
+                None => return Err(format!("column `{value}` is empty for this run")),
+                Some(s) => s
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("column `{value}` holds `{s}`, not a finite number"))?,
+            };
             let e = error
                 .as_ref()
                 .and_then(|c| table.get_f64(row, c))
@@ -67,6 +74,9 @@ pub fn measure(
             let text = std::fs::read_to_string(&f).map_err(|e| format!("{}: {e}", f.display()))?;
             let prof = read_profile(&text).map_err(|m| format!("{}: {m}", f.display()))?;
             let (rms, n) = profile_distance(&prof, refpts);
+            if n > 0 && !rms.is_finite() {
+                return Err(format!("{}: the distance is {rms}", f.display()));
+            }
             if n == 0 {
                 return Err(format!(
                     "{}: no reference point lies inside the measured range",
@@ -179,10 +189,61 @@ pub fn read_profile(text: &str) -> Result<Points, String> {
             }
             return Err(format!("line {}: expected numbers", i + 1));
         }
-        out.push((nums[0], nums[1], nums.get(2).copied().unwrap_or(0.0)));
+        // A bin without samples has no value: it is left out, never compared as NaN.
+        let e = nums.get(2).copied().unwrap_or(0.0);
+        if nums[0].is_finite() && nums[1].is_finite() {
+            out.push((nums[0], nums[1], if e.is_finite() { e.abs() } else { 0.0 }));
+        }
     }
     if out.len() < 2 {
-        return Err("fewer than 2 rows".into());
+        return Err("fewer than 2 rows with a finite value".into());
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+/// Parses a reference CSV strictly: an optional header line, then rows of 2 or 3 finite
+/// numbers `x, y[, error]` with error >= 0. A NaN error would make every distance huge,
+/// a NaN value every distance NaN, so neither is read as data.
+pub fn parse_reference(text: &str) -> Result<Points, String> {
+    let mut out = Vec::new();
+    let mut header = false;
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let cols: Vec<&str> = l.split(',').map(str::trim).collect();
+        let nums: Vec<Option<f64>> = cols.iter().map(|c| c.parse::<f64>().ok()).collect();
+        if out.is_empty() && !header && nums.iter().all(Option::is_none) {
+            header = true;
+            continue;
+        }
+        let at = format!("line {}", i + 1);
+        if !(2..=3).contains(&cols.len()) {
+            return Err(format!(
+                "{at}: {} column(s); a reference row is x, y or x, y, error",
+                cols.len()
+            ));
+        }
+        let mut v = [0.0; 3];
+        for (k, (c, n)) in cols.iter().zip(&nums).enumerate() {
+            let what = ["x", "y", "error"][k];
+            let x = n.filter(|x| x.is_finite()).ok_or_else(|| {
+                format!("{at}: {what} `{c}` is not a finite number (every x, y and error must be)")
+            })?;
+            if k == 2 && x < 0.0 {
+                return Err(format!("{at}: error `{c}` is negative: errors are >= 0"));
+            }
+            v[k] = x;
+        }
+        out.push((v[0], v[1], v[2]));
+    }
+    if out.len() < 2 {
+        return Err(format!(
+            "{} data row(s): a reference needs at least 2 rows of x, y[, error]",
+            out.len()
+        ));
     }
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     Ok(out)
@@ -199,7 +260,7 @@ pub fn read_reference(
     let fy = unit_factor(y_unit, ph, "y")?;
     let text =
         std::fs::read_to_string(path).map_err(|e| format!("reference {}: {e}", path.display()))?;
-    let pts = read_profile(&text).map_err(|m| format!("reference {}: {m}", path.display()))?;
+    let pts = parse_reference(&text).map_err(|m| format!("reference {}: {m}", path.display()))?;
     let out: Points = pts
         .into_iter()
         .map(|(x, y, e)| (x / fx, y / fy, e / fy))
@@ -236,5 +297,46 @@ pub fn profile_distance(measured: &Points, reference: &Points) -> (f64, usize) {
         (f64::NAN, 0)
     } else {
         ((sum / n as f64).sqrt(), n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reference_is_read_strictly() {
+        let ok = parse_reference("x,y,err\n2,1.5,0.1\n1,1.0,0.2\n").unwrap();
+        assert_eq!(ok, vec![(1.0, 1.0, 0.2), (2.0, 1.5, 0.1)]);
+        assert_eq!(parse_reference("# c\n0,1\n1,2\n").unwrap().len(), 2);
+        for (text, want) in [
+            (
+                "x,y,e\n0,1,nan\n1,2,0.1\n",
+                "line 2: error `nan` is not a finite number",
+            ),
+            (
+                "x,y,e\n0,nan,0.1\n1,2,0.1\n",
+                "line 2: y `nan` is not a finite number",
+            ),
+            ("x,y\n0,1\n1,inf\n", "line 3: y `inf`"),
+            (
+                "x,y,e\n0,1,-0.1\n1,2,0.1\n",
+                "line 2: error `-0.1` is negative",
+            ),
+            ("x,y\n0,1\n1,two\n", "line 3: y `two`"),
+            ("x,y\n0,1,2,3\n1,2\n", "line 2: 4 column(s)"),
+            ("x,y\n0,1\n", "1 data row(s)"),
+            ("", "0 data row(s)"),
+        ] {
+            let e = parse_reference(text).unwrap_err();
+            assert!(e.contains(want), "`{e}` lacks `{want}`");
+        }
+    }
+
+    #[test]
+    fn a_measured_profile_leaves_out_empty_bins() {
+        let p = read_profile("x,y,e,n\n0,1,0.1,3\n1,NaN,NaN,0\n2,3,0.1,3\n").unwrap();
+        assert_eq!(p.len(), 2);
+        assert!(read_profile("x,y\n0,NaN\n1,2\n").is_err());
     }
 }

@@ -50,6 +50,10 @@ pub struct Report {
     pub runs: usize,
     pub cpu_s: f64,
     pub plots: Vec<PathBuf>,
+    /// Points without a value for some target (never chosen), with the first reason.
+    pub invalid: Vec<(usize, String)>,
+    /// Plots that could not be drawn, and why (the result files are written regardless).
+    pub plot_errors: Vec<String>,
 }
 
 pub fn write(
@@ -116,21 +120,41 @@ pub fn write(
         .len();
     let runs = st.candidates.iter().map(|c| c.seeds).sum::<usize>() * n_dirs;
     let cpu_s = cpu_seconds(spec, out);
-    let plots = plots(spec, st, res, b, out)?;
-    let rep = Report {
+    let invalid = st
+        .candidates
+        .iter()
+        .zip(res)
+        .filter_map(|(c, r)| search::invalid_reason(&spec.targets, r).map(|w| (c.id, w)))
+        .collect();
+    let mut rep = Report {
         name: spec.name.clone(),
         best_candidate: c.id,
-        loss: search::loss(&spec.targets, &res[b]),
+        loss: search::loss(&spec.targets, &res[b])
+            .ok_or_else(|| CalError::dir(out, "the best point is invalid"))?,
         all_met: targets.iter().all(|t| t.met),
         parameters,
         targets,
         candidates: st.candidates.len(),
         runs,
         cpu_s,
-        plots: plots.clone(),
+        plots: Vec::new(),
+        invalid,
+        plot_errors: Vec::new(),
     };
-    let points: Vec<serde_json::Value> = st
-        .candidates
+    // The results first: a plot that fails must never cost them.
+    write_result(spec, st, res, &rep, out)?;
+    let (files, errors) = plots(spec, st, res, b, out);
+    rep.plots = files;
+    rep.plot_errors = errors;
+    if !rep.plots.is_empty() {
+        write_result(spec, st, res, &rep, out)?;
+    }
+    Ok(rep)
+}
+
+/// The per-point part of the result: calibration.json's `points` and points.csv.
+fn points_json(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> Vec<serde_json::Value> {
+    st.candidates
         .iter()
         .zip(res)
         .map(|(c, r)| {
@@ -138,13 +162,37 @@ pub fn write(
                 "id": c.id, "round": c.round, "seeds": c.seeds,
                 "parameters": spec.params.iter().zip(&c.values).map(|(p, v)| (p.path.clone(), *v)).collect::<std::collections::BTreeMap<_, _>>(),
                 "loss": search::loss(&spec.targets, r),
+                "invalid": search::invalid_reason(&spec.targets, r),
                 "targets": spec.targets.iter().zip(r).map(|(t, x)| serde_json::json!({
                     "name": t.name, "value": x.value, "error": x.error, "phases": x.phases,
-                    "z": x.z, "met": search::meets(x), "missing": x.missing,
+                    "z": x.z.is_finite().then_some(x.z), "met": search::meets(x), "missing": x.missing,
+                    "invalid": x.invalid,
                 })).collect::<Vec<_>>(),
             })
         })
-        .collect();
+        .collect()
+}
+
+/// Writes points.csv alone: every point with its values or why it has none (for a
+/// calibration that stops because no point is valid).
+pub fn write_points(
+    spec: &CalSpec,
+    st: &State,
+    res: &[Vec<TargetResult>],
+    out: &Path,
+) -> Result<()> {
+    colony_sweep::point::write_atomic(&out.join(POINTS), points_csv(spec, st, res).as_bytes())?;
+    Ok(())
+}
+
+fn write_result(
+    spec: &CalSpec,
+    st: &State,
+    res: &[Vec<TargetResult>],
+    rep: &Report,
+    out: &Path,
+) -> Result<()> {
+    let points = points_json(spec, st, res);
     let json = serde_json::json!({
         "format": "colony-calibration/1",
         "version": env!("CARGO_PKG_VERSION"),
@@ -154,6 +202,7 @@ pub fn write(
         "meaning": {
             "z": "distance from the goal in tolerances (measurement error added in quadrature); a target is met when |z| <= 1",
             "loss": "Σ weight·z² over the targets",
+            "invalid": "a point where some target has no value (a run failed or measured nothing): it has no loss and is never the best point",
             "compatible": "range of each parameter over which the surrogate predicts a loss within 1 of its minimum",
             "sensitivity": "change of the predicted observable per full searched range of each parameter, at the best point",
         },
@@ -162,8 +211,7 @@ pub fn write(
     let text =
         serde_json::to_string_pretty(&json).map_err(|e| CalError::dir(out, e.to_string()))?;
     colony_sweep::point::write_atomic(&out.join(RESULT), text.as_bytes())?;
-    colony_sweep::point::write_atomic(&out.join(POINTS), points_csv(spec, st, res).as_bytes())?;
-    Ok(rep)
+    write_points(spec, st, res, out)
 }
 
 fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
@@ -174,7 +222,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
     for t in &spec.targets {
         s.push_str(&format!(",{0}.value,{0}.error,{0}.z", t.name));
     }
-    s.push_str(",loss\n");
+    s.push_str(",loss,invalid\n");
     let f = |x: Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
     for (c, r) in st.candidates.iter().zip(res) {
         s.push_str(&format!("{},{},{}", c.id, c.round, c.seeds));
@@ -187,9 +235,19 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
             } else {
                 x.phases.join("/")
             };
-            s.push_str(&format!(",{v},{},{}", f(x.error), x.z));
+            let z = if x.z.is_finite() {
+                x.z.to_string()
+            } else {
+                String::new()
+            };
+            s.push_str(&format!(",{v},{},{z}", f(x.error)));
         }
-        s.push_str(&format!(",{}\n", search::loss(&spec.targets, r)));
+        let why = search::invalid_reason(&spec.targets, r).unwrap_or_default();
+        s.push_str(&format!(
+            ",{},{}\n",
+            f(search::loss(&spec.targets, r)),
+            colony_sweep::collect::csv_field(&why)
+        ));
     }
     s
 }
@@ -216,10 +274,14 @@ fn plots(
     res: &[Vec<TargetResult>],
     best: usize,
     out: &Path,
-) -> Result<Vec<PathBuf>> {
+) -> (Vec<PathBuf>, Vec<String>) {
     let dir = out.join("plots");
-    std::fs::create_dir_all(&dir).map_err(|e| CalError::io(&dir, e))?;
     let mut files = Vec::new();
+    let mut errors = Vec::new();
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        errors.push(CalError::io(&dir, e).to_string());
+        return (files, errors);
+    }
     for (ti, t) in spec.targets.iter().enumerate() {
         for (d, p) in spec.params.iter().enumerate() {
             let mut pts: Vec<(f64, f64, f64, bool)> = st
@@ -236,6 +298,8 @@ fn plots(
                     };
                     Some((c.values[d], y, r.error.unwrap_or(0.0), i == best))
                 })
+                // Only drawable points (a NaN would stop the whole plot).
+                .filter(|q| q.0.is_finite() && q.1.is_finite() && q.2.is_finite())
                 .collect();
             if pts.is_empty() {
                 continue;
@@ -308,12 +372,13 @@ fn plots(
                 }
             };
             let f = dir.join(format!("{}__{}.png", t.name, short));
-            plot.save_png(&f)
-                .map_err(|e| CalError::Plot(e.to_string()))?;
-            files.push(f);
+            match plot.save_png(&f) {
+                Ok(_) => files.push(f),
+                Err(e) => errors.push(format!("{}: {e}", f.display())),
+            }
         }
     }
-    Ok(files)
+    (files, errors)
 }
 
 /// An axis label for a parameter path or a measured quantity: its symbol and unit where

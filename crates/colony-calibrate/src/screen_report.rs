@@ -59,6 +59,9 @@ pub struct ScreenReport {
 /// A target's measured value at one point for the statistics (a phase as 1–4), or why
 /// there is none.
 fn measured(t: &Target, r: &TargetResult) -> std::result::Result<f64, String> {
+    if let Some(why) = &r.invalid {
+        return Err(why.clone());
+    }
     let v = match t.observable {
         Observable::Phase => r.phases.first().map(|p| phase_number(p)),
         _ => r.value,

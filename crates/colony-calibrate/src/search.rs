@@ -6,8 +6,9 @@ use crate::spec::{Goal, SearchParam, Target};
 use crate::surrogate::Surface;
 use serde::{Deserialize, Serialize};
 
-/// z of a run whose value is missing (failed run, nothing measured): clearly outside.
-pub const Z_MISSING: f64 = 3.0;
+/// z of a measured value at or below zero under a factor goal (where its log scale ends),
+/// growing with the distance below zero.
+pub const Z_NONPOSITIVE: f64 = 3.0;
 /// z of a phase goal that is not met.
 pub const Z_PHASE: f64 = 2.0;
 
@@ -35,7 +36,18 @@ pub struct TargetResult {
     pub runs: usize,
     /// Why runs gave no value.
     pub missing: Vec<String>,
+    /// NaN when the point is invalid.
     pub z: f64,
+    /// Why this target could not be measured at this point (a run gave no value): the
+    /// point is then invalid, has no loss and is never chosen.
+    #[serde(default)]
+    pub invalid: Option<String>,
+}
+
+impl TargetResult {
+    pub fn valid(&self) -> bool {
+        self.invalid.is_none()
+    }
 }
 
 /// The grid of round 0: every combination of `grid` evenly spaced unit coordinates.
@@ -78,14 +90,14 @@ pub fn tidy(v: f64) -> f64 {
 /// How many tolerances a value lies from the goal (0 inside a range).
 pub fn z_value(goal: &Goal, m: f64, e: f64) -> f64 {
     if !m.is_finite() {
-        return Z_MISSING;
+        return f64::NAN;
     }
     match goal {
         Goal::Value { value, tolerance } => (m - value) / (tolerance * tolerance + e * e).sqrt(),
         Goal::Factor { value, factor } => {
             if m <= 0.0 {
                 // Below zero the log scale ends: keep the loss growing with the distance.
-                Z_MISSING + (value - m) / value
+                Z_NONPOSITIVE + (value - m) / value
             } else {
                 let lf = factor.ln();
                 (m / value).ln() / (lf * lf + (e / m).powi(2)).sqrt()
@@ -101,33 +113,51 @@ pub fn z_value(goal: &Goal, m: f64, e: f64) -> f64 {
                 0.0
             }
         }
-        Goal::Phase { .. } => Z_MISSING,
+        Goal::Phase { .. } => f64::NAN,
     }
 }
 
-/// Combines the seeds' measurements of one target at one candidate.
+/// Combines the seeds' measurements of one target at one candidate. A seed without a
+/// value makes the target, and so the point, invalid: a missing value is never scored.
 pub fn combine(target: &Target, runs: &[Result<Measured, String>]) -> TargetResult {
     let mut r = TargetResult {
         runs: runs.len(),
+        z: f64::NAN,
         ..Default::default()
     };
-    let ok: Vec<&Measured> = runs.iter().filter_map(|x| x.as_ref().ok()).collect();
+    // A NaN value is no measurement either.
+    let runs: Vec<Result<&Measured, String>> = runs
+        .iter()
+        .map(|x| match x {
+            Ok(m) if m.phase.is_some() || m.value.is_finite() => Ok(m),
+            Ok(m) => Err(format!("the measured value is {}", m.value)),
+            Err(e) => Err(e.clone()),
+        })
+        .collect();
+    let ok: Vec<&Measured> = runs
+        .iter()
+        .filter_map(|x| x.as_ref().ok().copied())
+        .collect();
     r.missing = runs
         .iter()
         .filter_map(|x| x.as_ref().err().cloned())
         .collect();
+    if runs.is_empty() {
+        r.invalid = Some("no run".into());
+        return r;
+    }
+    if let Some(first) = r.missing.first() {
+        r.invalid = Some(format!(
+            "{} of {} run(s) gave no value: {first}",
+            r.missing.len(),
+            runs.len()
+        ));
+        return r;
+    }
     if let Goal::Phase { phases } = &target.goal {
         r.phases = ok.iter().filter_map(|m| m.phase.clone()).collect();
         let hits = r.phases.iter().filter(|p| phases.contains(p)).count();
-        r.z = if runs.is_empty() {
-            Z_MISSING
-        } else {
-            Z_PHASE * (1.0 - hits as f64 / runs.len() as f64)
-        };
-        return r;
-    }
-    if ok.is_empty() {
-        r.z = Z_MISSING;
+        r.z = Z_PHASE * (1.0 - hits as f64 / runs.len() as f64);
         return r;
     }
     let n = ok.len() as f64;
@@ -143,27 +173,38 @@ pub fn combine(target: &Target, runs: &[Result<Measured, String>]) -> TargetResu
     r.value = Some(mean);
     r.error = Some(err);
     r.z = z_value(&target.goal, mean, err);
-    if !r.missing.is_empty() {
-        // A seed that failed counts against the point.
-        let f = r.missing.len() as f64 / runs.len() as f64;
-        let sign = if r.z < 0.0 { -1.0 } else { 1.0 };
-        r.z = sign * (r.z * r.z * (1.0 - f) + Z_MISSING * Z_MISSING * f).sqrt();
+    if !r.z.is_finite() {
+        r.invalid = Some(format!("z = {} from value {mean} ± {err}", r.z));
     }
     r
 }
 
-/// Σ weight·z² over the targets.
-pub fn loss(targets: &[Target], results: &[TargetResult]) -> f64 {
-    targets
-        .iter()
-        .zip(results)
-        .map(|(t, r)| t.weight * r.z * r.z)
-        .sum()
+/// Σ weight·z² over the targets; None for an invalid point (a target without a value).
+pub fn loss(targets: &[Target], results: &[TargetResult]) -> Option<f64> {
+    if results.iter().any(|r| !r.valid()) {
+        return None;
+    }
+    Some(
+        targets
+            .iter()
+            .zip(results)
+            .map(|(t, r)| t.weight * r.z * r.z)
+            .sum(),
+    )
+}
+
+/// The first invalid target of a point, as `target NAME: why`.
+pub fn invalid_reason(targets: &[Target], results: &[TargetResult]) -> Option<String> {
+    targets.iter().zip(results).find_map(|(t, r)| {
+        r.invalid
+            .as_ref()
+            .map(|w| format!("target {}: {w}", t.name))
+    })
 }
 
 /// A point meets a target when |z| <= 1 (a phase goal: every seed in the phase).
 pub fn meets(r: &TargetResult) -> bool {
-    r.z.abs() <= 1.0
+    r.valid() && r.z.abs() <= 1.0
 }
 
 /// Deterministic low-discrepancy points in the unit cube (Halton, bases 2, 3, 5, ...).
@@ -214,6 +255,10 @@ impl Model {
             let mut pp = Vec::new();
             for (c, r) in cands.iter().zip(results) {
                 let r = &r[ti];
+                // A target without a value at a point has nothing to fit there.
+                if !r.valid() {
+                    continue;
+                }
                 if matches!(t.goal, Goal::Phase { .. }) {
                     pp.push((c.u.clone(), r.z));
                 } else if let (Some(v), Some(err)) = (r.value, r.error) {
@@ -409,7 +454,7 @@ mod tests {
         };
         assert!((z_value(&f, 9.0, 0.0) - 1.0).abs() < 1e-12);
         assert!((z_value(&f, 4.0, 0.0) + 1.0).abs() < 1e-12);
-        assert!(z_value(&f, -1.0, 0.0) > Z_MISSING);
+        assert!(z_value(&f, -1.0, 0.0) > Z_NONPOSITIVE);
         let r = Goal::Range {
             lo: 0.0,
             hi: 10.0,
@@ -417,5 +462,51 @@ mod tests {
         };
         assert_eq!(z_value(&r, 5.0, 0.0), 0.0);
         assert_eq!(z_value(&r, -1.0, 0.0), -2.0);
+    }
+    #[test]
+    fn a_point_without_a_value_is_invalid_not_scored() {
+        let t = Target {
+            name: "t".into(),
+            base: toml::Table::new(),
+            observable: crate::spec::Observable::Diffusion,
+            goal: Goal::Value {
+                value: 1.0,
+                tolerance: 0.5,
+            },
+            weight: 1.0,
+        };
+        let m = |v: f64| {
+            Ok(Measured {
+                value: v,
+                error: 0.0,
+                phase: None,
+            })
+        };
+        let good = combine(&t, &[m(1.5), m(1.5)]);
+        assert!(good.valid());
+        assert_eq!(good.z, 1.0);
+        assert_eq!(
+            loss(std::slice::from_ref(&t), std::slice::from_ref(&good)),
+            Some(1.0)
+        );
+        for runs in [
+            vec![m(1.0), Err("c000-s1: run failed: blew up".to_string())],
+            vec![m(f64::NAN)],
+            vec![],
+        ] {
+            let r = combine(&t, &runs);
+            assert!(!r.valid(), "{runs:?}");
+            assert!(r.z.is_nan() && r.value.is_none());
+            assert!(!meets(&r));
+            assert_eq!(
+                loss(std::slice::from_ref(&t), std::slice::from_ref(&r)),
+                None
+            );
+        }
+        let r = combine(&t, &[m(1.0), Err("c000-s1: run failed: blew up".into())]);
+        assert_eq!(
+            invalid_reason(std::slice::from_ref(&t), std::slice::from_ref(&r)).unwrap(),
+            "target t: 1 of 2 run(s) gave no value: c000-s1: run failed: blew up"
+        );
     }
 }

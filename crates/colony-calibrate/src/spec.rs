@@ -14,9 +14,9 @@
 //! "model.kBT" = 0.1
 //!
 //! [refine]
-//! rounds = 2                      # refinement rounds after the grid
-//! points = 3                      # new points per round
-//! replicas = 3                    # seeds of the best point at the end
+//! rounds = 2                      # refinement rounds after the grid (1..=100)
+//! points = 3                      # new points per round (1..=100)
+//! replicas = 3                    # seeds of the best point at the end (1..=100)
 //!
 //! [screen]                        # optional: screening instead of grid and refinement
 //! design = "lhs"                  # Latin hypercube (the only design)
@@ -413,7 +413,22 @@ fn search_param(path: &str, v: &toml::Value) -> std::result::Result<SearchParam,
     if log && min <= 0.0 {
         return Err(format!("min = {min}: a log-scaled range needs min > 0"));
     }
-    // The parameter must exist in the config (its type is checked when runs are planned).
+    // The parameter must exist in the config and take any real value of its range: an
+    // integer key would take the grid's whole values and fail at the first fractional one.
+    match default_value(path) {
+        Some(toml::Value::Integer(i)) => {
+            return Err(format!(
+                "an integer key (default {i}): a calibration searches real-valued keys only, as its points fall between integers; fix it in [set] or vary it with `colony sweep`"
+            ));
+        }
+        Some(v @ (toml::Value::String(_) | toml::Value::Boolean(_))) => {
+            return Err(format!(
+                "a {} key (default {v}): min/max search a real-valued key; list its values with `values = [...]` in a screening ([screen])",
+                v.type_str()
+            ));
+        }
+        _ => {}
+    }
     probe_config(path, toml::Value::Float(min))?;
     Ok(SearchParam {
         path: path.to_string(),
@@ -427,6 +442,12 @@ fn search_param(path: &str, v: &toml::Value) -> std::result::Result<SearchParam,
 
 /// Config keys whose default is "not given" (absent from the defaults table).
 const OPTIONAL_KEYS: [&str; 2] = ["model.D_R", "model.R_ELJ"];
+
+/// The default value of a config key (None for optional keys and unknown ones).
+fn default_value(path: &str) -> Option<toml::Value> {
+    let t: toml::Table = toml::from_str(&Config::default().to_toml_string()).ok()?;
+    get_path(&t, path).cloned()
+}
 
 /// A config table with the defaults, to check that a key exists and takes a value.
 fn probe_config(path: &str, v: toml::Value) -> std::result::Result<(), String> {
@@ -519,20 +540,21 @@ fn refine(v: Option<&toml::Value>) -> std::result::Result<Refine, String> {
         return Err("must be a table".into());
     };
     for (k, v) in t {
-        let n = match v {
-            toml::Value::Integer(n) if (0..=100).contains(n) => *n as usize,
-            _ => return Err(format!("`{k}` = {v}: must be an integer in 0..=100")),
-        };
-        match k.as_str() {
-            "rounds" => r.rounds = n,
-            "points" => r.points = n.max(1),
-            "replicas" => r.replicas = n.max(1),
+        let slot = match k.as_str() {
+            "rounds" => &mut r.rounds,
+            "points" => &mut r.points,
+            "replicas" => &mut r.replicas,
             _ => {
                 return Err(format!(
                     "unknown key `{k}` (allowed: rounds, points, replicas)"
                 ));
             }
-        }
+        };
+        // Zero is refused, not raised to 1: a spec that says 0 means something else.
+        *slot = match v {
+            toml::Value::Integer(n) if (1..=100).contains(n) => *n as usize,
+            _ => return Err(format!("`{k}` = {v}: must be an integer in 1..=100")),
+        };
     }
     Ok(r)
 }
@@ -749,7 +771,7 @@ fn target(
                 "bulk_pressure" => "phases.bulk_pressure.value",
                 "growth" => "phases.growth.value.value",
                 "alpha" => "phases.alpha.value.value",
-                col => col,
+                col => check_column(col)?,
             }
             .to_string();
             let error = match t.get("error") {
@@ -760,9 +782,14 @@ fn target(
             Observable::Column { value, error }
         }
     };
+    // Every number of a goal is finite: NaN compares false everywhere (a NaN goal gives a
+    // NaN loss) and an infinite tolerance would call every point a match.
     let f = |k: &str| {
-        t.get(k)
-            .map(|v| num(v).ok_or(format!("`{k}` must be a number")))
+        t.get(k).map(|v| match num(v) {
+            Some(x) if x.is_finite() => Ok(x),
+            Some(x) => Err(format!("`{k}` = {x}: must be a finite number")),
+            None => Err(format!("`{k}` must be a number")),
+        })
     };
     let goal = match (t.get("value"), t.get("range"), t.get("phase")) {
         (Some(_), None, None) => {
@@ -789,13 +816,18 @@ fn target(
         (None, Some(toml::Value::Array(r)), None) if r.len() == 2 => {
             let lo = num(&r[0]).ok_or("`range` needs two numbers")?;
             let hi = num(&r[1]).ok_or("`range` needs two numbers")?;
-            if lo >= hi || lo.is_nan() || hi.is_nan() {
+            if !(lo.is_finite() && hi.is_finite()) {
+                return Err(format!(
+                    "range = [{lo}, {hi}]: both ends must be finite numbers (for a one-sided range give a far end, e.g. [0.3, 1e9])"
+                ));
+            }
+            if lo >= hi {
                 return Err(format!("range = [{lo}, {hi}]: need lo < hi"));
             }
             let tolerance = f("tolerance")
                 .transpose()?
                 .unwrap_or(((hi - lo) * 0.1).min(1.0));
-            if tolerance.is_nan() || tolerance <= 0.0 {
+            if tolerance <= 0.0 {
                 return Err(format!("tolerance = {tolerance}: must be > 0"));
             }
             Goal::Range { lo, hi, tolerance }
@@ -842,6 +874,49 @@ fn target(
         goal,
         weight,
     })
+}
+
+/// The observables known by name (a results column otherwise).
+pub const OBSERVABLES: [&str; 8] = [
+    "speed",
+    "retrograde",
+    "bulk_pressure",
+    "growth",
+    "alpha",
+    "phase",
+    "diffusion",
+    "profile",
+];
+
+/// Leading columns of `colony sweep collect` that hold a number of a finished run.
+const RUN_COLUMNS: [&str; 4] = ["final_N", "wall_time_s", "cpu_s", "particle_steps"];
+
+/// Files a run's results come from, as the first part of their column names.
+const RESULT_FILES: [&str; 4] = ["summary", "phases", "bulk", "analysis"];
+
+/// A results column as `colony sweep collect` names it: one of the run columns, or
+/// `FILE.path` of a result file; anything else (a misspelt observable) is refused here,
+/// before a run, rather than found missing in every run afterwards.
+fn check_column(col: &str) -> std::result::Result<&str, String> {
+    let file = col.split('.').next().unwrap_or("");
+    let dotted = col.contains('.') && !col.split('.').any(str::is_empty);
+    if RUN_COLUMNS.contains(&col) || (dotted && RESULT_FILES.contains(&file)) {
+        return Ok(col);
+    }
+    let near = OBSERVABLES
+        .iter()
+        .chain(&RUN_COLUMNS)
+        .copied()
+        .min_by_key(|o| strsim::levenshtein(o, col))
+        .filter(|o| strsim::levenshtein(o, col) <= 2)
+        .map(|o| format!(" (did you mean `{o}`?)"))
+        .unwrap_or_default();
+    Err(format!(
+        "observable = \"{col}\" is unknown{near}: give one of {}, or a results column of `colony sweep collect` ({}, or FILE.path with FILE one of {})",
+        OBSERVABLES.join(", "),
+        RUN_COLUMNS.join(", "),
+        RESULT_FILES.join(", ")
+    ))
 }
 
 fn last_line(s: &str) -> String {
@@ -980,6 +1055,83 @@ mod tests {
             ),
         ];
         for (text, want) in &cases {
+            let e = refused(text);
+            assert!(e.contains(want), "`{e}` lacks `{want}`");
+        }
+    }
+    #[test]
+    fn bad_goals_keys_and_rounds_are_refused_before_any_run() {
+        let knob = "[search]\n\"model.gamma_b\" = { min = 0.01, max = 1 }\n";
+        let t = |goal: &str| format!("{knob}[[target]]\nbase = {{}}\n{goal}\n");
+        let cases = [
+            (
+                t("observable = \"sped\"\nrange = [0, 1]"),
+                "observable = \"sped\" is unknown (did you mean `speed`?)",
+            ),
+            (
+                t("observable = \"velocity\"\nrange = [0, 1]"),
+                "observable = \"velocity\" is unknown: give one of speed",
+            ),
+            (t("observable = \"phases.speed\"\nrange = [0, 1]"), ""),
+            (t("observable = \"final_N\"\nrange = [0, 1]"), ""),
+            (
+                t("observable = \"speed\"\nvalue = nan\ntolerance = 0.1"),
+                "`value` = NaN: must be a finite number",
+            ),
+            (
+                t("observable = \"speed\"\nvalue = 1\ntolerance = inf"),
+                "`tolerance` = inf: must be a finite number",
+            ),
+            (
+                t("observable = \"speed\"\nvalue = 1\ntolerance = -0.1"),
+                "tolerance = -0.1: must be > 0",
+            ),
+            (
+                t("observable = \"speed\"\nvalue = 1\nfactor = inf"),
+                "`factor` = inf: must be a finite number",
+            ),
+            (
+                t("observable = \"speed\"\nrange = [0, inf]"),
+                "both ends must be finite",
+            ),
+            (
+                t("observable = \"speed\"\nrange = [nan, 1]"),
+                "both ends must be finite",
+            ),
+            (
+                t("observable = \"speed\"\nrange = [0, 1]\ntolerance = nan"),
+                "`tolerance` = NaN",
+            ),
+            (
+                t("observable = \"speed\"\nrange = [0, 1]\nweight = inf"),
+                "`weight` = inf",
+            ),
+            (
+                format!("{knob}[refine]\npoints = 0\n{TARGET}"),
+                "[refine]: `points` = 0: must be an integer in 1..=100",
+            ),
+            (
+                format!("{knob}[refine]\nreplicas = 0\n{TARGET}"),
+                "[refine]: `replicas` = 0",
+            ),
+            (
+                format!("{knob}[refine]\nrounds = 0\n{TARGET}"),
+                "[refine]: `rounds` = 0",
+            ),
+            (
+                format!("[search]\n\"run.max_cells\" = {{ min = 100, max = 1000 }}\n{TARGET}"),
+                "search `run.max_cells`: an integer key (default",
+            ),
+            (
+                format!("[search]\n\"model.polarity\" = {{ min = 0, max = 1 }}\n{TARGET}"),
+                "search `model.polarity`: a string key",
+            ),
+        ];
+        for (text, want) in &cases {
+            if want.is_empty() {
+                parse(text).unwrap_or_else(|e| panic!("refused: {e}\n{text}"));
+                continue;
+            }
             let e = refused(text);
             assert!(e.contains(want), "`{e}` lacks `{want}`");
         }

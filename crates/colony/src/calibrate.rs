@@ -41,6 +41,12 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
     if a.jobs == 0 || a.jobs > 1024 {
         bail!("--jobs {}: must be in 1..=1024", a.jobs);
     }
+    if a.out.exists() && !a.out.is_dir() {
+        bail!(
+            "--out {}: is a file, not a directory; give a new directory (or the one this calibration started in)",
+            a.out.display()
+        );
+    }
     let spec = CalSpec::from_file(&a.spec)?;
     let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
     let runner = if a.slurm {
@@ -55,6 +61,8 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
     } else {
         Runner::Local { jobs: a.jobs, exe }
     };
+    // One writer per calibration directory, for the whole command.
+    let _lock = colony_core::lock::lock_dir(&a.out)?;
     let quiet = a.quiet;
     let t0 = std::time::Instant::now();
     let mut on = |p: Progress| match p {
@@ -110,6 +118,15 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
                     t.z,
                     if t.met { "met" } else { "NOT met" }
                 );
+            }
+            if let Some((id, why)) = r.invalid.first() {
+                println!(
+                    "  {} point(s) invalid (a target without a value; never chosen), e.g. c{id:03}: {why}; all in points.csv",
+                    r.invalid.len()
+                );
+            }
+            for e in &r.plot_errors {
+                eprintln!("warning: plot not drawn: {e}");
             }
             println!(
                 "{}; results in {}/calibration.json, points.csv, plots/",
