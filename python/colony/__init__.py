@@ -12,10 +12,10 @@ The engine is the Rust ``colony-core`` crate; this package drives it from Python
 from ._colony import VERSION as __version__
 from ._colony import BlowUpError, ConfigError, TrajectoryError
 from .analysis import analyze, read_frame, n_frames
-from .simulation import Simulation, StaleViewError, StateView
+from .simulation import BusyError, Simulation, StaleViewError, StateView
 from .snapshot import Snapshot
 from .operations import Callback
-from . import bulk, measure, theory, write
+from . import bulk, device, measure, theory, trigger, write
 
 # Shown as colony.ConfigError in tracebacks (they are defined in the compiled module).
 for _cls in (ConfigError, TrajectoryError, BlowUpError):
@@ -33,6 +33,9 @@ __all__ = [
     "write",
     "measure",
     "StaleViewError",
+    "BusyError",
+    "trigger",
+    "device",
     "ConfigError",
     "TrajectoryError",
     "BlowUpError",

@@ -1,6 +1,8 @@
 """Operations attached to a simulation (HOOMD's ``sim.operations``): writers, loggers,
-measurements and Python callbacks, each run every ``trigger`` steps while
-``sim.run(steps)`` advances.
+measurements and Python callbacks, each run at the steps its ``trigger`` names (an int
+period or a :mod:`colony.trigger`) while ``sim.run(steps)`` advances. As in HOOMD,
+``sim.operations += op``, ``sim.operations.writers.append(op)``, ``.computes`` and
+``.updaters`` attach them.
 
 GSD frames, table rows and measurements run inside the engine's step loop (no GIL, the
 same code as ``colony run``); a :class:`Callback` runs in Python between chunks of
@@ -9,18 +11,17 @@ steps. An operation belongs to at most one simulation at a time.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Callable, Iterator, List, Optional
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, List, Optional, Tuple, Union
+
+from .trigger import Trigger, as_trigger
 
 if TYPE_CHECKING:  # pragma: no cover
     from .simulation import Simulation
 
 
-def _period(trigger: Any) -> int:
-    """A trigger: an int period in steps (HOOMD's ``Periodic``), at least 1."""
-    period = getattr(trigger, "period", trigger)
-    if isinstance(period, bool) or not isinstance(period, int) or period < 1:
-        raise ValueError(f"trigger = {trigger!r}: a period of at least 1 step")
-    return period
+def _period(trigger: Any) -> Trigger:
+    """A trigger: a colony.trigger or an int period in steps (``Periodic(n)``)."""
+    return as_trigger(trigger)
 
 
 class Operation:
@@ -49,12 +50,14 @@ class Operation:
 
 
 class Callback(Operation):
-    """``action(sim)`` every ``trigger`` steps, after the step (state views are valid
-    inside it). The run stops with the exception when it raises."""
+    """``action(sim)`` at the steps ``trigger`` names (an int period or a
+    :mod:`colony.trigger`), after the step (state views are valid inside it). The run
+    stops with the exception when it raises. In ``sim.operations`` it counts as an
+    updater (HOOMD's ``CustomUpdater``): it may change the state."""
 
-    def __init__(self, action: Callable[["Simulation"], Any], trigger: int):
+    def __init__(self, action: Callable[["Simulation"], Any], trigger: Any):
         if not callable(action):
-            raise TypeError("action must be callable: action(sim)")
+            raise TypeError(f"action = {action!r}: a callable, action(sim)")
         self.action = action
         self.trigger = _period(trigger)
 
@@ -65,12 +68,99 @@ class Callback(Operation):
         return f"colony.Callback({self.action!r}, trigger={self.trigger})"
 
 
+def _kinds() -> Tuple[type, type, type]:
+    from .measure import Measure
+    from .write import GSD, Table
+
+    return (GSD, Table), (Measure,), (Callback,)  # type: ignore[return-value]
+
+
+class _Group:
+    """The operations of one kind (HOOMD's ``operations.writers`` and the like): a list
+    one appends to, removes from or adds to with ``+=``; they run in the order of
+    ``sim.operations``."""
+
+    def __init__(self, ops: "Operations", name: str, index: int):
+        self._ops = ops
+        self._name = name
+        self._index = index
+
+    def _classes(self) -> tuple:
+        return _kinds()[self._index]
+
+    def _check(self, op: Any) -> None:
+        if not isinstance(op, self._classes()):
+            names = ", ".join(c.__name__ for c in self._classes())
+            raise TypeError(f"{op!r} is not one of sim.operations.{self._name} ({names})")
+
+    def append(self, op: Operation) -> None:
+        self._check(op)
+        self._ops.append(op)
+
+    def extend(self, ops: Iterable[Operation]) -> None:
+        for op in ops:
+            self.append(op)
+
+    def remove(self, op: Operation) -> List[str]:
+        self._check(op)
+        return self._ops.remove(op)
+
+    def clear(self) -> None:
+        for op in list(self):
+            self._ops.remove(op)
+
+    def __iadd__(self, op: Union[Operation, Iterable[Operation]]) -> "_Group":
+        if isinstance(op, Operation):
+            self.append(op)
+        else:
+            self.extend(op)
+        return self
+
+    def __isub__(self, op: Operation) -> "_Group":
+        self.remove(op)
+        return self
+
+    def _list(self) -> List[Operation]:
+        return [op for op in self._ops if isinstance(op, self._classes())]
+
+    def __iter__(self) -> Iterator[Operation]:
+        return iter(self._list())
+
+    def __len__(self) -> int:
+        return len(self._list())
+
+    def __getitem__(self, k: int) -> Operation:
+        return self._list()[k]
+
+    def __contains__(self, op: object) -> bool:
+        return op in self._list()
+
+    def __repr__(self) -> str:
+        return f"colony.operations.{self._name}({self._list()!r})"
+
+
+def _group(name: str, index: int, doc: str) -> property:
+    def get(self: "Operations") -> _Group:
+        return _Group(self, name, index)
+
+    def set_(self: "Operations", value: Any) -> None:
+        # `sim.operations.writers += gsd` assigns the group back to itself.
+        if not (isinstance(value, _Group) and value._ops is self and value._name == name):
+            raise AttributeError(f"sim.operations.{name} cannot be replaced: append to it")
+
+    return property(get, set_, doc=doc)
+
+
 class Operations:
     """The operations of a simulation, in the order they run at a step."""
 
     def __init__(self, sim: "Simulation"):
         self._sim = sim
         self._ops: List[Operation] = []
+
+    writers = _group("writers", 0, "The writers: colony.write.GSD and colony.write.Table.")
+    computes = _group("computes", 1, "The in-run measurements: colony.measure.Measure.")
+    updaters = _group("updaters", 2, "The Python actions: colony.Callback (HOOMD's CustomUpdater).")
 
     def append(self, op: Operation) -> None:
         """Attaches ``op``; its files open now (so a bad path fails here)."""
@@ -90,6 +180,19 @@ class Operations:
     def clear(self) -> None:
         for op in list(self._ops):
             self.remove(op)
+
+    #: HOOMD's name for :meth:`append`.
+    add = append
+
+    def __iadd__(self, op: Union[Operation, Iterable[Operation]]) -> "Operations":
+        """``sim.operations += op`` (or a list of them) attaches, as HOOMD's does."""
+        for o in [op] if isinstance(op, Operation) else list(op):
+            self.append(o)
+        return self
+
+    def __isub__(self, op: Operation) -> "Operations":
+        self.remove(op)
+        return self
 
     @property
     def callbacks(self) -> List[Callback]:

@@ -2,14 +2,19 @@
 
 from __future__ import annotations
 
+import functools
 import json
+import operator
 import os
+import threading
+import time
 from pathlib import Path
 from typing import Any, Callable, Dict, Mapping, Optional, Union
 
 import numpy as np
 
 from . import _colony, _toml
+from .device import threads_of
 from .operations import Operations
 from .snapshot import Snapshot
 
@@ -18,6 +23,78 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 class StaleViewError(RuntimeError):
     """A state view used after the simulation stepped or its state was replaced."""
+
+
+class BusyError(RuntimeError):
+    """A Simulation used from a second thread while a call (a run) is in progress in
+    another: one Simulation serves one thread at a time."""
+
+
+def _busy(err: RuntimeError) -> RuntimeError:
+    # PyO3's refusal to borrow an engine that another thread holds ("Already borrowed",
+    # "Already mutably borrowed").
+    if "borrowed" in str(err):
+        return BusyError(
+            "this Simulation is in use by another thread (a run or another call is in "
+            "progress): one Simulation serves one thread at a time; wait for that call "
+            "to return, or give each thread its own Simulation"
+        )
+    return err
+
+
+def _guarded(f: Callable[..., Any]) -> Callable[..., Any]:
+    @functools.wraps(f)
+    def call(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return f(*args, **kwargs)
+        except RuntimeError as e:
+            b = _busy(e)
+            if b is e:
+                raise
+            raise b from None
+
+    return call
+
+
+class _Engine:
+    """The compiled engine, with PyO3's borrow errors turned into :class:`BusyError`."""
+
+    __slots__ = ("_raw",)
+
+    def __init__(self, raw: "_colony.Engine"):
+        object.__setattr__(self, "_raw", raw)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            v = getattr(self._raw, name)
+        except RuntimeError as e:
+            b = _busy(e)
+            if b is e:
+                raise
+            raise b from None
+        return _guarded(v) if callable(v) else v
+
+    def __repr__(self) -> str:
+        return _guarded(repr)(self._raw)
+
+
+def _int_arg(fn: str, name: str, v: Any, least: int = 0) -> int:
+    """An int argument (numpy integers too), with a TypeError naming it otherwise."""
+    if isinstance(v, bool):
+        raise TypeError(f"{fn}: {name} = {v!r}: an integer, not a bool")
+    try:
+        n = operator.index(v)
+    except TypeError:
+        raise TypeError(f"{fn}: {name} = {v!r}: an integer, got {type(v).__name__}") from None
+    if n < least:
+        raise ValueError(f"{fn}: {name} = {n}: at least {least}")
+    return n
+
+
+def _path_arg(fn: str, name: str, v: Any) -> str:
+    if not isinstance(v, (str, os.PathLike)):
+        raise TypeError(f"{fn}: {name} = {v!r}: a path (str or os.PathLike), got {type(v).__name__}")
+    return os.fspath(v)
 
 
 def _readonly(d: Dict[str, Any]) -> Dict[str, Any]:
@@ -173,12 +250,13 @@ def _progress_bar(total: int, initial: int):
 
 
 def _is_path(src: Any) -> bool:
-    """A path object, or a one-line string naming a file (or ending in .toml)."""
+    """A path object, or a string that cannot be TOML text: one line without "=" (TOML
+    text has a key = value), or naming an existing file."""
     if isinstance(src, os.PathLike):
         return True
     if not isinstance(src, str) or "\n" in src or len(src) > 4096:
         return False
-    return src.endswith(".toml") or Path(src).is_file()
+    return "=" not in src or Path(src).exists()
 
 
 def _config_text(config: Any) -> Optional[str]:
@@ -186,7 +264,12 @@ def _config_text(config: Any) -> Optional[str]:
         return None
     if isinstance(config, Mapping):
         return _toml.dumps(config)
+    if not isinstance(config, (str, os.PathLike)):
+        raise TypeError(
+            f"config = {config!r}: a path, TOML text or a dict, got {type(config).__name__}"
+        )
     if _is_path(config):
+        # Python's own errors: FileNotFoundError, IsADirectoryError, PermissionError.
         return Path(config).read_text()
     return str(config)
 
@@ -200,8 +283,18 @@ class Simulation:
     """
 
     def __init__(self, engine: "_colony.Engine"):
-        self._e = engine
+        if not isinstance(engine, _colony.Engine):
+            raise TypeError(
+                "build a Simulation with Simulation.from_toml(path_or_text), "
+                "Simulation.from_dict(config) or Simulation.from_gsd(file)"
+            )
+        self._e = _Engine(engine)
         self._view: Optional[StateView] = None
+        self._walltime = 0.0
+        self._last_steps = 0
+        # Held by run(): a second thread's run() is refused (BusyError) rather than
+        # interleaved between its chunks.
+        self._running = threading.Lock()
         #: Attached writers, measurements and callbacks (see :mod:`colony.operations`).
         self.operations = Operations(self)
 
@@ -214,37 +307,79 @@ class Simulation:
 
     # Construction.
     @classmethod
-    def from_toml(cls, src: PathLike) -> "Simulation":
-        """From a TOML config file (a path) or TOML text."""
+    def from_toml(cls, src: PathLike, *, threads: Optional[int] = None,
+                  device: Any = None) -> "Simulation":
+        """From a TOML config file (a path) or TOML text. A missing file raises
+        FileNotFoundError (a folder IsADirectoryError) with the CLI's text.
+
+        ``threads`` (or ``device=colony.device.CPU(num_cpu_threads=...)``) is the number
+        of worker threads, as ``colony run --threads``; default one per core."""
+        n = threads_of(device, threads)
+        if not isinstance(src, (str, os.PathLike)):
+            raise TypeError(
+                f"from_toml: src = {src!r}: a path or TOML text, got {type(src).__name__} "
+                "(a dict goes to Simulation.from_dict)"
+            )
         if _is_path(src):
-            p = Path(src)
-            return cls(_colony.Engine.from_toml(p.read_text(), str(p)))
-        return cls(_colony.Engine.from_toml(str(src)))
+            return cls(_colony.Engine.from_toml(None, os.fspath(src), n))
+        return cls(_colony.Engine.from_toml(str(src), None, n))
 
     @classmethod
-    def from_dict(cls, config: Mapping[str, Any]) -> "Simulation":
+    def from_dict(cls, config: Mapping[str, Any], *, threads: Optional[int] = None,
+                  device: Any = None) -> "Simulation":
         """From a dict with the TOML config's keys, e.g. ``{"run": {"steps": 100}}``.
-        It is written as TOML and parsed by the same code as a file."""
-        return cls(_colony.Engine.from_toml(_toml.dumps(config)))
+        It is written as TOML and parsed by the same code as a file. Values may be
+        numpy scalars (``np.linspace`` values); a numpy array is refused with the field
+        named. ``threads``/``device`` as :meth:`from_toml`."""
+        n = threads_of(device, threads)
+        if not isinstance(config, Mapping):
+            raise TypeError(
+                f"from_dict: config = {config!r}: a dict of TOML tables, e.g. "
+                f'{{"run": {{"steps": 100}}}}, got {type(config).__name__}'
+            )
+        return cls(_colony.Engine.from_toml(_toml.dumps(config), None, n))
 
     @classmethod
-    def from_gsd(cls, file: PathLike, frame: int = -1, config: Any = None) -> "Simulation":
+    def from_gsd(cls, file: PathLike, frame: int = -1, config: Any = None, *,
+                 threads: Optional[int] = None, device: Any = None) -> "Simulation":
         """Continue from ``frame`` of a trajectory (negative counts from the end).
         ``config`` (path, TOML text or dict) replaces the config stored in the file.
         A run directory stands for its trajectory.gsd and, as with ``colony run
-        --restart DIR``, its config.toml."""
-        p = Path(file)
+        --restart DIR``, its config.toml. ``threads``/``device`` as :meth:`from_toml`."""
+        n = threads_of(device, threads)
+        p = Path(_path_arg("from_gsd", "file", file))
+        frame = _int_arg("from_gsd", "frame", frame, least=-(2**62))
         if p.is_dir():
             if config is None and (p / "config.toml").exists():
                 config = p / "config.toml"
             p = p / "trajectory.gsd"
-        return cls(_colony.Engine.from_gsd(str(p), frame, _config_text(config)))
+        return cls(_colony.Engine.from_gsd(str(p), frame, _config_text(config), n))
 
     # Scalars.
     @property
     def step(self) -> int:
         """Completed steps."""
         return self._e.step
+
+    @property
+    def timestep(self) -> int:
+        """HOOMD's name for :attr:`step`."""
+        return self._e.step
+
+    @property
+    def walltime(self) -> float:
+        """Seconds the last :meth:`run` took (HOOMD's ``walltime``)."""
+        return self._walltime
+
+    @property
+    def tps(self) -> float:
+        """Steps per second of the last :meth:`run` (HOOMD's ``tps``); 0 before any."""
+        return self._last_steps / self._walltime if self._walltime > 0 else 0.0
+
+    @property
+    def threads(self) -> int:
+        """The worker threads of its runs (``threads=`` or ``device=`` when built)."""
+        return self._e.threads
 
     @property
     def time(self) -> float:
@@ -293,10 +428,12 @@ class Simulation:
     ) -> Optional[Dict[str, Any]]:
         """Advance ``steps`` steps (default: to the config's run length).
 
-        The GIL is released while stepping. Ctrl-C (and any exception raised by the
-        callback) stops the run between two steps, within ``check_every`` steps: the
-        state is then the consistent state after a completed step and ``run`` can be
-        called again to continue.
+        The GIL is released while stepping. Ctrl-C (KeyboardInterrupt) stops the run
+        between two steps, within a few milliseconds plus one step, as does any
+        exception raised by a callback: the state is then the consistent state after a
+        completed step and ``run`` can be called again to continue. ``check_every`` is
+        the most steps run between two returns to Python (where attached
+        :class:`colony.Callback` actions are scheduled).
 
         Attached :attr:`operations` run at their triggers: GSD frames, table rows and
         measurements inside the engine's loop, :class:`colony.Callback` actions between
@@ -308,18 +445,42 @@ class Simulation:
         timeseries.csv; summary.json; the [measure] measurements in analysis/), and
         returns the summary; with ``plots`` (default) it also draws the CLI's run plots
         (``plots/cells.png``, ``pressure.png``, ``snapshot.png``). Calling it again on the
-        same directory appends.
+        same directory appends. Stopped by Ctrl-C, the state of the last step is
+        appended to the trajectory and summary.json gets status "interrupted" (the
+        exception carries it as ``e.summary``), so the directory continues from where
+        it stopped, here or with ``colony run --restart DIR``.
 
         ``callback(snapshot)`` is called every ``callback_every`` steps with a
         :class:`Snapshot` of the state after that step.
         """
+        if not self._running.acquire(blocking=False):
+            raise _busy(RuntimeError("Already borrowed"))
+        try:
+            return self._run(steps, out, every, callback, callback_every, check_every,
+                             progress, force, plots)
+        finally:
+            self._running.release()
+
+    def _run(self, steps, out, every, callback, callback_every, check_every, progress,
+             force, plots):
+        fn = "run()"
         start = self.step
         if steps is None:
             steps = self.total_steps - start
+        else:
+            steps = _int_arg(fn, "steps", steps, least=-(2**62))
         if steps < 0:
-            raise ValueError(f"steps = {steps}: at least 0")
+            raise ValueError(f"{fn}: steps = {steps}: at least 0")
+        check_every = _int_arg(fn, "check_every", check_every, least=1)
+        callback_every = _int_arg(fn, "callback_every", callback_every)
+        if every is not None:
+            every = _int_arg(fn, "every", every)
+        if callback is not None and not callable(callback):
+            raise TypeError(f"{fn}: callback = {callback!r}: a callable, callback(snapshot)")
         if callback is not None and callback_every <= 0:
-            raise ValueError("callback_every must be at least 1 when a callback is given")
+            raise ValueError(f"{fn}: callback_every must be at least 1 when a callback is given")
+        if out is not None:
+            out = _path_arg(fn, "out", out)
         if steps == 0:
             return None
         if out is not None and len(self.operations):
@@ -329,6 +490,7 @@ class Simulation:
             )
         self._changing()
         bar = _progress_bar(start + steps, start) if progress else None
+        t0 = time.perf_counter()
         try:
             if out is not None:
                 cb = None
@@ -341,34 +503,46 @@ class Simulation:
                         _b.n = step
                         _b.set_postfix(cells=cells, refresh=False)
                         _b.refresh()
-                summary, _files = self._e.run_dir(
-                    str(out), start + steps, every, check_every, cb, callback_every, prog, force,
-                    plots,
-                )
+                try:
+                    summary, _files = self._e.run_dir(
+                        out, start + steps, every, cb, callback_every, prog, force, plots,
+                    )
+                except BaseException as e:
+                    # The run directory's summary (status "interrupted" after Ctrl-C).
+                    f = Path(out) / "summary.json"
+                    if f.exists() and self.step > start:
+                        try:
+                            e.summary = json.loads(f.read_text())  # type: ignore[attr-defined]
+                        except (OSError, ValueError, AttributeError):
+                            pass
+                    raise
                 return json.loads(summary)
             end = start + steps
-            chunk = max(1, check_every)
             actions = self.operations.callbacks
             while self.step < end:
-                n = min(chunk, end - self.step)
+                n = min(check_every, end - self.step)
                 if callback is not None:
                     to_cb = callback_every - self.step % callback_every
                     n = min(n, to_cb)
                 for a in actions:
-                    n = min(n, a.trigger - self.step % a.trigger)
-                # Python checks for Ctrl-C when control comes back between chunks.
+                    nxt = a.trigger.next_after(self.step)
+                    if nxt is not None:
+                        n = min(n, nxt - self.step)
+                # The engine stops between two steps on Ctrl-C (KeyboardInterrupt).
                 self._e.advance(n)
                 if bar is not None:
                     bar.update(n)
                 if callback is not None and self.step % callback_every == 0:
                     callback(Snapshot(self._e.arrays()))
                 for a in actions:
-                    if self.step % a.trigger == 0:
+                    if a.trigger(self.step):
                         a.action(self)
                         self._changing()
             self._finish_due()
             return None
         finally:
+            self._walltime = time.perf_counter() - t0
+            self._last_steps = self.step - start
             if bar is not None:
                 bar.close()
 
@@ -398,6 +572,11 @@ class Simulation:
         """Replace the state with a (possibly edited) snapshot. The engine checks it
         (lengths, cell/particle cross references, the box) and keeps the old state
         when it is refused (:class:`colony.ConfigError`). Forces are recomputed."""
+        if not isinstance(snap, Snapshot):
+            raise TypeError(
+                f"sim.state = {type(snap).__name__}: takes a colony.Snapshot "
+                "(snap = sim.snapshot(), edit it, then sim.state = snap)"
+            )
         self._changing()
         self._e.set_state(snap._engine_dict())
 

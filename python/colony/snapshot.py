@@ -78,10 +78,27 @@ class Snapshot:
             d[k] = np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v
         return d
 
-    def _box_lengths(self, margin: float) -> Tuple[np.ndarray, np.ndarray]:
+    @property
+    def cell_position(self) -> np.ndarray:
+        """(C, 2) cell centres: the midpoint of each cell's two particles (the nearest
+        image across a periodic axis), wrapped into the box."""
+        d = self._d
+        a = d["position"][d["cells_a"]]
+        b = d["position"][d["cells_b"]]
+        sep = b - a
+        mid = a + 0.5 * sep
+        for k, l in enumerate(d["box"]):
+            if l is not None:
+                sep_k = sep[:, k] - l * np.round(sep[:, k] / l)
+                mid[:, k] = a[:, k] + 0.5 * sep_k
+                mid[:, k] -= l * np.round(mid[:, k] / l)
+        return mid
+
+    def _box_lengths(self, margin: float, pos: Optional[np.ndarray] = None) -> Tuple[np.ndarray, np.ndarray]:
         """Box lengths and the shift that centres the points in them; an open axis
-        gets the particles' extent plus ``margin`` on each side."""
-        pos = self._d["position"]
+        gets the points' extent plus ``margin`` on each side."""
+        if pos is None:
+            pos = self._d["position"]
         L = np.zeros(2)
         shift = np.zeros(2)
         for k, l in enumerate(self._d["box"]):
@@ -93,17 +110,28 @@ class Snapshot:
                 shift[k] = -0.5 * (lo + hi)
         return L, shift
 
-    def to_freud(self, margin: float = 5.0):
-        """(freud.box.Box, points (N, 3) float32) for freud. Periodic axes keep their
-        length; an open axis gets a box of the extent plus ``margin`` σ per side, so
-        that neighbour queries with r_max < margin see no image particles."""
+    def to_freud(self, margin: float = 5.0, *, cells: bool = False):
+        """(freud.box.Box, points (N, 3) float32) for freud, the system freud's
+        ``compute(system=...)`` takes. With ``cells=True`` the points are the C cell
+        centres (:attr:`cell_position`): a g(r) of particles peaks at the distance
+        between the two particles of a cell, one of cells shows the tissue's
+        packing. Periodic axes keep their length; an open axis gets a box of the
+        extent plus ``margin`` σ per side, so that neighbour queries with
+        r_max < margin see no image particles. The snapshot itself also passes as
+        ``system=snap`` (it unpacks as the particles' (box, points))."""
         import freud
 
-        L, shift = self._box_lengths(margin)
+        pos = self.cell_position if cells else self._d["position"]
+        L, shift = self._box_lengths(margin, pos)
         box = freud.box.Box(Lx=L[0], Ly=L[1], is2D=True)
-        pts = np.zeros((self.N, 3), dtype=np.float32)
-        pts[:, :2] = self._d["position"] + shift
+        pts = np.zeros((len(pos), 3), dtype=np.float32)
+        pts[:, :2] = pos + shift
         return box, box.wrap(pts)
+
+    def __iter__(self):
+        """``box, points = snap``: freud's (box, points) system of the particles, so
+        that ``freud...compute(system=snap)`` works (see :meth:`to_freud`)."""
+        return iter(self.to_freud())
 
     def to_gsd_frame(self, margin: float = 5.0):
         """A gsd.hoomd.Frame (2D; one type "A"; ``particles.body`` = cell row) of this

@@ -10,10 +10,17 @@ use colony_core::state::{Cells, Particles};
 use colony_core::{Config, Simulation};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileExistsError, PyFileNotFoundError, PyIsADirectoryError, PyNotADirectoryError, PyOSError,
+    PyPermissionError, PyRuntimeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use rayon::ThreadPool;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 mod ops;
 mod views;
@@ -37,15 +44,44 @@ create_exception!(
     "The simulation blew up (non-finite or runaway state)."
 );
 
+/// An I/O error as the OSError subclass Python would raise for it, with the CLI's text.
+fn os_err(kind: std::io::ErrorKind, msg: String) -> PyErr {
+    use std::io::ErrorKind as K;
+    match kind {
+        K::NotFound => PyFileNotFoundError::new_err(msg),
+        K::PermissionDenied | K::ReadOnlyFilesystem => PyPermissionError::new_err(msg),
+        K::AlreadyExists => PyFileExistsError::new_err(msg),
+        K::IsADirectory => PyIsADirectoryError::new_err(msg),
+        K::NotADirectory => PyNotADirectoryError::new_err(msg),
+        _ => PyOSError::new_err(msg),
+    }
+}
+
+/// A trajectory to read: a missing file or a folder raise the OSError subclass Python's
+/// `open` would (the trajectory reader reports them as trajectory errors).
+fn readable(path: &Path) -> PyResult<()> {
+    let m = std::fs::metadata(path).map_err(|e| to_py(ColonyError::io(path, e)))?;
+    if m.is_dir() {
+        return Err(os_err(
+            std::io::ErrorKind::IsADirectory,
+            format!("{}: a folder, not a trajectory file", path.display()),
+        ));
+    }
+    Ok(())
+}
+
 fn to_py(e: ColonyError) -> PyErr {
     let msg = e.to_string();
+    if let ColonyError::Io { source, .. } = &e {
+        return os_err(source.kind(), msg);
+    }
     match e {
         ColonyError::Config(_) | ColonyError::OutOfRange { .. } | ColonyError::Geometry(_) => {
             ConfigError::new_err(msg)
         }
         ColonyError::Trajectory { .. } => TrajectoryError::new_err(msg),
         ColonyError::BlowUp { .. } => BlowUpError::new_err(msg),
-        ColonyError::Io { .. } => PyOSError::new_err(msg),
+        ColonyError::Io { .. } | ColonyError::Busy(_) => PyOSError::new_err(msg),
     }
 }
 
@@ -174,20 +210,104 @@ fn vec1<T: numpy::Element + Copy>(d: &Bound<'_, PyDict>, k: &str) -> PyResult<Ve
     Ok(a.as_array().iter().copied().collect())
 }
 
-/// The worker threads of every run. A run is driven from one of them, as `colony run`
-/// drives it from inside its pool: driven from outside, each parallel loop of a step
-/// would wait for a hand-over between threads (about 20% slower on small colonies).
-fn pool() -> &'static rayon::ThreadPool {
-    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
-    POOL.get_or_init(|| {
-        // RAYON_NUM_THREADS, else one thread per core: the CLI's default.
-        rayon::ThreadPoolBuilder::new().build().unwrap_or_else(|_| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .build()
-                .unwrap()
-        })
-    })
+/// The worker threads of runs with `threads` threads (0: RAYON_NUM_THREADS, else one
+/// per core, the CLI's default), one pool per count shared by every simulation. A run is
+/// driven from one of its threads, as `colony run` drives it from inside its pool: driven
+/// from outside, each parallel loop of a step would wait for a hand-over between threads
+/// (about 20% slower on small colonies).
+fn pool(threads: usize) -> PyResult<Arc<ThreadPool>> {
+    static POOLS: Mutex<Vec<(usize, Arc<ThreadPool>)>> = Mutex::new(Vec::new());
+    // `colony run --threads`'s bound: far above the cores is a typo or oversubscription.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max = 4 * cores.max(16);
+    if threads > max {
+        return Err(PyValueError::new_err(format!(
+            "threads = {threads}: at most {max} (four times the {cores} cores, or 64); 0 uses one per core"
+        )));
+    }
+    let mut pools = POOLS.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some((_, p)) = pools.iter().find(|(t, _)| *t == threads) {
+        return Ok(p.clone());
+    }
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .or_else(|_| rayon::ThreadPoolBuilder::new().num_threads(1).build())
+        .map_err(|e| PyRuntimeError::new_err(format!("no worker threads: {e}")))?;
+    let p = Arc::new(p);
+    pools.push((threads, p.clone()));
+    Ok(p)
+}
+
+/// How often the calling thread looks for Ctrl-C while a job runs in a pool.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// Runs `f` on `pool` with the GIL released, while the calling thread watches for
+/// Ctrl-C: Python runs its signal handlers on the main thread only, and a job inside
+/// the pool never is that thread. When a handler raises (KeyboardInterrupt), `stop` is
+/// set for `f` to see between two steps; the exception comes back once `f` returned.
+fn interruptible<R: Send>(
+    py: Python<'_>,
+    pool: &ThreadPool,
+    f: impl FnOnce(&AtomicBool) -> R + Send,
+) -> (R, Option<PyErr>) {
+    let (out, raised) = py.detach(move || {
+        let stop = AtomicBool::new(false);
+        let mut raised = None;
+        let (tx, rx) = std::sync::mpsc::channel();
+        let out = pool.in_place_scope(|s| {
+            let stop = &stop;
+            s.spawn(move |_| {
+                let _ = tx.send(f(stop));
+            });
+            loop {
+                match rx.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return Some(r),
+                    // `f` panicked: the scope passes the panic on.
+                    Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => return None,
+                    Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                }
+                if raised.is_none()
+                    && let Err(e) = Python::attach(|py| py.check_signals())
+                {
+                    raised = Some(e);
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+        });
+        (out, raised)
+    });
+    (out.expect("the job sent its result"), raised)
+}
+
+/// The error an observer returns to stop a run from Python.
+fn stopped(out: &Path) -> ColonyError {
+    ColonyError::io(
+        out,
+        std::io::Error::new(std::io::ErrorKind::Interrupted, "stopped from Python"),
+    )
+}
+
+/// Thrown through `colony_bulk` (which has no cancel hook) to stop its runs on Ctrl-C;
+/// `resume_unwind` does not call the panic hook.
+struct Cancelled;
+
+/// Bulk measurements running: while any is, the panic that `std::thread::scope` raises
+/// after a thread was cancelled is not printed (the first panic, if real, still is).
+static CANCELLING: AtomicUsize = AtomicUsize::new(0);
+
+fn quiet_cancel_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let prev = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let msg = info.payload().downcast_ref::<&str>().copied();
+            if CANCELLING.load(Ordering::SeqCst) > 0 && msg == Some("a scoped thread panicked") {
+                return;
+            }
+            prev(info)
+        }));
+    });
 }
 
 /// A simulation: its config (for run lengths and outputs) and the engine.
@@ -202,6 +322,10 @@ struct Engine {
     /// Attached writers and measurements, in attachment order.
     ops: Vec<ops::Op>,
     next_op: u64,
+    /// The worker threads that run its steps.
+    pool: Arc<ThreadPool>,
+    /// The run directory and generation of a `run_dir` stopped from Python.
+    stopped_at: Option<(PathBuf, u64)>,
 }
 
 impl Drop for Engine {
@@ -228,13 +352,33 @@ fn with_measure(cfg: &Config, measure: &str) -> Result<Config, ColonyError> {
     Config::from_toml_str(&text)
 }
 
+/// The engine of a state, as `colony run` builds it (from a config or a restart frame).
+fn new_sim(
+    p: colony_core::Params,
+    st: colony_core::State,
+    cfg: &Config,
+) -> Result<Simulation, ColonyError> {
+    let mut sim = Simulation::with_kind(p, st, cfg.run.backend)?;
+    // The CLI's kernel choice (every kernel gives the same bits).
+    let isa = std::env::var("COLONY_ISA")
+        .ok()
+        .and_then(|v| Isa::from_name(&v))
+        .unwrap_or_else(Isa::detect);
+    sim.set_isa(isa);
+    Ok(sim)
+}
+
 impl Engine {
     fn take_id(&mut self) -> u64 {
         self.next_op += 1;
         self.next_op
     }
 
-    fn new(cfg: Config, state: Option<colony_core::State>) -> Result<Self, ColonyError> {
+    fn new(
+        cfg: Config,
+        state: Option<colony_core::State>,
+        pool: Arc<ThreadPool>,
+    ) -> Result<Self, ColonyError> {
         let p = cfg.params()?;
         cfg.total_steps()?;
         let st = match state {
@@ -244,13 +388,7 @@ impl Engine {
             }
             None => colony_core::init::initial_state(&cfg, &p)?,
         };
-        let mut sim = Simulation::with_kind(p, st, cfg.run.backend)?;
-        // The CLI's kernel choice (every kernel gives the same bits).
-        let isa = std::env::var("COLONY_ISA")
-            .ok()
-            .and_then(|v| Isa::from_name(&v))
-            .unwrap_or_else(Isa::detect);
-        sim.set_isa(isa);
+        let sim = new_sim(p, st, &cfg)?;
         Ok(Engine {
             cfg,
             sim,
@@ -258,21 +396,25 @@ impl Engine {
             views: views::Views::default(),
             ops: Vec::new(),
             next_op: 0,
+            pool,
+            stopped_at: None,
         })
     }
 }
 
-/// Observer of a run with outputs: Ctrl-C, the Python callback and the progress display,
-/// each taking the GIL only when due.
-struct PyObserver {
-    check_every: u64,
+/// Observer of a run with outputs: Ctrl-C (through `stop`), the Python callback and the
+/// progress display, each taking the GIL only when due.
+struct PyObserver<'a> {
+    stop: &'a AtomicBool,
     callback: Option<(Py<PyAny>, u64)>,
     progress: Option<Py<PyAny>>,
     err: Option<PyErr>,
+    /// Whether the run was stopped from Python (Ctrl-C or the callback's exception).
+    stopped: bool,
     out: PathBuf,
 }
 
-impl Observer for PyObserver {
+impl Observer for PyObserver<'_> {
     fn progress(&mut self, p: &Progress) {
         if let Some(f) = &self.progress {
             Python::attach(|py| {
@@ -283,53 +425,76 @@ impl Observer for PyObserver {
     }
 
     fn after_step(&mut self, sim: &Simulation) -> colony_core::Result<()> {
+        if self.stop.load(Ordering::Relaxed) {
+            self.stopped = true;
+            return Err(stopped(&self.out));
+        }
         let s = sim.state().step;
-        let cb_due = self
-            .callback
-            .as_ref()
-            .is_some_and(|(_, every)| s.is_multiple_of(*every));
-        if !(cb_due || s.is_multiple_of(self.check_every)) {
+        let Some((f, every)) = &self.callback else {
+            return Ok(());
+        };
+        if !s.is_multiple_of(*every) {
             return Ok(());
         }
         let r = Python::attach(|py| -> PyResult<()> {
-            py.check_signals()?;
-            if let (true, Some((f, _))) = (cb_due, &self.callback) {
-                let d = state_dict(py, sim.state())?;
-                d.set_item("forces", force_dict(py, sim)?)?;
-                f.call1(py, (d,))?;
-            }
+            let d = state_dict(py, sim.state())?;
+            d.set_item("forces", force_dict(py, sim)?)?;
+            f.call1(py, (d,))?;
             Ok(())
         });
         r.map_err(|e| {
             self.err = Some(e);
-            ColonyError::io(
-                &self.out,
-                std::io::Error::new(std::io::ErrorKind::Interrupted, "stopped from Python"),
-            )
+            self.stopped = true;
+            stopped(&self.out)
         })
     }
+}
+
+/// After a run into `out` was stopped from Python at a complete step: summary.json
+/// says so and how to continue. The directory's last frame stays the last periodic one,
+/// so that continuing from it gives the bits of an uninterrupted run (as a restart of a
+/// killed `colony run` does).
+fn finish_stopped(sim: &Simulation, out: &Path, why: &str) -> Result<(), ColonyError> {
+    let step = sim.state().step;
+    let path = out.join(run::SUMMARY);
+    let text = std::fs::read_to_string(&path).map_err(|e| ColonyError::io(&path, e))?;
+    let mut doc: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| ColonyError::Config(format!("{}: {e}", path.display())))?;
+    let last = doc["last_frame_step"].clone();
+    doc["status"] = "interrupted".into();
+    doc["message"] = format!(
+        "{why} at step {step}; the last frame is step {last}: sim.run(out=...) again on this directory, or `colony run --restart {}`, continues from it (the steps after it are redone, giving the bits of an uninterrupted run)",
+        out.display()
+    )
+    .into();
+    let json = serde_json::to_vec_pretty(&doc).unwrap_or_default();
+    run::write_atomic(&path, &json)
 }
 
 #[pymethods]
 impl Engine {
     /// A simulation from TOML text; `path` (when the text came from a file) prefixes
     /// errors as the CLI does.
+    /// `threads` worker threads (0: one per core).
     #[staticmethod]
-    #[pyo3(signature = (text, path=None))]
-    fn from_toml(text: &str, path: Option<PathBuf>) -> PyResult<Self> {
-        let cfg = match &path {
-            Some(p) => Config::from_file(p),
-            None => Config::from_toml_str(text),
+    #[pyo3(signature = (text, path=None, threads=0))]
+    fn from_toml(text: Option<&str>, path: Option<PathBuf>, threads: usize) -> PyResult<Self> {
+        let cfg = match (&path, text) {
+            (Some(p), _) => Config::from_file(p),
+            (None, Some(t)) => Config::from_toml_str(t),
+            (None, None) => return Err(PyValueError::new_err("give TOML text or a path")),
         }
         .map_err(to_py)?;
-        Engine::new(cfg, None).map_err(to_py)
+        Engine::new(cfg, None, pool(threads)?).map_err(to_py)
     }
 
     /// A simulation continuing `frame` of a trajectory; the config is `config` (TOML
     /// text), else the one stored in the trajectory.
     #[staticmethod]
-    #[pyo3(signature = (path, frame=-1, config=None))]
-    fn from_gsd(path: PathBuf, frame: i64, config: Option<&str>) -> PyResult<Self> {
+    #[pyo3(signature = (path, frame=-1, config=None, threads=0))]
+    fn from_gsd(path: PathBuf, frame: i64, config: Option<&str>, threads: usize) -> PyResult<Self> {
+        let pool = pool(threads)?;
+        readable(&path)?;
         let t = Trajectory::open(&path).map_err(to_py)?;
         let st = t.read(frame).map_err(to_py)?;
         let text = match config {
@@ -342,7 +507,13 @@ impl Engine {
             })?,
         };
         let cfg = Config::from_toml_str(&text).map_err(to_py)?;
-        Engine::new(cfg, Some(st)).map_err(to_py)
+        Engine::new(cfg, Some(st), pool).map_err(to_py)
+    }
+
+    /// The number of worker threads of its runs.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.pool.current_num_threads()
     }
 
     #[getter]
@@ -381,51 +552,70 @@ impl Engine {
         serde_json::to_string(self.sim.params()).unwrap_or_default()
     }
 
-    /// `n` steps without the GIL. Stops at the first error; the state is then the one
-    /// after the last complete step.
+    /// `n` steps without the GIL. Stops at the first error, or between two steps on
+    /// Ctrl-C (raising KeyboardInterrupt); the state is then the one after the last
+    /// complete step.
     fn advance(&mut self, py: Python<'_>, n: u64) -> PyResult<(u64, u64)> {
         self.views.release(py, &mut self.sim);
         self.generation += 1;
         let (sim, ops) = (&mut self.sim, &mut self.ops);
-        py.detach(|| {
-            pool().install(|| {
-                let (mut div, mut apo) = (0, 0);
+        let (res, raised) = interruptible(py, &self.pool, |stop| {
+            let (mut div, mut apo) = (0, 0);
+            if !ops.is_empty() {
+                ops::fire(ops, sim, true)?;
+            }
+            for _ in 0..n {
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
                 if !ops.is_empty() {
-                    ops::fire(ops, sim, true)?;
+                    let next = sim.state().step + 1;
+                    sim.set_want_virial(ops.iter().any(|o| o.wants_virial(next)));
                 }
-                for _ in 0..n {
-                    if !ops.is_empty() {
-                        let next = sim.state().step + 1;
-                        sim.set_want_virial(ops.iter().any(|o| o.wants_virial(next)));
-                    }
-                    let i = sim.step()?;
-                    div += i.divisions as u64;
-                    apo += i.apoptoses as u64;
-                    if !ops.is_empty() {
-                        ops::fire(ops, sim, false)?;
-                    }
+                let i = sim.step()?;
+                div += i.divisions as u64;
+                apo += i.apoptoses as u64;
+                if !ops.is_empty() {
+                    ops::fire(ops, sim, false)?;
                 }
-                Ok((div, apo))
-            })
-        })
-        .map_err(to_py)
+            }
+            Ok((div, apo))
+        });
+        let r = res.map_err(to_py)?;
+        match raised {
+            Some(e) => Err(e),
+            None => Ok(r),
+        }
     }
 
-    /// Attaches a GSD writer (frames every `every` steps, the first at the next run's
-    /// start when due); `mode` "x" refuses an existing file, "w" replaces it, "a"
-    /// appends. Returns the op's id.
-    fn attach_gsd(&mut self, path: PathBuf, every: u64, mode: &str) -> PyResult<u64> {
+    /// Attaches a GSD writer (frames at the steps `trigger` names, the first at the
+    /// next run's start when due); `mode` "x" refuses an existing file, "w" replaces it,
+    /// "a" appends. Returns the op's id.
+    fn attach_gsd(
+        &mut self,
+        path: PathBuf,
+        trigger: (String, u64, u64),
+        mode: &str,
+    ) -> PyResult<u64> {
+        let t = ops::Trigger::new(&trigger.0, trigger.1, trigger.2).map_err(to_py)?;
         let id = self.take_id();
         self.ops
-            .push(ops::Op::gsd(id, path, every, mode, &self.cfg).map_err(to_py)?);
+            .push(ops::Op::gsd(id, path, t, mode, &self.cfg).map_err(to_py)?);
         Ok(id)
     }
 
-    /// Attaches a time-series table (the columns of timeseries.csv) every `every` steps.
-    fn attach_table(&mut self, path: PathBuf, every: u64, mode: &str) -> PyResult<u64> {
+    /// Attaches a time-series table (the columns of timeseries.csv) at the steps
+    /// `trigger` names.
+    fn attach_table(
+        &mut self,
+        path: PathBuf,
+        trigger: (String, u64, u64),
+        mode: &str,
+    ) -> PyResult<u64> {
+        let t = ops::Trigger::new(&trigger.0, trigger.1, trigger.2).map_err(to_py)?;
         let id = self.take_id();
         self.ops
-            .push(ops::Op::table(id, path, every, mode).map_err(to_py)?);
+            .push(ops::Op::table(id, path, t, mode).map_err(to_py)?);
         Ok(id)
     }
 
@@ -594,8 +784,9 @@ impl Engine {
         let s = colony_measure::Sample::from_sim(&self.sim, needs);
         let w = s.virial.clone().unwrap_or_default();
         let mass = self.sim.params().mass;
+        let pool = &self.pool;
         let p = py.detach(|| {
-            pool().install(|| colony_measure::analysis::local_pressure(&s, &w, radius, mass))
+            pool.install(|| colony_measure::analysis::local_pressure(&s, &w, radius, mass))
         });
         Ok(PyArray1::from_vec(py, p))
     }
@@ -609,8 +800,10 @@ impl Engine {
 
     /// `colony_core::run::run` to `total` steps into `out`, as `colony run` does (same
     /// files, same frames, same bits), followed by the `[measure]` measurements when the
-    /// config has them. Returns the summary as JSON and the measurement files.
-    #[pyo3(signature = (out, total, every=None, check_every=100, callback=None, callback_every=0, progress=None, force=false, plots=true))]
+    /// config has them. Returns the summary as JSON and the measurement files. Ctrl-C
+    /// (or the callback's exception) stops it between two steps: the state is then the
+    /// trajectory's last frame and summary.json's status "interrupted".
+    #[pyo3(signature = (out, total, every=None, callback=None, callback_every=0, progress=None, force=false, plots=true))]
     #[allow(clippy::too_many_arguments)]
     fn run_dir(
         &mut self,
@@ -618,7 +811,6 @@ impl Engine {
         out: PathBuf,
         total: u64,
         every: Option<u64>,
-        check_every: u64,
         callback: Option<Py<PyAny>>,
         callback_every: u64,
         progress: Option<Py<PyAny>>,
@@ -630,13 +822,27 @@ impl Engine {
             cfg.output.trajectory_every = e;
         }
         let traj = out.join(run::TRAJECTORY);
+        // Stopped from Python into this directory, and unchanged since: continue from
+        // the directory's last frame, as a restart from it would.
+        if self
+            .stopped_at
+            .take()
+            .is_some_and(|(d, g)| d == out && g == self.generation)
+        {
+            let st = Trajectory::open(&traj)
+                .and_then(|t| t.read(-1))
+                .map_err(to_py)?;
+            self.views.release(py, &mut self.sim);
+            self.generation += 1;
+            self.sim = new_sim(self.sim.params().clone(), st, &self.cfg).map_err(to_py)?;
+        }
         // Continue in place when the directory's last frame is this state.
         let resume = traj.exists()
             && Trajectory::open(&traj)
                 .and_then(|t| t.step(t.n_frames().saturating_sub(1)))
                 .is_ok_and(|s| s == self.sim.state().step);
         if traj.exists() && !resume && !force {
-            return Err(PyOSError::new_err(format!(
+            return Err(PyFileExistsError::new_err(format!(
                 "{} already holds a run whose last frame is not step {}: give another directory, or force=True to replace it",
                 out.display(),
                 self.sim.state().step
@@ -653,22 +859,40 @@ impl Engine {
                 "run(out=...) writes its own run directory: detach the attached writers and measurements first (or run without out=)",
             ));
         }
+        // A folder one cannot write to fails here with the system's error (the writers
+        // would report it as a trajectory error).
+        let existed = traj.exists();
+        std::fs::create_dir_all(&out)
+            .and_then(|_| {
+                std::fs::OpenOptions::new()
+                    .write(true)
+                    .create(true)
+                    .truncate(false)
+                    .open(&traj)
+            })
+            .and_then(|_| match existed {
+                true => Ok(()),
+                false => std::fs::remove_file(&traj),
+            })
+            .map_err(|e| to_py(ColonyError::io(&traj, e)))?;
         self.views.release(py, &mut self.sim);
         self.generation += 1;
-        let threads = pool().current_num_threads();
-        let mut obs = PyObserver {
-            check_every: check_every.max(1),
-            callback: callback
-                .filter(|_| callback_every > 0)
-                .map(|f| (f, callback_every)),
-            progress,
-            err: None,
-            out: out.clone(),
-        };
+        let threads = self.pool.current_num_threads();
+        let callback = callback
+            .filter(|_| callback_every > 0)
+            .map(|f| (f, callback_every));
         let sim = &mut self.sim;
         let start = sim.state().step;
-        let res = py.detach(|| {
-            pool().install(|| -> Result<_, ColonyError> {
+        let (res, raised) = interruptible(py, &self.pool, |stop| {
+            let mut obs = PyObserver {
+                stop,
+                callback,
+                progress,
+                err: None,
+                stopped: false,
+                out: out.clone(),
+            };
+            let res = (|| -> Result<_, ColonyError> {
                 let mut measure = match cfg.measure {
                     Some(_) => Some(
                         colony_measure::MeasureObserver::new(&cfg, sim, start, total)
@@ -707,9 +931,24 @@ impl Engine {
                     }
                 }
                 Ok((s, files))
-            })
+            })();
+            if obs.stopped {
+                let why = if obs.err.is_some() {
+                    "stopped by the callback's exception"
+                } else {
+                    "interrupted (KeyboardInterrupt)"
+                };
+                if let Err(e) = finish_stopped(sim, &out, why) {
+                    log_warning(&format!("the interrupted run's summary: {e}"));
+                }
+            }
+            (res, obs.err, obs.stopped)
         });
-        if let Some(e) = obs.err {
+        let (res, cb_err, was_stopped) = res;
+        if was_stopped {
+            self.stopped_at = Some((out.clone(), self.generation));
+        }
+        if let Some(e) = raised.or(cb_err) {
             return Err(e);
         }
         let (s, files) = res.map_err(to_py)?;
@@ -808,19 +1047,24 @@ impl Engine {
 #[pyfunction]
 #[pyo3(signature = (path, frame=-1))]
 fn read_frame<'py>(py: Python<'py>, path: PathBuf, frame: i64) -> PyResult<Bound<'py, PyDict>> {
+    readable(&path)?;
     let st = gsd_io::read_state(&path, frame).map_err(to_py)?;
     state_dict(py, &st)
 }
 
 #[pyfunction]
 fn n_frames(path: PathBuf) -> PyResult<u64> {
+    readable(&path)?;
     Ok(Trajectory::open(&path).map_err(to_py)?.n_frames())
 }
 
 /// `colony analyze INPUT --out OUT` (with `--no-plots` unless `plots`): writes the
-/// analysis and returns the files written.
+/// analysis and returns the files written. Ctrl-C returns at once with KeyboardInterrupt
+/// and nothing is written: the analysis has no place to stop early, so it finishes on
+/// its worker thread and drops its results.
 #[pyfunction]
-#[pyo3(signature = (input, out=None, plots=false, start=None, stop=None, stride=1))]
+#[pyo3(signature = (input, out=None, plots=false, start=None, stop=None, stride=1, threads=0))]
+#[allow(clippy::too_many_arguments)]
 fn analyze(
     py: Python<'_>,
     input: PathBuf,
@@ -829,12 +1073,17 @@ fn analyze(
     start: Option<i64>,
     stop: Option<i64>,
     stride: usize,
+    threads: usize,
 ) -> PyResult<(PathBuf, Vec<PathBuf>)> {
     if stride == 0 {
         return Err(ConfigError::new_err("stride = 0: at least 1"));
     }
-    py.detach(|| {
-        pool().install(|| {
+    let pool = pool(threads)?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let (tx, rx) = std::sync::mpsc::channel();
+    let job_cancel = cancel.clone();
+    pool.spawn(move || {
+        let r = (|| -> PyResult<(PathBuf, Vec<PathBuf>)> {
             let (dir, _) = colony_measure::trajectory::locate(&input).map_err(measure_err)?;
             let out = match out {
                 Some(o) => o,
@@ -857,10 +1106,31 @@ fn analyze(
                 options: Some(o),
                 config: None,
             };
-            let (_, files) =
-                colony_measure::analyze_and_write(&input, &req, Some(&out)).map_err(measure_err)?;
+            let a = colony_measure::trajectory::analyze_trajectory(&input, &req)
+                .map_err(measure_err)?;
+            if job_cancel.load(Ordering::SeqCst) {
+                return Ok((out, Vec::new()));
+            }
+            let files = colony_measure::output::write_analysis(&a, &out, serde_json::json!({}))
+                .map_err(measure_err)?;
             Ok((out, files))
-        })
+        })();
+        let _ = tx.send(r);
+    });
+    py.detach(move || {
+        loop {
+            match rx.recv_timeout(SIGNAL_POLL) {
+                Ok(r) => return r,
+                Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(PyRuntimeError::new_err("the analysis panicked"));
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            }
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                cancel.store(true, Ordering::SeqCst);
+                return Err(e);
+            }
+        }
     })
 }
 
@@ -973,9 +1243,29 @@ fn bulk_measure(
     }
     let threads = threads.max(1);
     let t0 = std::time::Instant::now();
-    let points = py.detach(|| {
-        colony_bulk::measure_points(&input.config, &specs, &input.options, threads, &|_| {})
+    // Ctrl-C: the progress callback of each run (once per block) unwinds it.
+    quiet_cancel_panics();
+    let (points, raised) = interruptible(py, &*pool(1)?, |stop| {
+        let cancel = |_: &colony_bulk::runner::ProgressEvent| {
+            if stop.load(Ordering::Relaxed) {
+                std::panic::resume_unwind(Box::new(Cancelled));
+            }
+        };
+        CANCELLING.fetch_add(1, Ordering::SeqCst);
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            colony_bulk::measure_points(&input.config, &specs, &input.options, threads, &cancel)
+        }));
+        CANCELLING.fetch_sub(1, Ordering::SeqCst);
+        match r {
+            Ok(p) => Some(p),
+            Err(_) if stop.load(Ordering::Relaxed) => None,
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
     });
+    if let Some(e) = raised {
+        return Err(e);
+    }
+    let points = points.expect("only a stopped measurement has no points");
     let tmp;
     let out = match out {
         Some(o) => o,

@@ -11,12 +11,12 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub enum Kind {
-    /// Frames every `every` steps; the config is stored with the first frame.
+    /// Frames at its trigger's steps; the config is stored with the first frame.
     Gsd {
         w: Box<TrajectoryWriter>,
         config: Option<String>,
     },
-    /// timeseries.csv rows every `every` steps.
+    /// timeseries.csv rows at its trigger's steps.
     Table {
         w: std::io::BufWriter<std::fs::File>,
     },
@@ -27,9 +27,59 @@ pub enum Kind {
     },
 }
 
+/// When an op runs: HOOMD's triggers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Trigger {
+    /// Steps `phase + k·period`, k ≥ 0.
+    Periodic { period: u64, phase: u64 },
+    /// Every step after this one.
+    After(u64),
+    /// Every step before this one.
+    Before(u64),
+    /// This step only.
+    On(u64),
+}
+
+impl Trigger {
+    /// From the Python triggers' (kind, a, b): ("periodic", period, phase), ("after",
+    /// step, 0), ("before", step, 0), ("on", step, 0).
+    pub fn new(kind: &str, a: u64, b: u64) -> Result<Trigger, ColonyError> {
+        Ok(match kind {
+            "periodic" if a == 0 => {
+                return Err(ColonyError::Config(
+                    "trigger period = 0: a period of at least 1 step".into(),
+                ));
+            }
+            "periodic" => Trigger::Periodic {
+                period: a,
+                phase: b,
+            },
+            "after" => Trigger::After(a),
+            "before" => Trigger::Before(a),
+            "on" => Trigger::On(a),
+            k => {
+                return Err(ColonyError::Config(format!(
+                    "trigger kind {k:?}: one of periodic, after, before, on"
+                )));
+            }
+        })
+    }
+
+    pub fn fires(&self, step: u64) -> bool {
+        match *self {
+            Trigger::Periodic { period, phase } => {
+                step >= phase && (step - phase).is_multiple_of(period)
+            }
+            Trigger::After(t) => step > t,
+            Trigger::Before(t) => step < t,
+            Trigger::On(t) => step == t,
+        }
+    }
+}
+
 pub struct Op {
     pub id: u64,
-    pub every: u64,
+    pub trigger: Trigger,
     pub path: PathBuf,
     pub kind: Kind,
     /// Whether the op has had its chance at the step it was attached at.
@@ -37,39 +87,41 @@ pub struct Op {
 }
 
 /// How a writer treats an existing file: "x" refuse, "w" replace, "a" append (GSD).
+/// Also opens the file for writing (creating it, keeping what it holds), so that a
+/// folder one cannot write to fails here with the system's error.
 fn check_mode(path: &Path, mode: &str) -> Result<(), ColonyError> {
     match mode {
-        "x" if path.exists() => Err(ColonyError::Config(format!(
-            "{} exists: give another file, or mode=\"w\" to replace it (\"a\" appends)",
-            path.display()
-        ))),
-        "x" | "w" | "a" => Ok(()),
+        "x" if path.exists() => Err(ColonyError::io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "the file exists: give another file, or mode=\"w\" to replace it (\"a\" appends)",
+            ),
+        )),
+        "x" | "w" | "a" => std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .map(drop)
+            .map_err(|e| ColonyError::io(path, e)),
         m => Err(ColonyError::Config(format!(
             "mode = {m:?}: one of \"x\" (new file only), \"w\" (replace), \"a\" (append)"
         ))),
     }
 }
 
-fn check_every(every: u64) -> Result<(), ColonyError> {
-    if every == 0 {
-        return Err(ColonyError::Config(
-            "trigger = 0: a period of at least 1 step".into(),
-        ));
-    }
-    Ok(())
-}
-
 impl Op {
     pub fn gsd(
         id: u64,
         path: PathBuf,
-        every: u64,
+        trigger: Trigger,
         mode: &str,
         cfg: &Config,
     ) -> Result<Op, ColonyError> {
-        check_every(every)?;
+        let existed = path.exists();
         check_mode(&path, mode)?;
-        let append = mode == "a" && path.exists();
+        let append = mode == "a" && existed;
         let w = if append {
             TrajectoryWriter::append(&path)?
         } else {
@@ -78,7 +130,7 @@ impl Op {
         let config = (w.frames() == 0).then(|| cfg.to_toml_string());
         Ok(Op {
             id,
-            every,
+            trigger,
             path,
             kind: Kind::Gsd {
                 w: Box::new(w),
@@ -88,10 +140,10 @@ impl Op {
         })
     }
 
-    pub fn table(id: u64, path: PathBuf, every: u64, mode: &str) -> Result<Op, ColonyError> {
-        check_every(every)?;
+    pub fn table(id: u64, path: PathBuf, trigger: Trigger, mode: &str) -> Result<Op, ColonyError> {
+        let existed = path.exists();
         check_mode(&path, mode)?;
-        let append = mode == "a" && path.exists();
+        let append = mode == "a" && existed;
         let f = std::fs::OpenOptions::new()
             .create(true)
             .append(append)
@@ -105,7 +157,7 @@ impl Op {
         }
         Ok(Op {
             id,
-            every,
+            trigger,
             path,
             kind: Kind::Table { w },
             started: false,
@@ -131,7 +183,10 @@ impl Op {
             .map_err(|e| ColonyError::Config(e.to_string()))?;
         Ok(Op {
             id,
-            every: 1,
+            trigger: Trigger::Periodic {
+                period: 1,
+                phase: 0,
+            },
             path: out,
             kind: Kind::Measure {
                 obs: Some(Box::new(obs)),
@@ -144,14 +199,14 @@ impl Op {
     fn due(&self, step: u64) -> bool {
         match &self.kind {
             Kind::Measure { obs, stop } => obs.is_some() && step <= *stop,
-            _ => step.is_multiple_of(self.every),
+            _ => self.trigger.fires(step),
         }
     }
 
     /// Whether the step to `next` must compute the virial for this op.
     pub fn wants_virial(&self, next: u64) -> bool {
         match &self.kind {
-            Kind::Table { .. } => next.is_multiple_of(self.every),
+            Kind::Table { .. } => self.trigger.fires(next),
             Kind::Measure { obs: Some(o), stop } => next <= *stop && o.wants_virial(next),
             _ => false,
         }

@@ -116,16 +116,19 @@ def test_interrupted_run_dir_resumes_to_the_cli_bits(cli_run, tmp_path):
         if snap.step == 250:
             raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt) as e:
         sim.run(out=d, callback=stop, callback_every=50)
     assert sim.step == 250
     summary = json.loads((d / "summary.json").read_text())
-    assert summary["status"] == "failed" and summary["last_frame_step"] == 200
-    # Continue from the last frame on disk, in place: the run ends as the CLI's did.
+    assert summary["status"] == "interrupted" and summary["last_frame_step"] == 200
+    assert "step 250" in summary["message"] and e.value.summary == summary
+    # The directory restarts from its last frame (colony run --restart DIR) ...
     again = colony.Simulation.from_gsd(d / "trajectory.gsd")
     assert again.step == 200
-    again.run(out=d)
-    assert again.step == 400
+    # ... and so does the interrupted simulation when run into it again: the steps after
+    # the last frame are redone, and the run ends as the CLI's did.
+    sim.run(out=d)
+    assert sim.step == 400
     a = colony.read_frame(cli_run / "trajectory.gsd", -1)
     b = colony.read_frame(d / "trajectory.gsd", -1)
     for k in ARRAYS:

@@ -45,3 +45,48 @@ def test_gsd_frame(tmp_path):
     assert g.particles.N == snap.N
     assert np.allclose(g.particles.position[:, :2], snap.position, atol=1e-5)
     assert np.array_equal(g.particles.body, snap.cell_index.astype(np.int32))
+
+
+def test_gsd_frames_have_lz_zero_and_freud_reads_them_without_warning(tmp_path):
+    freud = pytest.importorskip("freud", reason="freud-analysis is not installed")
+    gsd_hoomd = pytest.importorskip("gsd.hoomd", reason="the gsd package is not installed")
+    import warnings
+
+    sim = bulk()
+    sim.operations += colony.write.GSD(trigger=5, filename=tmp_path / "t.gsd")
+    sim.run(5)
+    sim.operations.clear()
+    with gsd_hoomd.open(tmp_path / "t.gsd") as t:
+        f = t[-1]
+    assert f.configuration.dimensions == 2 and f.configuration.box[2] == 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        box = freud.box.Box.from_box(f.configuration.box)
+        rdf = freud.density.RDF(bins=20, r_max=3.0).compute(system=f)
+    assert box.is2D and np.isclose(box.Lx, 12.0)
+    assert np.isfinite(rdf.rdf).all()
+
+
+def test_freud_cells_and_snapshot_as_system():
+    freud = pytest.importorskip("freud", reason="freud-analysis is not installed")
+    sim = bulk()
+    sim.run(20)
+    snap = sim.snapshot()
+    # A particle g(r) is dominated by the two particles of each cell; a cell g(r)
+    # peaks at the spacing of cells, farther out.
+    r_max = 4.0
+    part = freud.density.RDF(bins=80, r_max=r_max).compute(system=snap)  # the snapshot itself
+    box, pts = snap.to_freud()
+    same = freud.density.RDF(bins=80, r_max=r_max).compute(system=(box, pts))
+    assert np.array_equal(part.rdf, same.rdf)
+    cbox, cpts = snap.to_freud(cells=True)
+    assert cpts.shape == (sim.cells, 3) and np.isclose(cbox.Lx, 12.0)
+    cell = freud.density.RDF(bins=80, r_max=r_max).compute(system=(cbox, cpts))
+    peak_p = part.bin_centers[np.argmax(part.rdf)]
+    peak_c = cell.bin_centers[np.argmax(cell.rdf)]
+    assert peak_c > 1.5 * peak_p, (peak_p, peak_c)
+    # Cell centres are the midpoints of their particles (nearest image).
+    a = snap.position[snap.cells_a]
+    d = snap.cell_position - a
+    d -= 12.0 * np.round(d / 12.0)
+    assert np.all(np.hypot(d[:, 0], d[:, 1]) < 1.0)

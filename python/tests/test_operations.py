@@ -85,7 +85,7 @@ def test_attached_writers_and_measure_give_the_cli_bits(cli_run, tmp_path):
 def test_operations_check_their_inputs(tmp_path):
     sim = colony.Simulation.from_toml(STRIP)
     (tmp_path / "exists.gsd").write_bytes(b"")
-    with pytest.raises(colony.ConfigError, match="exists"):
+    with pytest.raises(FileExistsError, match="exists"):
         sim.operations.append(colony.write.GSD(tmp_path / "exists.gsd", trigger=10))
     with pytest.raises(ValueError, match="trigger"):
         colony.write.Table(tmp_path / "x.csv", trigger=0)
