@@ -14,6 +14,9 @@ pub enum ColonyError {
     },
     #[error("simulation blew up at step {step}: {reason}")]
     BlowUp { step: u64, reason: String },
+    /// Another process writes the directory (see [`crate::lock`]).
+    #[error("{0}")]
+    Busy(String),
     #[error("geometry: {0}")]
     Geometry(String),
     #[error("trajectory {path}: {reason}")]

@@ -38,6 +38,7 @@ pub mod geometry;
 pub mod gsd_io;
 pub mod init;
 mod integrator;
+pub mod lock;
 pub(crate) mod neighbor;
 pub mod observe;
 pub mod rng;

@@ -1,6 +1,9 @@
-//! Neighbour search: a sorted cell list (works for any extent, so it follows an open
-//! colony as it grows) feeding a half Verlet list with a skin. Each build also sorts the
-//! particle storage by cell, which keeps neighbours close in memory.
+//! Neighbour search: a sorted cell list (only occupied cells are stored, found by binary
+//! search, so it follows an open colony as it grows) feeding a half Verlet list with a
+//! skin. Each build also sorts the particle storage by cell, which keeps neighbours close
+//! in memory. Memory and time do not grow with the extent: along an open axis only
+//! occupied rows get a stripe (a particle far from the others costs one stripe, not one
+//! per row in between), and positions beyond [`MAX_OPEN_COORD`] are refused.
 //!
 //! Pairs are grouped into stripes (rows of cells along the longer axis). A pair of
 //! stripe s only touches particles of rows s and s+1, so all even stripes can add their
@@ -37,6 +40,33 @@ pub struct NeighborList {
 }
 
 type Key = (i64, i64);
+
+/// Largest |coordinate| along an open axis, in σ: beyond it an f64 position resolves
+/// less than about 1e-8σ, far below what one step moves, and no colony gets near it.
+pub const MAX_OPEN_COORD: f64 = 1e8;
+
+/// Refuses finite positions beyond [`MAX_OPEN_COORD`] along open axes, naming the
+/// particle (non-finite ones are the integrator's blow-up check's).
+pub(crate) fn check_extent(state: &State) -> Result<()> {
+    let bx = state.sim_box;
+    let far = |r: &[f64; 2]| (0..2).any(|k| bx.l[k].is_none() && r[k].abs() > MAX_OPEN_COORD);
+    let Some(i) = state.particles.pos.par_iter().position_first(far) else {
+        return Ok(());
+    };
+    let r = state.particles.pos[i];
+    Err(ColonyError::Geometry(format!(
+        "particle {} (cell {}) is at ({:e}, {:e}): farther than {MAX_OPEN_COORD:e}σ from the origin along an open axis, where positions lose the resolution of a step",
+        state.particles.id[i],
+        state
+            .cells
+            .id
+            .get(state.particles.cell[i] as usize)
+            .copied()
+            .unwrap_or(u64::MAX),
+        r[0],
+        r[1]
+    )))
+}
 
 /// Below this many listed pairs the stripes run on the calling thread: a small colony's
 /// step is shorter than the cost of waking the other threads. The order (one parity,
@@ -280,6 +310,7 @@ impl NeighborList {
     pub fn build(&mut self, state: &mut State, r_cut: f64, skin: f64) -> Result<()> {
         let r_list = r_cut + skin;
         self.r_list = r_list;
+        check_extent(state)?;
         let bx = state.sim_box;
         for p in state.particles.pos.iter_mut() {
             *p = bx.wrap(*p);
@@ -312,9 +343,10 @@ impl NeighborList {
             }
         }
         // Stripes run along the axis with more cells; a periodic one needs an even count.
-        let count = |k: usize| -> i64 {
+        // (In f64: an open extent can exceed i64.)
+        let count = |k: usize| -> f64 {
             match geo[k].2 {
-                Some(nc) => nc,
+                Some(nc) => nc as f64,
                 None => {
                     let hi = state
                         .particles
@@ -322,7 +354,7 @@ impl NeighborList {
                         .iter()
                         .map(|p| p[k])
                         .fold(f64::NEG_INFINITY, f64::max);
-                    ((hi - geo[k].0) / geo[k].1).floor() as i64 + 1
+                    ((hi - geo[k].0) / geo[k].1).floor() + 1.0
                 }
             }
         };
@@ -377,14 +409,37 @@ impl NeighborList {
         let cells = &state.cells;
         let cell_of = &state.particles.cell;
         let r2 = r_list * r_list;
-        let (row0, n_rows) = match geo[major].2 {
-            Some(nc) => (0, nc as usize),
+        // Stripe of each occupied row. Along a periodic axis, the row itself. Along an
+        // open one, occupied rows are numbered in order, a gap of empty rows counting as
+        // one or two so that each stripe keeps its row's parity: adjacent rows stay
+        // adjacent, stripes of one parity still share no particle, and the order of the
+        // sums (one parity, then the other) is that of a list with every row.
+        let mut occupied: Vec<(i64, u32)> = Vec::new();
+        let (n_rows, span) = match geo[major].2 {
+            Some(nc) => (nc as usize, nc),
             None => {
-                let r0 = runs.first().map_or(0, |r| r.0.0);
-                (
-                    r0,
-                    runs.last().map_or(0, |r| r.0.0 - r0 + 1).max(1) as usize,
-                )
+                for r in &runs {
+                    let y = r.0.0;
+                    match occupied.last() {
+                        Some(&(py, _)) if py == y => {}
+                        Some(&(py, pc)) => {
+                            let gap = if (y - py) % 2 == 1 { 1 } else { 2 };
+                            occupied.push((y, pc + gap));
+                        }
+                        None => occupied.push((y, 0)),
+                    }
+                }
+                let span = match (runs.first(), runs.last()) {
+                    (Some(a), Some(b)) => b.0.0.saturating_sub(a.0.0).saturating_add(1),
+                    _ => 1,
+                };
+                (occupied.last().map_or(0, |r| r.1 as usize + 1).max(1), span)
+            }
+        };
+        let row_of = |y: i64| -> u32 {
+            match geo[major].2 {
+                Some(_) => y as u32,
+                None => occupied[occupied.partition_point(|r| r.0 < y)].1,
             }
         };
         let chunks: Vec<(Vec<[u32; 2]>, Vec<u32>)> = runs
@@ -402,6 +457,7 @@ impl NeighborList {
                 }
                 let mut js = Vec::new();
                 let mut stripes = Vec::new();
+                let row = row_of(cy);
                 for i in s..e {
                     let iu = i as usize;
                     let c = cell_of[iu] as usize;
@@ -411,11 +467,7 @@ impl NeighborList {
                         cells.a[c]
                     };
                     for &(cs, ce, wrap) in &cand {
-                        let stripe = if wrap {
-                            n_rows as u32 - 1
-                        } else {
-                            (cy - row0) as u32
-                        };
+                        let stripe = if wrap { n_rows as u32 - 1 } else { row };
                         for j in cs.max(i + 1)..ce {
                             if j == partner {
                                 continue;
@@ -446,13 +498,14 @@ impl NeighborList {
                 self.stripes[x as usize].push(*p);
             }
         }
-        self.row = keys.iter().map(|k| (k.0 - row0) as u32).collect();
+        self.row = keys.iter().map(|k| row_of(k.0)).collect();
         self.pair_e.iter_mut().for_each(Vec::clear);
         self.align_pair_e();
         self.dirty.clear();
         self.dirty.resize(n, false);
         self.wraps = geo[major].2.is_some();
-        if n_rows < 4 {
+        // (Counted over every row, empty ones too, as before rows were compacted.)
+        if span < 4 {
             self.independent = false;
         }
         self.ref_pos.clear();

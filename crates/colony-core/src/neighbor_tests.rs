@@ -34,7 +34,12 @@ fn random_state(bx: SimBox, n_cells: usize, extent: [f64; 2], seed: u64) -> Stat
 }
 
 fn check_complete(bx: SimBox, extent: [f64; 2]) {
-    let mut st = random_state(bx, 700, extent, 5);
+    check_state(random_state(bx, 700, extent, 5));
+}
+
+/// Every pair listed once, and stripes of one parity share no particle.
+fn check_state(mut st: State) -> NeighborList {
+    let bx = st.sim_box;
     let mut nl = NeighborList::default();
     nl.build(&mut st, 2.8, 0.3).unwrap();
     let mut listed = HashSet::new();
@@ -68,6 +73,73 @@ fn check_complete(bx: SimBox, extent: [f64; 2]) {
     }
     assert_eq!(want, listed.len());
     st.check_consistency().unwrap();
+    if nl.independent() {
+        for parity in 0..2 {
+            let mut seen = std::collections::HashMap::new();
+            for (s, stripe) in nl.stripes.iter().enumerate().skip(parity).step_by(2) {
+                for &p in stripe.iter().flatten() {
+                    let other = *seen.entry(p).or_insert(s);
+                    assert_eq!(other, s, "particle {p} in stripes {other} and {s}");
+                }
+            }
+        }
+    }
+    nl
+}
+
+#[test]
+fn far_particles_cost_no_stripes() {
+    // Three clusters far apart along x and y: empty rows in between get no stripe, gaps
+    // of odd and even row counts alike.
+    let mut st = random_state(SimBox::open(), 400, [30.0, 30.0], 9);
+    for (k, shift) in [[1e6, 0.0], [0.0, -1e6 + 3.7], [0.0, 31.0 * 3.1]]
+        .into_iter()
+        .enumerate()
+    {
+        let far = random_state(SimBox::open(), 100, [20.0, 20.0], 11 + k as u64);
+        for c in 0..far.cells.len() {
+            let (a, b) = (far.cells.a[c] as usize, far.cells.b[c] as usize);
+            let at = |i: usize| {
+                [
+                    far.particles.pos[i][0] + shift[0],
+                    far.particles.pos[i][1] + shift[1],
+                ]
+            };
+            st.add_cell(NewCell {
+                pos_a: at(a),
+                pos_b: at(b),
+                vel_a: [0.0; 2],
+                vel_b: [0.0; 2],
+                theta: 0.0,
+                parent: NO_PARENT,
+                generation: 0,
+            })
+            .unwrap();
+        }
+    }
+    let nl = check_state(st);
+    // About 10 + 3·7 occupied rows of 3.1σ (and one or two per gap), not 1e6/3.1.
+    assert!(nl.stripes.len() < 100, "{} stripes", nl.stripes.len());
+    assert!(nl.independent());
+}
+
+#[test]
+fn positions_beyond_the_limit_are_refused() {
+    let mut st = random_state(SimBox::strip(15.0), 50, [20.0, 15.0], 3);
+    st.particles.pos[7][0] = 1e9;
+    let e = NeighborList::default()
+        .build(&mut st, 2.8, 0.3)
+        .unwrap_err()
+        .to_string();
+    let named = format!("particle {} ", st.particles.id[7]);
+    assert!(
+        e.contains(&named) && e.contains("(1e9,") && e.contains("1e8σ"),
+        "{e}"
+    );
+    // Along the periodic axis a large coordinate is only wrapped.
+    let mut st = random_state(SimBox::strip(15.0), 50, [20.0, 15.0], 3);
+    st.particles.pos[7][1] = 1e9;
+    NeighborList::default().build(&mut st, 2.8, 0.3).unwrap();
 }
 
 #[test]

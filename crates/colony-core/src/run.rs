@@ -142,7 +142,8 @@ pub fn run(
     threads: usize,
     obs: &mut dyn Observer,
 ) -> Result<RunSummary> {
-    std::fs::create_dir_all(out).map_err(|e| ColonyError::io(out, e))?;
+    // One writer per run directory (re-entrant: the command line locked it already).
+    let _lock = crate::lock::lock_dir(out)?;
     let cfg_text = cfg.to_toml_string();
     let traj_path = out.join(TRAJECTORY);
     let ts_path = out.join(TIMESERIES);
@@ -173,6 +174,7 @@ pub fn run(
     // frame written may already be far from equilibrium.
     let mut last_good = if resume { Some(start_step) } else { None };
     let t_max = frame_temperature_bound(&p);
+    let mut health = Health::default();
     let t0 = Instant::now();
     let mut particle_steps = 0.0;
     let mut last_progress = Instant::now();
@@ -227,6 +229,7 @@ pub fn run(
             let last = s == total_steps;
             if s.is_multiple_of(every_ts) || last {
                 write_row(&mut ts, &ts_path, sim)?;
+                health.look(sim.state(), p.mass, t_max, last)?;
             }
             let extinct = sim.state().cells.is_empty();
             let too_many = sim.state().cells.len() > max_cells;
@@ -238,6 +241,7 @@ pub fn run(
                 if frame_is_sane(sim.state(), p.mass, t_max) {
                     last_good = last_frame;
                 }
+                health.look(sim.state(), p.mass, t_max, last)?;
                 sim.invalidate_forces();
                 sim.prepare()?;
             }
@@ -349,6 +353,54 @@ fn frame_temperature_bound(p: &crate::config::Params) -> f64 {
     (100.0 * p.kbt)
         .max(10.0 * p.epsilon)
         .max(10.0 * p.v0 * p.v0 * p.mass)
+}
+
+/// Consecutive failed looks after which a run has blown up, and the fewest steps they span.
+pub const UNHEALTHY_LOOKS: u32 = 5;
+pub const UNHEALTHY_STEPS: u64 = 1000;
+/// At the end of a run, this many failed looks in a row suffice.
+pub const UNHEALTHY_LOOKS_AT_END: u32 = 3;
+
+/// The run's own health check (finite positions, k_BT within [`frame_temperature_bound`])
+/// at every time-series row and frame: a run that keeps failing it has blown up, even if
+/// no step moved a particle by more than the skin.
+#[derive(Default)]
+struct Health {
+    /// Failed looks in a row, the step of the first and the temperature of the last.
+    failed: u32,
+    since: u64,
+    last_t: f64,
+    /// The step of the last look (rows and frames can fall on one step: counted once).
+    at: Option<u64>,
+}
+
+impl Health {
+    fn look(&mut self, st: &crate::state::State, mass: f64, t_max: f64, end: bool) -> Result<()> {
+        if self.at == Some(st.step) {
+            return Ok(());
+        }
+        self.at = Some(st.step);
+        if frame_is_sane(st, mass, t_max) {
+            self.failed = 0;
+            return Ok(());
+        }
+        if self.failed == 0 {
+            self.since = st.step;
+        }
+        self.failed += 1;
+        self.last_t = observe::kinetic_temperature(st, mass);
+        let sustained = self.failed >= UNHEALTHY_LOOKS && st.step - self.since >= UNHEALTHY_STEPS;
+        if sustained || (end && self.failed >= UNHEALTHY_LOOKS_AT_END) {
+            return Err(ColonyError::BlowUp {
+                step: st.step,
+                reason: format!(
+                    "the state has failed the run's health check (finite, k_BT within {t_max:.3}) at every look since step {} ({} looks; k_BT = {:.4e} now)",
+                    self.since, self.failed, self.last_t
+                ),
+            });
+        }
+        Ok(())
+    }
 }
 
 fn frame_is_sane(st: &crate::state::State, mass: f64, t_max: f64) -> bool {
