@@ -11,6 +11,7 @@ use crate::data::{Est, Run};
 use crate::error::{PaperError, Result};
 use crate::figure::{Eval, Figure, Group, Pt, Scale};
 use crate::fit;
+use crate::late;
 use crate::verdict::Target;
 use colony_core::Preset;
 use colony_plot::{
@@ -24,6 +25,9 @@ const WHY_FIG1E: &str = "calibrated on this figure's own numbers (T2: the strip'
 /// Steps per t·k_a with the defaults (Δt = 1e-3 τ, k_a = 0.01/τ).
 const STEPS_PER_TKA: f64 = 1e5;
 
+/// The figures with a `paper` scale: the 2D colonies at the paper's sizes.
+pub const PAPER_SCALE: &[&str] = &["1ab", "1cd", "2a", "6"];
+
 pub(crate) struct StripSize {
     pub ly: f64,
     pub width: f64,
@@ -34,6 +38,8 @@ pub(crate) struct StripSize {
 }
 
 pub(crate) fn strip_size(s: Scale) -> StripSize {
+    // The strips of Fig. 6 keep their quick size at paper scale: it is the colonies that
+    // were too small.
     match s {
         Scale::Test => StripSize {
             ly: 10.0,
@@ -43,7 +49,7 @@ pub(crate) fn strip_size(s: Scale) -> StripSize {
             traj: 2000,
             every: 50,
         },
-        Scale::Quick => StripSize {
+        Scale::Quick | Scale::Paper => StripSize {
             ly: 15.0,
             width: 40.0,
             dur: 3.0,
@@ -154,6 +160,16 @@ fn colony_size(s: Scale) -> ColonySize {
             traj: 200000,
             mean_cells: 400.0,
         },
+        // The paper's Fig. 1a (t·k_a = 25; Fig. 1c's snapshots stop at 23), with a frame per
+        // t·k_a for the snapshots and the late window.
+        Scale::Paper => ColonySize {
+            init: "kind = \"single\"",
+            dur: 25.0,
+            window: [18.0, 25.0],
+            fit: [10.0, 25.0],
+            traj: 100000,
+            mean_cells: 1500.0,
+        },
         Scale::Full => ColonySize {
             init: "kind = \"single\"",
             dur: 25.0,
@@ -195,6 +211,9 @@ fit_window = [{f0}, {f1}]
         maxc = match s {
             Scale::Test => 500,
             Scale::Quick => 4000,
+            // What 3 hours on 2 cores allow for the colonies that grow fastest (G* = 24,
+            // the motile one): they stop there, the others reach t·k_a = 25.
+            Scale::Paper => 5000,
             Scale::Full => 10000,
         },
         init = z.init,
@@ -225,7 +244,7 @@ fn bulk_group(name: &str, s: Scale, points: Vec<Pt>, p_h_only: bool) -> Group {
             "--relax-max 0.3 --measure 0.16 --baro-relax 0.05 --baro-measure 0.16 --offsets -0.3,0.3",
             1.5e7,
         ),
-        Scale::Quick => (
+        Scale::Quick | Scale::Paper => (
             20.0,
             "--relax-max 3 --measure 1 --baro-relax 0.3 --baro-measure 1 --offsets -0.5,0,0.5,1",
             4.5e8,
@@ -317,6 +336,28 @@ impl BulkNums {
     }
 }
 
+/// λ of the figure's bulk run at point `p`, where it has one that measured κ.
+fn lambda_at(e: &Eval, p: &str) -> Option<f64> {
+    let g = e.group("bulk").ok()?;
+    if !g.points.iter().any(|q| q.name == p) {
+        return None;
+    }
+    let b = bulk_nums(&e.run("bulk", p).ok()?).ok()?;
+    b.params().map(|x| x.lambda())
+}
+
+/// The growth fits of a colony point over its late window (r0 ≥ 3λ, λ from the figure's
+/// bulk run at that point) or, without λ, over the run's fit window; the window goes into
+/// figure.json and a line with every fit into the notes.
+fn late_fits(e: &mut Eval, group: &str, p: &str) -> Result<late::GrowthFits> {
+    let run = e.run(group, p)?;
+    let lambda = lambda_at(e, p);
+    let f = late::growth_fits(&run, lambda, colony_size(e.scale).fit)?;
+    e.note(late::describe(&f));
+    e.fit_windows.push(f.window.clone());
+    Ok(f)
+}
+
 fn mean_in(t: &[f64], v: &[f64], w: [f64; 2]) -> Option<f64> {
     let s: Vec<f64> = t
         .iter()
@@ -376,7 +417,7 @@ fn vp(p: &Pt) -> f64 {
 fn fig3_groups(s: Scale) -> Vec<Group> {
     let g: &[f64] = match s {
         Scale::Test => &[16.4, 22.0],
-        Scale::Quick => &[14.0, 16.4, 22.0],
+        Scale::Quick | Scale::Paper => &[14.0, 16.4, 22.0],
         Scale::Full => &[12.0, 14.0, 16.4, 19.0, 22.0],
     };
     let p: Vec<(f64, f64, f64)> = g.iter().map(|&g| (g, 2.0, 0.0)).collect();
@@ -641,10 +682,10 @@ fn fig1ab_eval(e: &mut Eval) -> Result<()> {
         bp.map(|x| x.1),
         Target::Below(0.0),
     );
-    let sp = crate::data::est_at(&ph, &["speed", "value"]);
+    let sp = late_fits(e, "colony", &p)?.speed;
     e.claim(
         "keeps_growing",
-        "dr0/dt [σ·k_a]",
+        "dr0/dt over the window [σ·k_a]",
         sp.map(|x| x.0),
         sp.map(|x| x.1),
         Target::Above(0.0),
@@ -687,6 +728,14 @@ fn fig2a_groups(s: Scale) -> Vec<Group> {
             (20.0, 2.0, 0.0),
             (15.0, 2.0, 42.1),
         ],
+        // Fig. 6's G* = 24 is run at this scale anyway (a shared run).
+        Scale::Paper => &[
+            (12.0, 2.0, 0.0),
+            (16.4, 2.0, 0.0),
+            (20.0, 2.0, 0.0),
+            (24.0, 2.0, 0.0),
+            (15.0, 2.0, 42.1),
+        ],
         Scale::Full => &[
             (10.0, 1.0, 0.0),
             (12.0, 2.0, 0.0),
@@ -698,7 +747,12 @@ fn fig2a_groups(s: Scale) -> Vec<Group> {
             (16.0, 1.0, 40.0),
         ],
     };
-    vec![colony_group("colonies", s, pts(p))]
+    let mut g = vec![colony_group("colonies", s, pts(p))];
+    if s == Scale::Paper {
+        // λ for the late window.
+        g.push(bulk_group("bulk", s, pts(p), false));
+    }
+    g
 }
 
 fn fig2a_eval(e: &mut Eval) -> Result<()> {
@@ -720,26 +774,49 @@ fn fig2a_eval(e: &mut Eval) -> Result<()> {
             .pointer("/phase/uncertain")
             .and_then(|v| v.as_bool())
             .unwrap_or(true);
-        let a = crate::data::est_at(&ph, &["alpha", "value"]);
         let grows = matches!(phase, "II" | "III") && !uncertain;
         e.note(format!(
-            "G* = {}, v0* = {}: phase {}{}, α = {}",
+            "G* = {}, v0* = {}: phase {}{}",
             gp(p),
             vp(p),
             if phase.is_empty() { "undecided" } else { phase },
             if uncertain { " (uncertain)" } else { "" },
-            a.map_or("—".into(), |a| format!("{:.2} ± {:.2}", a.0, a.1))
         ));
+        let f = late_fits(e, "colonies", &p.name)?;
         if grows || (gp(p) - 16.4).abs() < 1e-9 {
+            // A log-log slope from t = 0 is not 2 at finite times even for a constant edge
+            // speed (N = A(t − t0)² has the slope 2t/(t − t0)): the claim takes α with
+            // the origin free, and the straightness of √N(t).
+            let a = f.alpha_free.map(|a| a.0);
             e.claim(
                 "N_t2",
-                format!("exponent α of N ∝ t^α, G* = {}, v0* = {}", gp(p), vp(p)),
+                format!(
+                    "exponent α of N = A(t − t0)^α (t0 free) over the window, G* = {}, v0* = {}",
+                    gp(p),
+                    vp(p)
+                ),
                 a.map(|x| x.0),
                 a.map(|x| x.1),
                 Target::Equals {
                     value: 2.0,
                     tol: 0.15,
                     resolution: 0.3,
+                },
+            );
+            let b = f.sqrt_n.as_ref().map(|q| (q.bend.value, q.bend.err()));
+            e.claim(
+                "sqrtN_linear",
+                format!(
+                    "relative change of d√N/dt across the window, G* = {}, v0* = {}",
+                    gp(p),
+                    vp(p)
+                ),
+                b.map(|x| x.0),
+                b.map(|x| x.1),
+                Target::Equals {
+                    value: 0.0,
+                    tol: 0.1,
+                    resolution: 0.2,
                 },
             );
         }
@@ -757,7 +834,7 @@ fn fig2a_eval(e: &mut Eval) -> Result<()> {
 fn fig2b_grid(s: Scale) -> (Vec<f64>, Vec<f64>) {
     match s {
         Scale::Test => (vec![10.0, 18.0], vec![0.0, 50.0]),
-        Scale::Quick => (vec![8.0, 12.0, 16.0, 20.0], vec![0.0, 40.0, 80.0]),
+        Scale::Quick | Scale::Paper => (vec![8.0, 12.0, 16.0, 20.0], vec![0.0, 40.0, 80.0]),
         Scale::Full => (
             vec![6.0, 8.0, 10.0, 12.0, 14.0, 16.0, 18.0, 20.0],
             vec![0.0, 20.0, 40.0, 60.0, 80.0, 100.0],
@@ -924,6 +1001,12 @@ fn fig6_points(s: Scale) -> Vec<(f64, f64, f64)> {
         Scale::Test => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
         // G* = 24 grows the fastest: its colony alone would cost about a core-hour.
         Scale::Quick => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
+        Scale::Paper => vec![
+            (16.4, 2.0, 0.0),
+            (20.0, 2.0, 0.0),
+            (24.0, 2.0, 0.0),
+            (15.0, 2.0, 42.1),
+        ],
         Scale::Full => vec![
             (16.4, 2.0, 0.0),
             (20.0, 2.0, 0.0),
@@ -936,10 +1019,14 @@ fn fig6_points(s: Scale) -> Vec<(f64, f64, f64)> {
 
 fn fig6_groups(s: Scale) -> Vec<Group> {
     let p = fig6_points(s);
-    vec![
+    let mut g = vec![
         colony_group("colonies", s, pts(&p)),
         strip_group("strips", s, pts(&p)),
-    ]
+    ];
+    if s == Scale::Paper {
+        g.push(bulk_group("bulk", s, pts(&p), false));
+    }
+    g
 }
 
 fn fig6_eval(e: &mut Eval) -> Result<()> {
@@ -951,7 +1038,8 @@ fn fig6_eval(e: &mut Eval) -> Result<()> {
     for (k, p) in points.iter().enumerate() {
         let c = e.run("colonies", &p.name)?;
         let s = e.run("strips", &p.name)?;
-        let dr = c.estimate(&["speed", "value"])?;
+        let f = late_fits(e, "colonies", &p.name)?;
+        let dr = f.speed;
         let dx = s.estimate(&["speed", "value"])?;
         if let (Some(a), Some(b)) = (dx, dr) {
             sx.push(a.0);
@@ -966,10 +1054,10 @@ fn fig6_eval(e: &mut Eval) -> Result<()> {
             nb_series.push((format!("G* = {}, v0* = {}", gp(p), vp(p)), n, nb, k));
         }
         if vp(p) == 0.0 && (gp(p) - 16.4).abs() < 1e-9 {
-            let b = c.estimate(&["beta", "value"])?;
+            let b = f.beta;
             e.claim(
                 "Nb_sqrtN",
-                "exponent β of N_b ∝ N^β, non-motile colony G* = 16.4",
+                "exponent β of N_b ∝ N^β (outer edge, over the window), non-motile colony G* = 16.4",
                 b.map(|x| x.0),
                 b.map(|x| x.1),
                 Target::Equals {
@@ -1132,7 +1220,13 @@ pub fn all() -> Vec<Figure> {
             id: "2a",
             title: "Fig. 2a: N(t) of several colonies",
             paper: "Colonies that grow to infinite size have N ∝ t² asymptotically, motile or not; weak ones stop at a finite size.",
-            claims: &[("N_t2", "N ∝ t² for colonies that keep growing (α = 2)")],
+            claims: &[
+                ("N_t2", "N ∝ t² for colonies that keep growing (α = 2)"),
+                (
+                    "sqrtN_linear",
+                    "their edge moves at a constant speed: √N grows linearly in t",
+                ),
+            ],
             groups: Some(fig2a_groups),
             evaluate: Some(fig2a_eval),
             preset: Some((Preset::V0_3, WHY_V03)),
@@ -1321,7 +1415,7 @@ fn speeds(e: &Eval, group: &str, pts: &[Pt]) -> Result<Vec<Option<Est>>> {
 fn fig5_v0(s: Scale) -> Vec<f64> {
     match s {
         Scale::Test => vec![0.0, 30.0, 60.0, 90.0],
-        Scale::Quick => vec![0.0, 20.0, 40.0, 60.0, 80.0],
+        Scale::Quick | Scale::Paper => vec![0.0, 20.0, 40.0, 60.0, 80.0],
         Scale::Full => vec![0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0, 105.0],
     }
 }
@@ -1331,7 +1425,7 @@ fn fig5_v0(s: Scale) -> Vec<f64> {
 fn fig5_bulk_v0(s: Scale) -> Vec<f64> {
     match s {
         Scale::Test => vec![0.0, 30.0, 60.0],
-        Scale::Quick => vec![0.0, 40.0, 80.0],
+        Scale::Quick | Scale::Paper => vec![0.0, 40.0, 80.0],
         Scale::Full => fig5_v0(s),
     }
 }
@@ -1495,7 +1589,7 @@ fn fig5_eval(e: &mut Eval) -> Result<()> {
 fn supp_g(s: Scale) -> Vec<f64> {
     match s {
         Scale::Test => vec![12.0, 16.4, 20.0],
-        Scale::Quick => vec![12.0, 14.0, 16.4, 18.0, 20.0, 22.0],
+        Scale::Quick | Scale::Paper => vec![12.0, 14.0, 16.4, 18.0, 20.0, 22.0],
         Scale::Full => vec![10.0, 12.0, 14.0, 16.4, 18.0, 20.0, 22.0, 24.0],
     }
 }
@@ -1791,7 +1885,7 @@ fn fig1e_eval(e: &mut Eval) -> Result<()> {
 fn fig4_g(s: Scale) -> Vec<f64> {
     match s {
         Scale::Test => vec![8.6, 11.4, 14.2],
-        Scale::Quick => vec![8.6, 11.4, 14.2, 17.0],
+        Scale::Quick | Scale::Paper => vec![8.6, 11.4, 14.2, 17.0],
         Scale::Full => vec![8.6, 10.0, 11.4, 12.8, 14.2, 15.6, 17.0],
     }
 }

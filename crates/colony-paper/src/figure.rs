@@ -29,6 +29,10 @@ pub enum Scale {
     Test,
     /// At most about 20 minutes per figure on 2 cores.
     Quick,
+    /// The 2D colony figures (1ab, 1cd, 2a, 6) at the sizes the paper shows them: colonies
+    /// grown to t·k_a = 25, Fig. 6 with G* = 24, bulk runs for λ and the late window.
+    /// About 3 hours on 2 cores; the other figures have no paper scale.
+    Paper,
     /// The paper's sizes and times, for a cluster.
     Full,
 }
@@ -38,6 +42,7 @@ impl Scale {
         match s {
             "test" => Some(Scale::Test),
             "quick" => Some(Scale::Quick),
+            "paper" => Some(Scale::Paper),
             "full" => Some(Scale::Full),
             _ => None,
         }
@@ -46,10 +51,18 @@ impl Scale {
         match self {
             Scale::Test => "test",
             Scale::Quick => "quick",
+            Scale::Paper => "paper",
             Scale::Full => "full",
         }
     }
-    pub const ALL: [Scale; 3] = [Scale::Test, Scale::Quick, Scale::Full];
+    pub const ALL: [Scale; 4] = [Scale::Test, Scale::Quick, Scale::Paper, Scale::Full];
+    /// The sizes of `Quick` for the figures that have no size of their own at `Paper`.
+    pub fn or_quick(self) -> Scale {
+        match self {
+            Scale::Paper => Scale::Quick,
+            s => s,
+        }
+    }
 }
 
 /// One run: a point name and the config keys it sets on the group's base.
@@ -112,7 +125,14 @@ impl Figure {
     pub fn implemented(&self) -> bool {
         self.groups.is_some() && self.evaluate.is_some()
     }
+    /// Whether the figure runs at `s` (every figure but the 2D colony ones lacks `Paper`).
+    pub fn has_scale(&self, s: Scale) -> bool {
+        s != Scale::Paper || crate::figs::PAPER_SCALE.contains(&self.id)
+    }
     pub fn groups(&self, s: Scale) -> Vec<Group> {
+        if !self.has_scale(s) {
+            return Vec::new();
+        }
         let mut gs = self.groups.map(|g| g(s)).unwrap_or_default();
         if let Some((p, _)) = self.preset {
             for g in &mut gs {
@@ -197,6 +217,9 @@ pub struct FigureRecord {
     pub claims: Vec<ClaimResult>,
     pub runs: Vec<RunRecord>,
     pub notes: Vec<String>,
+    /// The windows the growth fits used, per colony run (absent in older records).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fit_windows: Vec<crate::late::FitWindow>,
 }
 
 pub const FIGURE_JSON: &str = "figure.json";
@@ -216,6 +239,7 @@ pub struct Eval {
     pub tables: Vec<String>,
     pub claims: Vec<ClaimResult>,
     pub notes: Vec<String>,
+    pub fit_windows: Vec<crate::late::FitWindow>,
     claim_defs: &'static [(&'static str, &'static str)],
 }
 
@@ -519,6 +543,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
         tables: Vec::new(),
         claims: Vec::new(),
         notes: Vec::new(),
+        fit_windows: Vec::new(),
         claim_defs: fig.claims,
     };
     e.note(fig.preset_note());
@@ -579,6 +604,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
         claims: e.claims,
         runs,
         notes: e.notes,
+        fit_windows: e.fit_windows,
     };
     let json = serde_json::to_string_pretty(&rec).map_err(|e| PaperError::parse(&dir, e))?;
     point::write_atomic(&dir.join(FIGURE_JSON), json.as_bytes())?;
@@ -590,7 +616,10 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
 pub fn total_cost(scale: Scale) -> (usize, f64) {
     let mut seen = std::collections::HashSet::new();
     let mut ps = 0.0;
-    for f in crate::figs::all().iter().filter(|f| f.implemented()) {
+    for f in crate::figs::all()
+        .iter()
+        .filter(|f| f.implemented() && f.has_scale(scale))
+    {
         for g in f.groups(scale) {
             for p in &g.points {
                 if seen.insert((run_dir_name(&g), p.name.clone())) {

@@ -16,6 +16,7 @@ pub mod error;
 pub mod figs;
 pub mod figure;
 pub mod fit;
+pub mod late;
 pub mod map;
 pub mod report;
 pub mod verdict;

@@ -43,7 +43,7 @@ fn size(s: Scale) -> StripSize {
     match s {
         // The figures' test strips: the pipeline, not a phase.
         Scale::Test => strip_size(s),
-        Scale::Quick => StripSize {
+        Scale::Quick | Scale::Paper => StripSize {
             ly: 12.0,
             width: 24.0,
             dur: 1.5,

@@ -54,6 +54,9 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
         Scale::Quick => {
             "at scale `quick` the strips, colonies and bulk boxes are smaller and the runs shorter than the paper's"
         }
+        Scale::Paper => {
+            "at scale `paper` the colonies have the paper's sizes, but the strips and bulk boxes are the quick ones"
+        }
         Scale::Full => "it says what the model with these parameters gives",
     };
     let _ = writeln!(

@@ -5,15 +5,18 @@
 //!   blocking error of a correlated series, ratio estimators, MSER truncation;
 //! - [`fit`]: least-squares lines (unweighted, weighted with errors in y and x), the slope
 //!   of a series with a block error, power-law exponents, and a quadratic with parameter
-//!   errors.
+//!   errors;
+//! - [`growth`]: N ∝ (t − t0)^α with the time origin free, and the linearity of √N in t.
 
 pub mod fit;
+pub mod growth;
 pub mod series;
 
 pub use fit::{
     LineFit, QuadFit, line_fit, linear_fit, ols, power_law_exponent, quadratic_fit,
     slope_with_block_error,
 };
+pub use growth::{FreeOriginFit, SqrtLinearity, power_law_free_origin, sqrt_linearity};
 pub use series::{
     BlockMean, MIN_BLOCKS, Truncation, block_error, block_mean, block_means, mean_err, mser,
     ratio_mean,
