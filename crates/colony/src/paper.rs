@@ -15,7 +15,9 @@ pub struct PaperArgs {
     /// `list`, `report DIR`, or figure ids (1ab 2a 2b 3 6 ...; `all` for every implemented one).
     #[arg(required = true)]
     pub what: Vec<String>,
-    /// test (seconds per figure), quick (≤ about 20 min per figure on 2 cores), full (the paper's sizes).
+    /// test (seconds per figure), quick (≤ about 20 min per figure on 2 cores), paper (the 2D
+    /// colony figures 1ab 1cd 2a 6 at the paper's colony sizes, about 3 h on 2 cores), full
+    /// (every figure at the paper's sizes, for a cluster).
     #[arg(long, default_value = "quick")]
     pub scale: String,
     /// Run every figure under this model preset instead of the one it names (see `colony
@@ -45,7 +47,7 @@ pub struct PaperArgs {
 }
 
 fn scale_of(s: &str) -> Result<Scale> {
-    Scale::parse(s).with_context(|| format!("--scale {s}: choose test, quick or full"))
+    Scale::parse(s).with_context(|| format!("--scale {s}: choose test, quick, paper or full"))
 }
 
 fn list() {
@@ -59,7 +61,7 @@ fn list() {
         println!("      {}", f.paper);
         if f.implemented() {
             println!("      {}", f.preset_note());
-            for s in Scale::ALL {
+            for s in Scale::ALL.into_iter().filter(|s| f.has_scale(*s)) {
                 let (n, ps) = f.cost(s);
                 let pts: Vec<String> = f
                     .groups(s)
@@ -108,7 +110,13 @@ pub fn run(a: PaperArgs) -> Result<()> {
             let Some(dir) = a.what.get(1) else {
                 bail!("`colony paper report DIR`: give the directory of the figures");
             };
-            let (p, c) = report::write(&PathBuf::from(dir))?;
+            // The report is written into the figures' directory: not while they run.
+            let dir = PathBuf::from(dir);
+            let _lock = dir
+                .is_dir()
+                .then(|| colony_core::lock::lock_dir(&dir))
+                .transpose()?;
+            let (p, c) = report::write(&dir)?;
             println!(
                 "wrote {}: {} claims agree, {} disagree, {} inconclusive",
                 p.display(),
@@ -134,10 +142,18 @@ pub fn run(a: PaperArgs) -> Result<()> {
             figs.extend(
                 colony_paper::figs::all()
                     .into_iter()
-                    .filter(|f| f.implemented()),
+                    .filter(|f| f.implemented() && f.has_scale(scale)),
             );
         } else {
             let f = colony_paper::find(w)?;
+            if !f.has_scale(scale) {
+                bail!(
+                    "figure {} has no scale `{}`; the figures with one: {}",
+                    f.id,
+                    scale.name(),
+                    colony_paper::figs::PAPER_SCALE.join(", ")
+                );
+            }
             if !f.implemented() {
                 bail!(
                     "figure {} is not yet implemented (`colony paper list` shows which are)",
@@ -160,6 +176,8 @@ pub fn run(a: PaperArgs) -> Result<()> {
         }
     }
     let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
+    // One writer per paper directory, for the whole command.
+    let _lock = colony_core::lock::lock_dir(&out)?;
     let t0 = std::time::Instant::now();
     // Plan every figure first, then run what any of them needs in one pool, so shared runs
     // run once and both cores stay busy across figures.
