@@ -8,8 +8,8 @@ use plotters::prelude::*;
 
 use crate::line::Legend;
 use crate::{
-    Bounds, FONT, PlotError, RenderReport, Rgb, draw_title, fmt_tick, layout_title, padded_range,
-    palette, render_err, save_atomic, scaled_px,
+    Bounds, FONT, PlotError, RenderReport, Rgb, check_size, draw_title, ensure_font, fmt_tick,
+    layout_title, padded_range, palette, render_err, save_atomic, scaled_px,
 };
 
 /// Maps a scalar to a colour.
@@ -175,7 +175,41 @@ impl ScatterPlot {
 
     /// Renders and writes the PNG atomically.
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<RenderReport, PlotError> {
-        if self.x.is_empty() {
+        let p = self.prepare(false)?;
+        save_atomic(path.as_ref(), self.size, |root| self.draw(root, &p))?;
+        Ok(self.report(&p))
+    }
+
+    /// Renders into memory: `width × height × 3` bytes of RGB, row by row (movie frames).
+    ///
+    /// Unlike [`ScatterPlot::save_png`], a plot without points is drawn (axes and colour
+    /// bar only) when both the view and the colour range are fixed: a movie's frame after
+    /// the colony died out.
+    pub fn render_rgb(&self) -> Result<(Vec<u8>, RenderReport), PlotError> {
+        ensure_font()?;
+        check_size(self.size)?;
+        let p = self.prepare(self.view.is_some() && self.value_range.is_some())?;
+        let mut buf = vec![255u8; self.size.0 as usize * self.size.1 as usize * 3];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, self.size).into_drawing_area();
+            root.fill(&WHITE).map_err(render_err)?;
+            self.draw(&root, &p)?;
+            root.present().map_err(render_err)?;
+        }
+        Ok((buf, self.report(&p)))
+    }
+
+    fn report(&self, p: &PreparedScatter) -> RenderReport {
+        RenderReport {
+            width: self.size.0,
+            height: self.size.1,
+            skipped_points: p.skipped,
+        }
+    }
+
+    /// Checks the inputs and works out the drawable points, the colour span and the view.
+    fn prepare(&self, allow_empty: bool) -> Result<PreparedScatter, PlotError> {
+        if self.x.is_empty() && !allow_empty {
             return Err(PlotError::Empty(format!(
                 "scatter plot '{}' has no points",
                 self.title
@@ -203,7 +237,7 @@ impl ScatterPlot {
             .filter(|(x, y, c)| x.is_finite() && y.is_finite() && c.is_finite())
             .collect();
         let skipped = self.x.len() - pts.len();
-        if pts.is_empty() {
+        if pts.is_empty() && !(allow_empty && skipped == 0) {
             return Err(PlotError::NoFiniteData {
                 what: format!("scatter plot '{}'", self.title),
                 skipped,
@@ -234,31 +268,48 @@ impl ScatterPlot {
                 padded_range(yb.lo, yb.hi, false),
             ),
         };
-        save_atomic(path.as_ref(), self.size, |root| {
-            let (w, _) = root.dim_in_pixel();
-            let fs = font_scale(root);
-            let bar_w = (fs(115.0) as u32).min(w / 3);
-            let title = layout_title(&self.title, w, fs(22.0) as u32);
-            let area = draw_title(root, &title)?;
-            let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - bar_w);
-            let mut chart = build_axes(&main, bounds, true, &self.x_label, &self.y_label)?;
-            let r_px = radius_px(&chart, self.radius);
-            let cmap = self.cmap;
-            chart
-                .draw_series(pts.iter().map(|&(x, y, c)| {
-                    let t = (c - clo) / (chi - clo);
-                    Circle::new((x, y), r_px, cmap.at(t).to_plotters().filled())
-                }))
-                .map_err(render_err)?;
-            draw_colorbar(&bar, &fs, cmap, clo, chi, &self.value_label)?;
-            Ok(())
-        })?;
-        Ok(RenderReport {
-            width: self.size.0,
-            height: self.size.1,
-            skipped_points: skipped,
+        Ok(PreparedScatter {
+            pts,
+            skipped,
+            clo,
+            chi,
+            bounds,
         })
     }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        p: &PreparedScatter,
+    ) -> Result<(), PlotError> {
+        let (clo, chi) = (p.clo, p.chi);
+        let (w, _) = root.dim_in_pixel();
+        let fs = font_scale(root);
+        let bar_w = (fs(115.0) as u32).min(w / 3);
+        let title = layout_title(&self.title, w, fs(22.0) as u32);
+        let area = draw_title(root, &title)?;
+        let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 - bar_w);
+        let mut chart = build_axes(&main, p.bounds, true, &self.x_label, &self.y_label)?;
+        let r_px = radius_px(&chart, self.radius);
+        let cmap = self.cmap;
+        chart
+            .draw_series(p.pts.iter().map(|&(x, y, c)| {
+                let t = (c - clo) / (chi - clo);
+                Circle::new((x, y), r_px, cmap.at(t).to_plotters().filled())
+            }))
+            .map_err(render_err)?;
+        draw_colorbar(&bar, &fs, cmap, clo, chi, &self.value_label)?;
+        Ok(())
+    }
+}
+
+/// What [`ScatterPlot::prepare`] worked out for drawing.
+struct PreparedScatter {
+    pts: Vec<(f64, f64, f64)>,
+    skipped: usize,
+    clo: f64,
+    chi: f64,
+    bounds: Bounds2,
 }
 
 /// How categorical markers are sized.

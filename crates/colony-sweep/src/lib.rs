@@ -6,7 +6,7 @@
 //!   atomic markers, so a killed run is redone from scratch and nothing counts twice.
 //! - [`local::run_local`]: `run-point` subprocesses N at a time; [`slurm::submit`]: one job
 //!   array whose tasks call the same `run-point`.
-//! - [`status()`], [`collect()`] (CSV of parameters and every scalar result), [`plot()`] (phase diagram).
+//! - [`status()`], [`collect()`] (CSV of parameters and every scalar result), [`plot()`] (phase diagram), [`plot_1d()`] (results against one axis).
 //!
 //! The library prints nothing; the `colony sweep` command line reports.
 
@@ -15,6 +15,7 @@ pub mod error;
 pub mod local;
 pub mod plan;
 pub mod plot;
+pub mod plot1d;
 pub mod point;
 pub mod slurm;
 pub mod spec;
@@ -24,5 +25,6 @@ pub use collect::{Phase, Table, collect};
 pub use error::{Result, SweepError};
 pub use plan::{Plan, PlanReport, plan};
 pub use plot::{PlotOptions, PlotReport, plot};
+pub use plot1d::{Plot1dOptions, Plot1dReport, plot_1d};
 pub use spec::Spec;
 pub use status::{StatusReport, status};

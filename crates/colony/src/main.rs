@@ -4,6 +4,7 @@ mod analyze;
 mod bench;
 mod bulk;
 mod calibrate;
+mod movie;
 mod paper;
 mod progress;
 mod runcmd;
@@ -51,6 +52,8 @@ enum Cmd {
     Calibrate(calibrate::CalibrateArgs),
     /// The paper's figures with their claims checked: list, FIG... [--scale], report DIR.
     Paper(paper::PaperArgs),
+    /// A movie of a run (MP4 with ffmpeg on the PATH, else GIF), coloured by age, pressure or polarity.
+    Movie(movie::MovieArgs),
 }
 
 pub const EXAMPLES: [(&str, &str); 4] = [
@@ -105,6 +108,7 @@ fn main() -> ExitCode {
         Cmd::Theory(a) => theory::run(a),
         Cmd::Calibrate(a) => calibrate::run(a),
         Cmd::Paper(a) => paper::run(a),
+        Cmd::Movie(a) => movie::run(a),
     };
     match res {
         Ok(()) => ExitCode::SUCCESS,

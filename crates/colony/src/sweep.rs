@@ -62,14 +62,28 @@ enum SweepCmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Phase diagram over two axes (default DIR/phase-diagram.png).
+    /// Phase diagram over two axes (default DIR/phase-diagram.png), or results columns
+    /// against one axis with error bars (with --column, or when one axis varies; default
+    /// DIR/sweep-AXIS.png).
     Plot {
         dir: PathBuf,
         /// Axis on x (a dotted parameter path, e.g. model.G).
         #[arg(long)]
         x: Option<String>,
+        /// Axis on y of a phase diagram.
         #[arg(long)]
         y: Option<String>,
+        /// Results column against x, one panel each (repeatable): a full name
+        /// (phases.speed.value), without `.value`, or a unique last segment (speed, P_H).
+        /// Default final_N.
+        #[arg(long = "column", value_name = "COLUMN")]
+        columns: Vec<String>,
+        /// Log x axis (curves only).
+        #[arg(long)]
+        log_x: bool,
+        /// Log y axes (curves only).
+        #[arg(long)]
+        log_y: bool,
         /// Fix another varying axis: PATH=VALUE (repeatable).
         #[arg(long = "where", value_name = "PATH=VALUE")]
         fixed: Vec<String>,
@@ -339,6 +353,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
             dir,
             x,
             y,
+            columns,
+            log_x,
+            log_y,
             fixed,
             out,
         } => {
@@ -352,6 +369,16 @@ pub fn run(a: SweepArgs) -> Result<()> {
                         })
                 })
                 .collect::<Result<Vec<_>>>()?;
+            let one_axis = y.is_none()
+                && (!columns.is_empty()
+                    || colony_sweep::plot1d::varying_axes(&colony_sweep::Plan::load(&dir)?).len()
+                        == 1);
+            if one_axis {
+                return plot_curves(&dir, x, columns, fixed, log_x, log_y, out);
+            }
+            if log_x || log_y {
+                bail!("--log-x and --log-y apply to curves (--column), not to a phase diagram");
+            }
             let r = colony_sweep::plot(&dir, &PlotOptions { x, y, fixed, out })?;
             let counts: Vec<String> = r.counts.iter().map(|(p, n)| format!("{p}: {n}")).collect();
             println!(
@@ -369,4 +396,46 @@ pub fn run(a: SweepArgs) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `colony sweep plot` over one axis: prints what was drawn, one line per panel.
+fn plot_curves(
+    dir: &std::path::Path,
+    x: Option<String>,
+    columns: Vec<String>,
+    fixed: Vec<(String, String)>,
+    log_x: bool,
+    log_y: bool,
+    out: Option<PathBuf>,
+) -> Result<()> {
+    let r = colony_sweep::plot_1d(
+        dir,
+        &colony_sweep::Plot1dOptions {
+            x,
+            columns,
+            fixed,
+            log_x,
+            log_y,
+            out,
+        },
+    )?;
+    for p in &r.panels {
+        let n: usize = p.curves.iter().map(|c| c.x.len()).sum();
+        println!(
+            "{} against {}: {} curve(s), {n} positions, error bars from {} -> {}",
+            p.column,
+            r.x,
+            p.curves.len(),
+            p.error_column
+                .as_deref()
+                .map_or("the replicas".to_string(), |c| format!(
+                    "{c} and the replicas"
+                )),
+            r.path.display()
+        );
+    }
+    for n in &r.notes {
+        println!("note: {n}");
+    }
+    Ok(())
 }
