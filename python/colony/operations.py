@@ -55,9 +55,17 @@ class Callback(Operation):
     stops with the exception when it raises. In ``sim.operations`` it counts as an
     updater (HOOMD's ``CustomUpdater``): it may change the state."""
 
-    def __init__(self, action: Callable[["Simulation"], Any], trigger: Any):
-        if not callable(action):
+    def __init__(self, action: Any = None, trigger: Any = None):
+        # HOOMD's CustomUpdater takes (trigger, action): either order is understood, the
+        # action being the callable that is not a colony.trigger.
+        if isinstance(action, Trigger) or (
+            not callable(action) and callable(trigger) and not isinstance(trigger, Trigger)
+        ):
+            action, trigger = trigger, action
+        if not callable(action) or isinstance(action, Trigger):
             raise TypeError(f"action = {action!r}: a callable, action(sim)")
+        if trigger is None:
+            raise TypeError("Callback() needs trigger= (an int period or a colony.trigger)")
         self.action = action
         self.trigger = _period(trigger)
 

@@ -62,6 +62,10 @@ def test_writer_arguments_in_either_order(tmp_path):
         colony.write.GSD("a.gsd", "b.gsd")
     with pytest.raises(TypeError, match="filename"):
         colony.write.Table(trigger=10)
+    # Callback: colony's (action, trigger) and HOOMD's CustomUpdater order (trigger, action).
+    f = lambda sim: None  # noqa: E731
+    for cb in (colony.Callback(f, 10), colony.Callback(Periodic(10), f), colony.Callback(trigger=10, action=f)):
+        assert cb.action is f and cb.trigger == Periodic(10)
 
 
 def test_timestep_tps_walltime_and_groups(tmp_path):

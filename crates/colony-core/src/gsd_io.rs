@@ -976,7 +976,8 @@ mod box_tests {
             theta: 0.0,
             parent: u64::MAX,
             generation: 0,
-        });
+        })
+        .unwrap();
         st
     }
 
