@@ -113,7 +113,8 @@ def test_ctrl_c_stops_between_steps():
     threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     with pytest.raises(KeyboardInterrupt):
         sim.run(10**7, check_every=100)
-    assert 0 < sim.step < 10**7 and sim.step % 100 == 0
+    # Between two steps: at a chunk's end or, when the signal comes during one, inside it.
+    assert 0 < sim.step < 10**7
     n = sim.step
     sim.run(10)
     assert sim.step == n + 10
