@@ -5,6 +5,7 @@
 
 use crate::PAR_MIN;
 use crate::config::{Params, PolarityRule};
+use crate::derived::Derived;
 use crate::error::Result;
 use crate::rng::{self, Purpose};
 use crate::state::State;
@@ -37,20 +38,23 @@ enum Fate {
     Divide,
 }
 
+fn d2(v: [f64; 2]) -> f64 {
+    v[0] * v[0] + v[1] * v[1]
+}
+
 /// Apoptosis with probability 1 − exp(−k_a Δt) per step; division once a cell's length
 /// reaches r_c.
-fn fate(p: &Params, st: &State, p_apo: f64, c: usize) -> Fate {
-    if p_apo > 0.0 {
+fn fate(p: &Params, st: &State, d: &Derived, c: usize) -> Fate {
+    if d.p_apo > 0.0 {
         let mut r = rng::stream(p.seed, st.step, Purpose::Apoptosis, st.cells.id[c]);
-        if rng::uniform(&mut r) < p_apo {
+        if rng::uniform(&mut r) < d.p_apo {
             return Fate::Die;
         }
     }
     if p.division {
         let (a, b) = (st.cells.a[c] as usize, st.cells.b[c] as usize);
         let (pa, pb) = (st.particles.pos[a], st.particles.pos[b]);
-        let d = st.sim_box.min_image([pa[0] - pb[0], pa[1] - pb[1]]);
-        if d[0] * d[0] + d[1] * d[1] >= p.r_c * p.r_c {
+        if d2(st.sim_box.min_image([pa[0] - pb[0], pa[1] - pb[1]])) >= d.rc2 {
             return Fate::Divide;
         }
     }
@@ -79,15 +83,11 @@ pub(crate) fn daughters(p: &Params, st: &State, c: usize) -> ([f64; 2], [f64; 2]
 
 /// Decides and applies the events of the step the state has completed.
 pub(crate) fn apply(p: &Params, st: &mut State) -> Result<(StepInfo, Topology)> {
-    let p_apo = if p.apoptosis {
-        1.0 - (-p.k_a * p.dt).exp()
-    } else {
-        0.0
-    };
+    let d = p.derived();
     let fates: Vec<Fate> = (0..st.cells.len())
         .into_par_iter()
         .with_min_len(PAR_MIN)
-        .map(|c| fate(p, st, p_apo, c))
+        .map(|c| fate(p, st, &d, c))
         .collect();
     let mut dying = Vec::new();
     let mut dividing = Vec::new();

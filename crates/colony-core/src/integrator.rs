@@ -10,7 +10,7 @@ use rayon::prelude::*;
 /// Steps 1–2: v ← v + Δt/(2m)·F, r ← r + Δt·v. Returns the largest squared
 /// displacement (infinite if any became NaN).
 pub(crate) fn kick_drift(p: &Params, parts: &mut Particles) -> f64 {
-    let h = 0.5 * p.dt / p.mass;
+    let h = p.derived().h;
     let dt = p.dt;
     parts
         .vel
@@ -32,7 +32,7 @@ pub(crate) fn kick_drift(p: &Params, parts: &mut Particles) -> f64 {
 
 /// Step 4: v ← v + Δt/(2m)·F with the new forces.
 pub(crate) fn kick(p: &Params, parts: &mut Particles) {
-    let h = 0.5 * p.dt / p.mass;
+    let h = p.derived().h;
     parts
         .vel
         .par_iter_mut()

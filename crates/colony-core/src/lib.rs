@@ -31,6 +31,7 @@
 pub mod backend;
 pub mod barostat;
 pub mod config;
+pub mod derived;
 pub mod error;
 pub mod events;
 pub mod forces;
@@ -47,6 +48,7 @@ pub mod simulation;
 pub mod state;
 
 pub use config::{Config, MotilityForce, Params, Preset};
+pub use derived::Derived;
 pub use error::{ColonyError, Result};
 pub use events::StepInfo;
 pub use simulation::Simulation;

@@ -119,41 +119,33 @@ impl GpuBackend {
     }
 
     fn set_constants(&mut self, p: &Params) {
-        let amp = |g: f64| (2.0 * g * p.kbt / p.dt).sqrt() as f32;
+        // Every derived constant comes from colony-core (the CPU kernels read the same).
+        let d = p.derived();
         let u = &mut self.u;
         u.seed = p.seed;
         u.eps = p.epsilon as f32;
         u.sigma_bar = p.sigma_bar as f32;
-        u.rpp2 = (p.r_pp * p.r_pp) as f32;
-        u.inv_rpp = (1.0 / p.r_pp) as f32;
+        u.rpp2 = d.rpp2 as f32;
+        u.inv_rpp = d.inv_rpp as f32;
         // Rounded like rpp2, so R_ELJ = R_PP cuts nothing inside the pair cutoff.
-        u.relj2 = (p.r_elj * p.r_elj) as f32;
-        let rl = p.r_pp + p.skin;
-        u.rlist2 = (rl * rl) as f32;
-        u.skin2 = (p.skin * p.skin) as f32;
+        u.relj2 = d.relj2 as f32;
+        u.rlist2 = d.rlist2 as f32;
+        u.skin2 = d.skin2 as f32;
         u.gamma_t = p.gamma_t as f32;
         u.gamma_c = p.gamma_c as f32;
         u.gamma_b = p.gamma_b as f32;
-        u.amp_t = amp(p.gamma_t);
-        u.amp_c = amp(p.gamma_c);
-        u.amp_b = amp(p.gamma_b);
-        u.g = if p.growth { p.g as f32 } else { 0.0 };
-        u.f_mot = p.f_mot() as f32;
-        u.h = (0.5 * p.dt / p.mass) as f32;
+        u.amp_t = d.amp_t as f32;
+        u.amp_c = d.amp_c as f32;
+        u.amp_b = d.amp_b as f32;
+        u.g = d.g as f32;
+        u.f_mot = d.f_mot as f32;
+        u.h = d.h as f32;
         u.dt = p.dt as f32;
-        u.amp_theta = if p.v0 != 0.0 && p.d_r != 0.0 {
-            (2.0 * p.d_r * p.dt).sqrt() as f32
-        } else {
-            0.0
-        };
-        u.p_apo = if p.apoptosis {
-            (1.0 - (-p.k_a * p.dt).exp()) as f32
-        } else {
-            0.0
-        };
+        u.amp_theta = d.amp_theta as f32;
+        u.p_apo = d.p_apo as f32;
         u.division = u32::from(p.division);
         u.redraw = u32::from(p.polarity == PolarityRule::Redraw);
-        u.rc2 = (p.r_c * p.r_c) as f32;
+        u.rc2 = d.rc2 as f32;
         u.r_d = p.r_d as f32;
         u.mu = 1.0;
     }

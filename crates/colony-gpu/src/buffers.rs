@@ -4,74 +4,36 @@
 //! (contents copied) when a colony outgrows it.
 
 use crate::context::{Ctx, Rec};
-use bytemuck::{Pod, Zeroable};
+use crate::layout::host_device_struct;
 
-/// The uniform of colony.wgsl (`Params`), field for field.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub(crate) struct Uniform {
-    pub n: u32,
-    pub nc: u32,
-    pub key_lo: u32,
-    pub key_hi: u32,
-    pub seed: u32,
-    pub per_x: u32,
-    pub per_y: u32,
-    pub nbx: u32,
-    pub nby: u32,
-    pub cap: u32,
-    pub division: u32,
-    pub redraw: u32,
-    pub next_pid: u32,
-    pub next_cid: u32,
-    pub nkeep: u32,
-    pub force_build: u32,
-    pub lx: f32,
-    pub ly: f32,
-    pub ox: f32,
-    pub oy: f32,
-    pub inv_bx: f32,
-    pub inv_by: f32,
-    pub rlist2: f32,
-    pub eps: f32,
-    pub sigma_bar: f32,
-    pub rpp2: f32,
-    pub inv_rpp: f32,
-    pub gamma_t: f32,
-    pub gamma_c: f32,
-    pub gamma_b: f32,
-    pub amp_t: f32,
-    pub amp_c: f32,
-    pub amp_b: f32,
-    pub g: f32,
-    pub f_mot: f32,
-    pub h: f32,
-    pub dt: f32,
-    pub amp_theta: f32,
-    pub p_apo: f32,
-    pub rc2: f32,
-    pub r_d: f32,
-    pub mu: f32,
-    pub birth_lo: u32,
-    pub birth_hi: u32,
-    pub skin2: f32,
-    /// R_ELJ².
-    pub relj2: f32,
-    pub pad: [u32; 2],
+host_device_struct! {
+    /// The uniform of colony.wgsl (`Params`; its WGSL is generated from this list).
+    pub(crate) struct Uniform as "Params" {
+        n: u32, nc: u32, key_lo: u32, key_hi: u32,
+        seed: u32, per_x: u32, per_y: u32, nbx: u32,
+        nby: u32, cap: u32, division: u32, redraw: u32,
+        next_pid: u32, next_cid: u32, nkeep: u32, force_build: u32,
+        lx: f32, ly: f32, ox: f32, oy: f32,
+        inv_bx: f32, inv_by: f32, rlist2: f32, eps: f32,
+        sigma_bar: f32, rpp2: f32, inv_rpp: f32, gamma_t: f32,
+        gamma_c: f32, gamma_b: f32, amp_t: f32, amp_c: f32,
+        amp_b: f32, g: f32, f_mot: f32, h: f32,
+        dt: f32, amp_theta: f32, p_apo: f32, rc2: f32,
+        r_d: f32, mu: f32, birth_lo: u32, birth_hi: u32,
+        skin2: f32,
+        /// R_ELJ².
+        relj2: f32,
+        // A uniform is a multiple of 16 bytes.
+        pad2: u32, pad3: u32,
+    }
 }
 
-/// A cell on the device (`Cell` of colony.wgsl).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub(crate) struct DevCell {
-    pub cid: u32,
-    pub generation: u32,
-    pub birth_lo: u32,
-    pub birth_hi: u32,
-    pub parent_lo: u32,
-    pub parent_hi: u32,
-    pub theta: f32,
-    pub pad: u32,
+host_device_struct! {
+    /// A cell on the device (`Cell` of colony.wgsl).
+    pub(crate) struct DevCell as "Cell" {
+        cid: u32, generation: u32, birth_lo: u32, birth_hi: u32,
+        parent_lo: u32, parent_hi: u32, theta: f32, pad: u32,
+    }
 }
 
 /// Slots of the status buffer.

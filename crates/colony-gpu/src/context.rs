@@ -130,7 +130,7 @@ impl Ctx {
         .map_err(|e| no_device(format!("{} refused a device: {e}", info.name)))?;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("colony.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/colony.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(crate::layout::colony_shader().into()),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("colony"),

@@ -13,6 +13,7 @@
 mod backend;
 mod buffers;
 mod context;
+mod layout;
 pub mod philox;
 
 pub use backend::GpuBackend;

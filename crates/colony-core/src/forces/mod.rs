@@ -87,23 +87,23 @@ pub(crate) struct Kernel {
 
 impl Kernel {
     pub fn new(p: &Params, isa: Isa) -> Self {
-        let amp = |g: f64| (2.0 * g * p.kbt / p.dt).sqrt();
+        let d = p.derived();
         Kernel {
             eps: p.epsilon,
             sigma_bar: p.sigma_bar,
             r_pp: p.r_pp,
-            rpp2: p.r_pp * p.r_pp,
-            inv_rpp: 1.0 / p.r_pp,
-            relj2: p.r_elj * p.r_elj,
+            rpp2: d.rpp2,
+            inv_rpp: d.inv_rpp,
+            relj2: d.relj2,
             gamma_t: p.gamma_t,
             sqrt_gamma_t: p.gamma_t.sqrt(),
             gamma_c: p.gamma_c,
             gamma_b: p.gamma_b,
-            amp_t: amp(p.gamma_t),
-            amp_c: amp(p.gamma_c),
-            amp_b: amp(p.gamma_b),
-            g: if p.growth { p.g } else { 0.0 },
-            f_mot: p.f_mot(),
+            amp_t: d.amp_t,
+            amp_c: d.amp_c,
+            amp_b: d.amp_b,
+            g: d.g,
+            f_mot: d.f_mot,
             seed: p.seed,
             isa,
             extra: Vec::new(),

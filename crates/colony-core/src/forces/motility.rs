@@ -26,10 +26,10 @@ pub(crate) fn force(k: &Kernel, p: [f64; 2]) -> [f64; 2] {
 
 /// θ ← θ + √(2 D_R Δt) ξ, ξ from the cell's stream of step `s`.
 pub(crate) fn diffuse_polarity(p: &Params, theta: &mut [f64], ids: &[u64], s: u64) {
-    if p.v0 == 0.0 || p.d_r == 0.0 {
+    let amp = p.derived().amp_theta;
+    if amp == 0.0 {
         return;
     }
-    let amp = (2.0 * p.d_r * p.dt).sqrt();
     let seed = p.seed;
     theta
         .par_iter_mut()

@@ -5,25 +5,8 @@
 // the integer reductions (maximum, counts) do not depend on scheduling. No integer `%`
 // (reported to miscompile on one driver): bins wrap by one addition or subtraction.
 
-struct Params {
-    n: u32, nc: u32, key_lo: u32, key_hi: u32,
-    seed: u32, per_x: u32, per_y: u32, nbx: u32,
-    nby: u32, cap: u32, division: u32, redraw: u32,
-    next_pid: u32, next_cid: u32, nkeep: u32, force_build: u32,
-    lx: f32, ly: f32, ox: f32, oy: f32,
-    inv_bx: f32, inv_by: f32, rlist2: f32, eps: f32,
-    sigma_bar: f32, rpp2: f32, inv_rpp: f32, gamma_t: f32,
-    gamma_c: f32, gamma_b: f32, amp_t: f32, amp_c: f32,
-    amp_b: f32, g: f32, f_mot: f32, h: f32,
-    dt: f32, amp_theta: f32, p_apo: f32, rc2: f32,
-    r_d: f32, mu: f32, birth_lo: u32, birth_hi: u32,
-    skin2: f32, relj2: f32, pad2: u32, pad3: u32,
-}
-
-struct Cell {
-    cid: u32, generation: u32, birth_lo: u32, birth_hi: u32,
-    parent_lo: u32, parent_hi: u32, theta: f32, pad: u32,
-}
+// `Params` (the uniform) and `Cell` are generated from colony-gpu/src/buffers.rs and put
+// in front of this file (layout.rs).
 
 @group(0) @binding(0) var<uniform> P: Params;
 // Current arrays (src) and the other set (dst) that permutations and events fill.
