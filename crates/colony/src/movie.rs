@@ -381,7 +381,7 @@ pub fn run(a: MovieArgs) -> Result<()> {
     } else {
         2
     };
-    let render = |f: &FrameData| -> Result<Vec<u8>> {
+    let time_of_frame = |f: &FrameData| -> String {
         let mut time = format!("{} = {:.decimals$}", units.time_label, f.t);
         if let Some((v, u)) = physical.as_ref().and_then(|p| p.inv_ka.as_ref()) {
             // t·k_a × (1/k_a) is the time in the unit of 1/k_a.
@@ -392,7 +392,36 @@ pub fn run(a: MovieArgs) -> Result<()> {
             };
             time.push_str(&format!(" ({} {u})", fmt_num(tk * v)));
         }
-        let plot = ScatterPlot::new(format!("{name}: {what}, {time}, N = {} cells", f.cells))
+        time
+    };
+    let titles: [&dyn Fn(&FrameData) -> String; 4] = [
+        &|f| {
+            format!(
+                "{name}: {what}, {}, N = {} cells",
+                time_of_frame(f),
+                f.cells
+            )
+        },
+        &|f| format!("{what}, {}, N = {} cells", time_of_frame(f), f.cells),
+        &|f| format!("{}, N = {}", time_of_frame(f), f.cells),
+        &|f| time_of_frame(f),
+    ];
+    // The most informative title that fits one line in every frame: a title that wraps in
+    // some frames only would move the plot between frames.
+    let title = titles
+        .iter()
+        .find(|t| {
+            frames.iter().all(|f| {
+                ScatterPlot::new(t(f))
+                    .size(size.0, size.1)
+                    .title_lines()
+                    .len()
+                    <= 1
+            })
+        })
+        .unwrap_or(&titles[3]);
+    let render = |f: &FrameData| -> Result<Vec<u8>> {
+        let plot = ScatterPlot::new(title(f))
             .labels(x_label.clone(), y_label.clone())
             .points(f.x.clone(), f.y.clone(), f.c.clone())
             .radius(0.5)
