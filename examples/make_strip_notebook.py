@@ -82,6 +82,15 @@ try:
     print("g(r) peak at r =", rdf.bin_centers[np.argmax(rdf.rdf)])
 except ImportError:
     print("freud-analysis is not installed: no g(r)")"""),
+    ("md", """The growth as a movie: `colony.movie` is `colony movie` (one frame per trajectory frame,
+an MP4 when ffmpeg is installed, else a GIF), here coloured by the local pressure; it needs
+the `colony` command line (on the PATH, or in `COLONY_BIN`)."""),
+    ("code", """import os
+if "COLONY_BIN" not in os.environ and (repo / "target/release/colony").exists():
+    os.environ["COLONY_BIN"] = str(repo / "target/release/colony")   # a build in this checkout
+m = colony.movie(out, out=Path(tempfile.mkdtemp()) / "strip.gif", color="pressure", size=(640, 560))
+print(m.frames, "frames, as many as the trajectory's:", colony.n_frames(out / "trajectory.gsd"))
+m"""),
 ]
 
 nb = nbf.v4.new_notebook()

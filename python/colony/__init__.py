@@ -16,6 +16,7 @@ from .simulation import BusyError, Simulation, StaleViewError, StateView
 from .snapshot import Snapshot
 from .operations import Callback
 from . import bulk, device, measure, theory, trigger, write
+from .movie import Movie, movie, sweep_plot
 
 # Shown as colony.ConfigError in tracebacks (they are defined in the compiled module).
 for _cls in (ConfigError, TrajectoryError, BlowUpError):
