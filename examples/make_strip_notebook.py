@@ -88,8 +88,10 @@ the `colony` command line (on the PATH, or in `COLONY_BIN`)."""),
     ("code", """import os
 if "COLONY_BIN" not in os.environ and (repo / "target/release/colony").exists():
     os.environ["COLONY_BIN"] = str(repo / "target/release/colony")   # a build in this checkout
-m = colony.movie(out, out=Path(tempfile.mkdtemp()) / "strip.gif", color="pressure", size=(640, 560))
-print(m.frames, "frames, as many as the trajectory's:", colony.n_frames(out / "trajectory.gsd"))
+# Every third frame, small, to keep this notebook light (stride=1 gives every frame).
+m = colony.movie(out, out=Path(tempfile.mkdtemp()) / "strip.gif", color="pressure",
+                 size=(480, 440), stride=3)
+print(m.frames, "frames of the trajectory's", colony.n_frames(out / "trajectory.gsd"))
 m"""),
 ]
 

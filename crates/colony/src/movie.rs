@@ -377,7 +377,7 @@ pub fn run(a: MovieArgs) -> Result<()> {
         .filter(|d| *d > 0.0)
         .fold(f64::INFINITY, f64::min);
     let decimals = if step_t.is_finite() {
-        (-step_t.log10()).ceil().clamp(2.0, 6.0) as usize
+        (-step_t.log10() - 1e-9).ceil().clamp(2.0, 6.0) as usize
     } else {
         2
     };
@@ -678,6 +678,11 @@ fn write_mp4(
         let mut write_err = None;
         for f in frames {
             let rgb = render(f)?;
+            // An ffmpeg that already gave up gets no more frames (its error says why).
+            if child.try_wait()?.is_some() {
+                write_err = Some(std::io::Error::other("ffmpeg ended before the last frame"));
+                break;
+            }
             if let Err(e) = stdin.write_all(&rgb) {
                 write_err = Some(e);
                 break;
