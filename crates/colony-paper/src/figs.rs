@@ -347,12 +347,14 @@ fn lambda_at(e: &Eval, p: &str) -> Option<f64> {
 }
 
 /// The growth fits of a colony point over its late window (r0 ≥ 3λ, λ from the figure's
-/// bulk run at that point) or, without λ, over the run's fit window; the window goes into
-/// figure.json and a line with every fit into the notes.
+/// bulk run at that point) or, without λ (or, below the paper's sizes, without a late
+/// window), over the run's fit window; the window goes into figure.json and a line with
+/// every fit into the notes.
 fn late_fits(e: &mut Eval, group: &str, p: &str) -> Result<late::GrowthFits> {
     let run = e.run(group, p)?;
     let lambda = lambda_at(e, p);
-    let f = late::growth_fits(&run, lambda, colony_size(e.scale).fit)?;
+    let require_late = matches!(e.scale, Scale::Paper | Scale::Full);
+    let f = late::growth_fits(&run, lambda, colony_size(e.scale).fit, require_late)?;
     e.note(late::describe(&f));
     e.fit_windows.push(f.window.clone());
     Ok(f)

@@ -66,19 +66,36 @@ pub fn late_window(t: &[f64], r0: &[f64], lambda: f64) -> Option<[f64; 2]> {
 }
 
 /// The growth fits of a colony run over its late window (λ given) or its configured fit
-/// window (`fallback`, t·k_a).
-pub fn growth_fits(run: &Run, lambda: Option<f64>, fallback: [f64; 2]) -> Result<GrowthFits> {
+/// window (`fallback`, t·k_a). With `require_late` (the paper's sizes) a colony that never
+/// reached 3λ gets no fits; without it (the smaller scales) it is fitted over `fallback`,
+/// and the rule says so.
+pub fn growth_fits(
+    run: &Run,
+    lambda: Option<f64>,
+    fallback: [f64; 2],
+    require_late: bool,
+) -> Result<GrowthFits> {
     let s = run.series()?;
     let col = |c: &str| s.col(c).unwrap_or_default();
     let (t, n, r0, nb) = (col("t"), col("cells"), col("r0"), col("boundary_cells"));
     let (win, rule) = match lambda.filter(|l| l.is_finite() && *l > 0.0) {
-        Some(l) => (
-            late_window(&t, &r0, l),
-            format!(
+        Some(l) => {
+            let rule = format!(
                 "late window: r0 ≥ {LATE_R0_OVER_LAMBDA}λ = {:.1}σ (λ = {l:.2}σ from the bulk run) to the end",
                 LATE_R0_OVER_LAMBDA * l
-            ),
-        ),
+            );
+            match late_window(&t, &r0, l) {
+                Some(w) => (Some(w), rule),
+                None if !require_late => (
+                    Some(fallback),
+                    format!(
+                        "the run's configured fit window: no late window at this scale (final r0 = {:.2}λ)",
+                        r0.last().copied().unwrap_or(f64::NAN) / l
+                    ),
+                ),
+                None => (None, rule),
+            }
+        }
         None => (
             Some(fallback),
             "the run's configured fit window (no bulk run gives λ at this scale)".to_string(),
