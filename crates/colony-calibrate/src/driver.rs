@@ -129,11 +129,12 @@ impl State {
             }
             return Ok(st);
         }
+        // Hidden files (the command's directory lock) do not make a directory another's.
         if out.is_dir()
             && std::fs::read_dir(out)
                 .map_err(|e| CalError::io(out, e))?
-                .next()
-                .is_some()
+                .flatten()
+                .any(|e| !e.file_name().to_string_lossy().starts_with('.'))
         {
             return Err(CalError::dir(
                 out,

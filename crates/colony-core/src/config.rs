@@ -830,20 +830,31 @@ impl Params {
     /// Explicit integration is stable only when Δt resolves the fastest relaxation.
     fn check_time_step(&self) -> Result<()> {
         let dt = self.dt;
-        // Pair friction acts on the reduced mass m/2.
-        for (field, gamma) in [
-            ("model.gamma_c", self.gamma_c),
-            ("model.gamma_t", self.gamma_t),
-            ("model.gamma_b", self.gamma_b / 2.0),
+        // Pair friction acts on the reduced mass m/2 (Δt·2γ/m); substrate friction on one
+        // particle's mass (Δt·γ_b/m). The message names the value as configured.
+        for (field, gamma, rate, rule) in [
+            (
+                "model.gamma_c",
+                self.gamma_c,
+                2.0 * self.gamma_c,
+                "Δt·2γ_c/m",
+            ),
+            (
+                "model.gamma_t",
+                self.gamma_t,
+                2.0 * self.gamma_t,
+                "Δt·2γ_t/m",
+            ),
+            ("model.gamma_b", self.gamma_b, self.gamma_b, "Δt·γ_b/m"),
         ] {
-            let x = 2.0 * gamma * dt / self.mass;
+            let x = rate * dt / self.mass;
             if x > 0.5 {
                 return Err(ColonyError::range(
                     "run.dt",
                     dt,
                     format!(
-                        "Δt·2γ/m <= 0.5 for {field} = {gamma} (simulation units): Δt <= {:.3e}",
-                        0.25 * self.mass / gamma
+                        "{rule} <= 0.5 for {field} = {gamma} (simulation units): Δt <= {:.3e}",
+                        0.5 * self.mass / rate
                     ),
                 ));
             }

@@ -18,8 +18,19 @@ pub struct TrajectoryWriter {
     frames: u64,
 }
 
-fn werr(path: &Path, e: impl std::fmt::Display) -> ColonyError {
-    ColonyError::traj(path, format!("write failed: {e}"))
+/// A write error with its causes: the GSD layer says only "I/O error", the cause says
+/// which one (e.g. "No space left on device").
+fn werr(path: &Path, e: impl std::error::Error) -> ColonyError {
+    let mut msg = e.to_string();
+    let mut src = e.source();
+    while let Some(s) = src {
+        let t = s.to_string();
+        if !msg.contains(&t) {
+            msg = format!("{msg}: {t}");
+        }
+        src = s.source();
+    }
+    ColonyError::traj(path, format!("write failed: {msg}"))
 }
 
 impl TrajectoryWriter {

@@ -75,6 +75,10 @@ pub struct RunSummary {
     pub particle_steps_per_s: f64,
     pub neighbor_builds: u64,
     pub last_frame_step: Option<u64>,
+    /// The adapter of a device backend (name, driver, whether it is a CPU
+    /// implementation); absent for CPU runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub device: Option<crate::backend::Device>,
     pub config: Config,
     pub params_simulation_units: crate::config::Params,
     pub units: serde_json::Value,
@@ -321,6 +325,7 @@ pub fn run(
         particle_steps_per_s: particle_steps / wall.max(1e-9),
         neighbor_builds: sim.stats().neighbor_builds,
         last_frame_step: last_frame,
+        device: sim.backend_device(),
         config: cfg.clone(),
         params_simulation_units: p,
         units: units_doc(),

@@ -132,6 +132,11 @@ impl Simulation {
         self.backend.name()
     }
 
+    /// The device of a device backend (GPU adapter, driver); None on the CPU backend.
+    pub fn backend_device(&self) -> Option<crate::backend::Device> {
+        self.backend.device()
+    }
+
     /// Replaces the parameters; everything derived from them is rebuilt and the forces
     /// recomputed before the next step.
     ///

@@ -751,6 +751,9 @@ fn index_map(st: &State, s: &State) -> Vec<u32> {
 }
 
 impl Backend for GpuBackend {
+    fn device(&self) -> Option<colony_core::backend::Device> {
+        Some(self.ctx.adapter())
+    }
     fn name(&self) -> &'static str {
         "gpu"
     }

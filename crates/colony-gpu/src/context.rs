@@ -1,5 +1,6 @@
 //! The device, its pipelines, and the copies between host and device.
 
+use colony_core::backend::Device;
 use colony_core::{ColonyError, Result};
 use std::sync::{Arc, Mutex, OnceLock};
 
@@ -101,7 +102,23 @@ fn no_device(why: String) -> ColonyError {
     ))
 }
 
+/// The adapter as the run summary records it.
+pub(crate) fn adapter_of(info: &wgpu::AdapterInfo) -> Device {
+    Device {
+        name: info.name.clone(),
+        api: format!("{:?}", info.backend),
+        driver: info.driver.clone(),
+        driver_info: info.driver_info.clone(),
+        device_type: format!("{:?}", info.device_type),
+        cpu_implementation: info.device_type == wgpu::DeviceType::Cpu,
+    }
+}
+
 impl Ctx {
+    pub(crate) fn adapter(&self) -> Device {
+        adapter_of(&self.info)
+    }
+
     fn new() -> Result<Ctx> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = wgpu::Backends::VULKAN;
@@ -114,6 +131,7 @@ impl Ctx {
         }))
         .map_err(|e| no_device(format!("no Vulkan device found ({e})")))?;
         let info = adapter.get_info();
+        log::info!("GPU backend on {}", adapter_of(&info).describe());
         let limits = adapter.limits();
         if limits.max_storage_buffers_per_shader_stage < N_STORAGE {
             return Err(no_device(format!(

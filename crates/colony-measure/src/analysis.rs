@@ -1002,25 +1002,44 @@ fn classify_at_face_value(
         };
     }
     let rel = growth.value / nmean;
+    // `finite_growth` is per t·k_a; the fit's rate is per the output time unit (τ in
+    // simulation units), so the threshold is converted before the two are compared.
+    let k_a = ctx.params.k_a;
+    let threshold = if k_a > 0.0 {
+        o.finite_growth * k_a / ctx.units.time_scale
+    } else {
+        o.finite_growth
+    };
+    let tl = &ctx.units.time_label;
     numbers["relative_growth_rate"] = serde_json::json!(rel);
+    numbers["relative_growth_threshold"] = serde_json::json!(threshold);
     let significant = growth.error.is_none_or(|e| growth.value > 3.0 * e);
-    if rel < o.finite_growth || !significant {
-        return Phase {
-            phase: Some("I".into()),
-            name: "finite".into(),
-            reason: format!(
-                "N stopped growing: dN/dt / N = {rel:.4} per {} (threshold {}){}",
-                ctx.units.time_label,
-                o.finite_growth,
+    if rel < threshold || !significant {
+        // The reason names the rule that decided: a rate above the threshold whose error
+        // is too large is "not established", not "stopped".
+        let reason = if rel < threshold {
+            format!(
+                "N stopped growing: dN/dt / N = {rel:.4} per {tl}, below the threshold {threshold:.4}{}",
                 if significant {
                     ""
                 } else {
                     ", and dN/dt is not 3 errors above zero"
                 }
-            ),
+            )
+        } else {
+            format!(
+                "growth is not established: dN/dt = {:.4} ± {:.4} cells per {tl} is not 3 errors above zero (dN/dt / N = {rel:.4} per {tl}, above the threshold {threshold:.4})",
+                growth.value,
+                growth.error.unwrap_or(0.0)
+            )
+        };
+        return Phase {
+            phase: Some("I".into()),
+            name: "finite".into(),
+            reason,
             uncertain: growth
                 .error
-                .is_some_and(|e| (growth.value - o.finite_growth * nmean).abs() < 2.0 * e),
+                .is_some_and(|e| (growth.value - threshold * nmean).abs() < 2.0 * e),
             numbers,
         };
     }
@@ -1153,6 +1172,58 @@ mod phase_rule_tests {
             region: "test".into(),
         };
         classify(&ctx, &fits, Some(&bulk), &rows, [last_step / 2, last_step])
+    }
+
+    /// The phase of a long strip with the given dN/dt ± error at N = 600, in `units`.
+    fn phase_with_growth(v: f64, e: f64, units: crate::options::OutputUnits) -> Phase {
+        let opts = MeasureOptions {
+            units,
+            ..Default::default()
+        };
+        let params = colony_core::Config::default().params().unwrap();
+        let ctx = Context::new(params, opts, &colony_core::geometry::SimBox::strip(15.0)).unwrap();
+        let fits = Fits {
+            growth: Some(Estimate::new(v, Some(e))),
+            n_mean: Some(600.0),
+            largest_cluster_fraction_mean: Some(1.0),
+            largest_cluster_fraction_min: Some(1.0),
+            points: 11,
+            ..Default::default()
+        };
+        let bulk = BulkPressure {
+            value: -1.0,
+            error: 0.1,
+            region: "test".into(),
+        };
+        classify(&ctx, &fits, Some(&bulk), &[], [250_000, 500_000])
+    }
+
+    #[test]
+    fn the_finite_phase_says_which_rule_decided_in_the_output_units() {
+        use crate::options::OutputUnits;
+        // 1.0 per t·k_a, but its error is larger than a third of it: not established.
+        let p = phase_with_growth(600.0, 300.0, OutputUnits::Reduced);
+        assert_eq!(p.phase.as_deref(), Some("I"));
+        assert!(!p.reason.contains("stopped growing"), "{}", p.reason);
+        assert!(
+            p.reason.starts_with("growth is not established: dN/dt = 600.0000 ± 300.0000 cells per t·k_a is not 3 errors above zero (dN/dt / N = 1.0000 per t·k_a, above the threshold 0.0200)"),
+            "{}",
+            p.reason
+        );
+        // Below the threshold of 0.02 per t·k_a.
+        let p = phase_with_growth(6.0, 0.1, OutputUnits::Reduced);
+        assert!(
+            p.reason.starts_with(
+                "N stopped growing: dN/dt / N = 0.0100 per t·k_a, below the threshold 0.0200"
+            ),
+            "{}",
+            p.reason
+        );
+        // The same growth of 1 per t·k_a in simulation units is k_a = 0.01 per τ: growing,
+        // as the threshold is 0.02·k_a per τ (compared raw, 0.01 < 0.02 would call it I).
+        let p = phase_with_growth(6.0, 0.1, OutputUnits::Simulation);
+        assert_eq!(p.phase.as_deref(), Some("II"), "{}", p.reason);
+        assert_eq!(p.numbers["relative_growth_threshold"], 0.0002);
     }
 
     #[test]

@@ -30,14 +30,106 @@ pub fn records(dir: &Path) -> Result<Vec<FigureRecord>> {
     Ok(out)
 }
 
+/// A figure of this directory's scale that is not in the report although it was started
+/// here: its id and why (runs not done, or runs done but never evaluated, or a damaged
+/// figure.json).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unfinished {
+    pub id: String,
+    pub why: String,
+}
+
+/// Figures started in `dir` (their run directories are planned) without a readable
+/// `FIG/figure.json`, and figures whose figure.json is damaged.
+pub fn unfinished(dir: &Path, scale: Scale) -> Vec<Unfinished> {
+    let mut out = Vec::new();
+    for f in crate::figs::all() {
+        if !(f.implemented() && f.has_scale(scale)) {
+            continue;
+        }
+        let p = dir.join(f.id).join(FIGURE_JSON);
+        if p.exists() {
+            if let Err(e) = std::fs::read_to_string(&p)
+                .map_err(|e| e.to_string())
+                .and_then(|s| serde_json::from_str::<FigureRecord>(&s).map_err(|e| e.to_string()))
+            {
+                out.push(Unfinished {
+                    id: f.id.into(),
+                    why: format!("{}/{FIGURE_JSON} is damaged ({e})", f.id),
+                });
+            }
+            continue;
+        }
+        let groups = f.groups(scale);
+        let planned = groups.iter().any(|g| {
+            dir.join(crate::figure::RUNS_DIR)
+                .join(crate::figure::run_dir_name(g))
+                .join(colony_sweep::plan::PLAN_FILE)
+                .exists()
+        });
+        if !planned {
+            continue;
+        }
+        let total: usize = groups.iter().map(|g| g.points.len()).sum();
+        let why = match crate::figure::needed(&f, scale, dir) {
+            Ok(left) if left.is_empty() => format!(
+                "its {total} run(s) are done but it was not evaluated (interrupted): `colony paper {} --scale {} --out {}` evaluates it",
+                f.id,
+                scale.name(),
+                dir.display()
+            ),
+            Ok(left) => {
+                let names: Vec<String> = left
+                    .iter()
+                    .take(3)
+                    .map(|n| format!("{} ({})", n.label, n.state))
+                    .collect();
+                format!(
+                    "interrupted: {} of {total} run(s) not done, e.g. {}",
+                    left.len(),
+                    names.join(", ")
+                )
+            }
+            Err(e) => format!("interrupted: its runs cannot be read ({e})"),
+        };
+        out.push(Unfinished {
+            id: f.id.into(),
+            why,
+        });
+    }
+    out
+}
+
+/// The figure.json files that parse (the damaged ones are in [`unfinished`]).
+fn records_readable(dir: &Path) -> Vec<FigureRecord> {
+    crate::figs::all()
+        .iter()
+        .filter_map(|f| {
+            let s = std::fs::read_to_string(dir.join(f.id).join(FIGURE_JSON)).ok()?;
+            serde_json::from_str(&s).ok()
+        })
+        .collect()
+}
+
 /// Writes DIR/report.md; returns its path and the count of claims per verdict.
 pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
     let scale = dir_scale(dir)?;
-    let recs = records(dir)?;
+    let left = unfinished(dir, scale);
+    // A damaged figure.json is listed as such rather than stopping the report.
+    let recs: Vec<FigureRecord> = records_readable(dir);
     if recs.is_empty() {
+        let started: Vec<String> = left
+            .iter()
+            .map(|u| format!("{}: {}", u.id, u.why))
+            .collect();
         return Err(PaperError::dir(
             dir,
-            "no evaluated figure (FIG/figure.json): run `colony paper FIG --out DIR` first",
+            if started.is_empty() {
+                "no evaluated figure (FIG/figure.json): run `colony paper FIG --out DIR` first"
+                    .to_string()
+            } else {
+                format!("no evaluated figure; {}", started.join("; "))
+            },
         ));
     }
     let mut s = String::new();
@@ -149,9 +241,16 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
         }
         let _ = writeln!(s);
     }
+    if !left.is_empty() {
+        let _ = writeln!(s, "## Started here but not in this report\n");
+        for u in &left {
+            let _ = writeln!(s, "- **{}**: {}", u.id, u.why);
+        }
+        let _ = writeln!(s);
+    }
     let missing: Vec<&str> = crate::figs::all()
         .iter()
-        .filter(|f| !recs.iter().any(|r| r.id == f.id))
+        .filter(|f| !recs.iter().any(|r| r.id == f.id) && !left.iter().any(|u| u.id == f.id))
         .map(|f| f.id)
         .collect();
     if !missing.is_empty() {

@@ -7,7 +7,10 @@
 //!
 //! Leading columns: `index, name, state, <axis paths>, phase, phase_uncertain, phase_source, final_N, status,
 //! wall_time_s, cpu_s, particle_steps, attempts, error`. `phase` is phases.json's when present,
-//! else a provisional one from the run summary and timeseries (`phase_source` says which).
+//! else a provisional one from the run summary and timeseries (`phase_source` says which);
+//! a damaged phases.json leaves it open (no phase from another file). `state` is done,
+//! failed, running, interrupted, pending or damaged; `error` says why a point failed or
+//! which file of it is damaged.
 
 use crate::error::{Result, SweepError};
 use crate::plan::Plan;
@@ -130,7 +133,7 @@ impl Table {
     }
 }
 
-fn csv_field(s: &str) -> String {
+pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
@@ -373,12 +376,27 @@ pub fn collect(dir: &Path) -> Result<Table> {
             r.insert(prm.path.clone(), value_text(&prm.value));
         }
         let st = point::state(&pd, &plan.analysis);
-        r.insert("state".into(), st.label().into());
+        let damaged = crate::status::damage(&pd, &st);
+        r.insert(
+            "state".into(),
+            if damaged.is_some() {
+                "damaged"
+            } else {
+                st.label()
+            }
+            .into(),
+        );
         r.insert("attempts".into(), point::attempts(&pd).to_string());
         if let PointState::Failed(f) = &st {
             r.insert(
                 "error".into(),
                 format!("{}: {}", f.stage, f.error).replace(['\n', '\r'], " "),
+            );
+        }
+        if let Some(why) = &damaged {
+            r.insert(
+                "error".into(),
+                format!("damaged: {why}").replace(['\n', '\r'], " "),
             );
         }
         let run_dir = pd.join(point::RUN_DIR);
@@ -403,11 +421,24 @@ pub fn collect(dir: &Path) -> Result<Table> {
             }
             let mut phase = None;
             for (prefix, file) in result_files(&run_dir) {
-                let Some(v) = std::fs::read_to_string(&file)
-                    .ok()
-                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-                else {
-                    continue;
+                let v = match std::fs::read_to_string(&file)
+                    .map_err(|e| e.to_string())
+                    .and_then(|t| {
+                        serde_json::from_str::<serde_json::Value>(&t).map_err(|e| e.to_string())
+                    }) {
+                    Ok(v) => v,
+                    Err(e) => {
+                        // A damaged file may be the one that decides the phase: the phase
+                        // stays open rather than coming from another file.
+                        if phase.is_none() && file.file_stem().is_some_and(|s| s == "phases") {
+                            let rel = file.strip_prefix(&pd).unwrap_or(&file).display();
+                            phase = Some((
+                                None,
+                                format!("{rel} is damaged ({e}): no phase from another file"),
+                            ));
+                        }
+                        continue;
+                    }
                 };
                 let mut flat = BTreeMap::new();
                 match (&v, prefix.as_str()) {

@@ -1,4 +1,7 @@
-//! `colony sweep status`: each point done, failed, running, queued (SLURM), interrupted or pending.
+//! `colony sweep status`: each point done, failed, running, queued (SLURM), interrupted,
+//! damaged or pending. A point is damaged when it finished once (or says so) but a record
+//! or result file it needs is missing or unreadable: it is named with the file and the
+//! reason, never shown as pending or done.
 
 use crate::error::Result;
 use crate::plan::Plan;
@@ -15,6 +18,9 @@ pub enum Kind {
     Queued,
     /// An attempt was killed; it will be redone.
     Interrupted,
+    /// Finished once, but a record or result file is missing or unreadable (the detail
+    /// says which); `colony sweep run` runs it again.
+    Damaged,
     Pending,
 }
 
@@ -26,6 +32,7 @@ impl Kind {
             Kind::Running => "running",
             Kind::Queued => "queued",
             Kind::Interrupted => "interrupted",
+            Kind::Damaged => "damaged",
             Kind::Pending => "pending",
         }
     }
@@ -64,6 +71,71 @@ impl StatusReport {
     }
 }
 
+/// Why a JSON file cannot be read: missing, or damaged with the parser's reason.
+fn json_problem(path: &Path) -> Option<String> {
+    match std::fs::read_to_string(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some("is missing".into()),
+        Err(e) => Some(format!("cannot be read ({e})")),
+        Ok(t) => serde_json::from_str::<serde_json::Value>(&t)
+            .err()
+            .map(|e| {
+                format!(
+                    "is damaged ({e}; {} bytes): truncated or overwritten",
+                    t.len()
+                )
+            }),
+    }
+}
+
+/// What is damaged about a point in state `st`: a done record that cannot be read, a
+/// finished run whose `run/summary.json` is missing, unreadable or not finished, or a
+/// result file of a done point that does not parse. None for an intact point (and for
+/// running or failed ones, which say what they are themselves).
+pub fn damage(pd: &Path, st: &PointState) -> Option<String> {
+    let run = pd.join(point::RUN_DIR);
+    match st {
+        PointState::Pending => {
+            let done = pd.join(point::DONE);
+            let claims_done = done.exists();
+            if claims_done && let Some(p) = json_problem(&done) {
+                return Some(format!("{} {p}", point::DONE));
+            }
+            if !(claims_done || run.is_dir()) {
+                return None;
+            }
+            let summary = run.join(point::SUMMARY);
+            if let Some(p) = json_problem(&summary) {
+                return Some(format!("{}/{} {p}", point::RUN_DIR, point::SUMMARY));
+            }
+            if point::summary_ok(&run).is_none() {
+                let status = std::fs::read_to_string(&summary)
+                    .ok()
+                    .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+                    .and_then(|v| v.get("status").and_then(|s| s.as_str()).map(String::from))
+                    .unwrap_or_else(|| "none".into());
+                return Some(format!(
+                    "{}/{} has status `{status}`, not a finished one ({})",
+                    point::RUN_DIR,
+                    point::SUMMARY,
+                    point::OK_STATUSES.join(", ")
+                ));
+            }
+            // Done and intact but an analysis asked for is not recorded: it is to be run,
+            // which is pending, not damage.
+            None
+        }
+        PointState::Done(_) => crate::collect::result_files(&run)
+            .into_iter()
+            .find_map(|(_, f)| {
+                json_problem(&f).map(|p| {
+                    let rel = f.strip_prefix(pd).unwrap_or(&f).display().to_string();
+                    format!("{rel} {p}")
+                })
+            }),
+        _ => None,
+    }
+}
+
 pub fn status(dir: &Path) -> Result<StatusReport> {
     let plan = Plan::load(dir)?;
     let subs = slurm::read_submissions(dir);
@@ -81,7 +153,18 @@ pub fn status(dir: &Path) -> Result<StatusReport> {
     let mut points = Vec::with_capacity(plan.points.len());
     for p in &plan.points {
         let pd = plan.point_dir(dir, p.index);
-        let (mut kind, mut detail) = match point::state(&pd, &plan.analysis) {
+        let st = point::state(&pd, &plan.analysis);
+        if let Some(why) = damage(&pd, &st) {
+            points.push(PointStatus {
+                index: p.index,
+                name: p.name.clone(),
+                kind: Kind::Damaged,
+                detail: why,
+                attempts: point::attempts(&pd),
+            });
+            continue;
+        }
+        let (mut kind, mut detail) = match st {
             PointState::Done(d) => (
                 Kind::Done,
                 format!(

@@ -93,6 +93,36 @@ fn check(a: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// The benchmark's periodic box holds `n` particles at `--density`: too few make a box
+/// narrower than the interaction range, which is said in the options' terms (the
+/// smallest --particles), not as the config field the box size lands in.
+fn check_box_size(n: usize, a: &BenchArgs, cfg: &Config) -> Result<()> {
+    // The interaction range, from the same config in a box surely large enough.
+    let mut probe = cfg.clone();
+    probe.geometry.lx = 1e3;
+    probe.geometry.ly = 1e3;
+    let p = match probe.params() {
+        Ok(p) => p,
+        // Other errors are reported with their option below.
+        Err(_) => return Ok(()),
+    };
+    let lmin = 3.0 * (p.r_pp + p.skin);
+    let side = cfg.geometry.lx;
+    if side >= lmin {
+        return Ok(());
+    }
+    let n_min = (2.0 * a.density * lmin * lmin).ceil() as usize;
+    anyhow::bail!(
+        "--particles {n} at --density {}: the periodic box would be {side:.2}σ wide, narrower than 3·(R_PP + skin) = {lmin:.2}σ; give --particles >= {n_min}{}",
+        a.density,
+        if a.skin.is_some() {
+            " or a smaller --skin"
+        } else {
+            ""
+        }
+    )
+}
+
 /// The pair kernel: the fastest this CPU runs, unless `COLONY_ISA` names another one it
 /// runs (`reference`, `baseline`, `avx2`, `avx512`). A speed choice only: every kernel
 /// gives the same bits.
@@ -139,6 +169,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         if let Some(skin) = a.skin {
             cfg.run.skin = skin;
         }
+        check_box_size(n, &a, &cfg)?;
         // Errors name the benchmark's options, not the config fields they set.
         let params = cfg.params().map_err(|e| {
             anyhow::anyhow!(

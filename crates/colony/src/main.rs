@@ -67,6 +67,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     #[cfg(feature = "gpu")]
     colony_gpu::register();
+    // Mesa's Vulkan drivers complain on stderr without XDG_RUNTIME_DIR (three lines on a
+    // successful run); a private one is set for this process where it is unset.
+    #[cfg(feature = "gpu")]
+    // SAFETY: still single-threaded here (argument parsing starts no thread).
+    let runtime_dir = unsafe { colony_gpu::ensure_runtime_dir() };
     let level = match cli.verbose {
         0 => "warn",
         1 => "info",
@@ -85,6 +90,13 @@ fn main() -> ExitCode {
             writeln!(f, "{l}: {}", r.args())
         })
         .init();
+    #[cfg(feature = "gpu")]
+    if let Some(d) = runtime_dir {
+        log::info!(
+            "XDG_RUNTIME_DIR was unset: set to {} for the Vulkan driver",
+            d.display()
+        );
+    }
     let res = match cli.cmd {
         Cmd::Run(a) => runcmd::run(a),
         Cmd::Example { name } => match EXAMPLES.iter().find(|(n, _)| *n == name) {

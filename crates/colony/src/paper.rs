@@ -44,6 +44,28 @@ pub struct PaperArgs {
     /// Only write the SLURM scripts.
     #[arg(long, requires = "slurm")]
     pub dry_run: bool,
+    /// With `report`: exit with an error when a figure started in DIR is not in the
+    /// report (its runs or its evaluation were interrupted, or its figure.json is damaged).
+    #[arg(long)]
+    pub complete: bool,
+}
+
+/// Names the figures started in `dir` that the report lacks; an error with `complete`.
+fn unfinished_figures(dir: &Path, complete: bool) -> Result<()> {
+    let left = report::unfinished(dir, colony_paper::figure::dir_scale(dir)?);
+    for u in &left {
+        eprintln!("warning: fig {} is not in the report: {}", u.id, u.why);
+    }
+    if complete && !left.is_empty() {
+        let ids: Vec<&str> = left.iter().map(|u| u.id.as_str()).collect();
+        bail!(
+            "--complete: {} figure(s) started in {} are not in the report: {}",
+            left.len(),
+            dir.display(),
+            ids.join(", ")
+        );
+    }
+    Ok(())
 }
 
 fn scale_of(s: &str) -> Result<Scale> {
@@ -103,6 +125,11 @@ fn list() {
 pub fn run(a: PaperArgs) -> Result<()> {
     match a.what[0].as_str() {
         "list" => {
+            if let Some(x) = a.what.get(1) {
+                bail!(
+                    "`colony paper list` takes no argument (got `{x}`); `colony paper {x}` runs a figure"
+                );
+            }
             list();
             return Ok(());
         }
@@ -110,6 +137,21 @@ pub fn run(a: PaperArgs) -> Result<()> {
             let Some(dir) = a.what.get(1) else {
                 bail!("`colony paper report DIR`: give the directory of the figures");
             };
+            if let Some(x) = a.what.get(2) {
+                bail!(
+                    "`colony paper report DIR` takes one directory (got also `{x}`); run it once per directory"
+                );
+            }
+            if !Path::new(dir).is_dir() {
+                bail!(
+                    "`colony paper report {dir}`: {}",
+                    if Path::new(dir).exists() {
+                        "is a file, not a directory of figures"
+                    } else {
+                        "no such directory"
+                    }
+                );
+            }
             // The report is written into the figures' directory: not while they run.
             let dir = PathBuf::from(dir);
             let _lock = dir
@@ -124,7 +166,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
                 c[1],
                 c[2]
             );
-            return Ok(());
+            return unfinished_figures(&dir, a.complete);
         }
         _ => {}
     }
@@ -136,6 +178,12 @@ pub fn run(a: PaperArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("paper-{}", scale.name())));
+    if out.exists() && !out.is_dir() {
+        bail!(
+            "--out {}: is a file, not a directory; give a new directory (or one this scale's figures started in)",
+            out.display()
+        );
+    }
     let mut figs = Vec::new();
     for w in &a.what {
         if w == "all" {

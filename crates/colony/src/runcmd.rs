@@ -22,7 +22,7 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub threads: usize,
     /// Random seed (overrides run.seed; recorded in config.toml and summary.json).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_seed)]
     pub seed: Option<u32>,
     /// What runs the steps: cpu or gpu (overrides run.backend).
     #[arg(long, value_parser = parse_backend)]
@@ -45,6 +45,30 @@ const RUN_FILES: [&str; 6] = [
     colony_measure::observer::ANALYSIS_DIR,
     "plots",
 ];
+
+/// `--seed`: an integer in 0..=2^32 − 1, said with the range when out of it.
+pub fn parse_seed(s: &str) -> std::result::Result<u32, String> {
+    match s.trim().parse::<i128>() {
+        Ok(n) => u32::try_from(n).map_err(|_| {
+            format!(
+                "{n} is out of range: a seed is an integer in 0..={}",
+                u32::MAX
+            )
+        }),
+        Err(_) => {
+            let digits = s.trim().trim_start_matches('-');
+            let what = if !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()) {
+                "is out of range"
+            } else {
+                "is not an integer"
+            };
+            Err(format!(
+                "`{s}` {what}: a seed is an integer in 0..={}",
+                u32::MAX
+            ))
+        }
+    }
+}
 
 /// `--backend`: cpu or gpu.
 pub fn parse_backend(s: &str) -> std::result::Result<colony_core::config::BackendKind, String> {
@@ -272,6 +296,15 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
         }
     }
     let mut sim = Simulation::with_kind(params, state, cfg.run.backend)?;
+    if let Some(d) = sim.backend_device() {
+        eprintln!("backend: gpu on {}", d.describe());
+        if d.cpu_implementation {
+            log::warn!(
+                "{} is a CPU implementation of Vulkan, not a GPU: the GPU backend runs on it many times slower (about 100× for the default colony) than --backend cpu",
+                d.name
+            );
+        }
+    }
     sim.set_isa(crate::bench::isa_from_env());
     let mut prog = ProgressReporter::new(total, sim.state().step);
     // In-run measurements when the config has a [measure] section; checked before the run.

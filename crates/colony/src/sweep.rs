@@ -52,15 +52,21 @@ enum SweepCmd {
     /// Show pending, queued, running, done and failed points.
     Status {
         dir: PathBuf,
-        /// List every point, not only failed and running ones.
+        /// List every point, not only failed, damaged and running ones.
         #[arg(long)]
         all: bool,
+        /// Exit with an error unless every point is done (naming those that are not).
+        #[arg(long)]
+        complete: bool,
     },
     /// One CSV row per point: parameters and scalar results (default DIR/results.csv).
     Collect {
         dir: PathBuf,
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Exit with an error unless every point is done (the table is written either way).
+        #[arg(long)]
+        complete: bool,
     },
     /// Phase diagram over two axes (default DIR/phase-diagram.png), or results columns
     /// against one axis with error bars (with --column, or when one axis varies; default
@@ -296,7 +302,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             }
             Ok(())
         }
-        SweepCmd::Status { dir, all } => {
+        SweepCmd::Status { dir, all, complete } => {
             let r = colony_sweep::status(&dir)?;
             let kinds = [
                 Kind::Pending,
@@ -305,9 +311,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 Kind::Running,
                 Kind::Done,
                 Kind::Failed,
+                Kind::Damaged,
             ];
             let counts: Vec<String> = kinds
                 .iter()
+                .filter(|k| **k != Kind::Damaged || r.count(Kind::Damaged) > 0)
                 .map(|k| format!("{} {}", r.count(*k), k.label()))
                 .collect();
             println!(
@@ -320,8 +328,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 println!("note: {n}");
             }
             for p in &r.points {
-                let show =
-                    all || matches!(p.kind, Kind::Failed | Kind::Running | Kind::Interrupted);
+                let show = all
+                    || matches!(
+                        p.kind,
+                        Kind::Failed | Kind::Running | Kind::Interrupted | Kind::Damaged
+                    );
                 if show {
                     println!(
                         "  [{}] {:<11} {}  (attempts {}) {}",
@@ -333,20 +344,59 @@ pub fn run(a: SweepArgs) -> Result<()> {
                     );
                 }
             }
+            if complete {
+                let left: Vec<String> = r
+                    .points
+                    .iter()
+                    .filter(|p| p.kind != Kind::Done)
+                    .map(|p| match p.kind {
+                        Kind::Damaged | Kind::Failed => {
+                            format!("{} ({}: {})", p.name, p.kind.label(), p.detail)
+                        }
+                        _ => format!("{} ({})", p.name, p.kind.label()),
+                    })
+                    .collect();
+                incomplete(&dir, r.points.len(), &left)?;
+            }
             Ok(())
         }
-        SweepCmd::Collect { dir, out } => {
+        SweepCmd::Collect { dir, out, complete } => {
             let t = colony_sweep::collect(&dir)?;
             let path = colony_sweep::collect::write_results(&dir, &t, out.as_deref())?;
-            let done = t
-                .column("state")
-                .map_or(0, |c| t.rows.iter().filter(|r| r[c] == "done").count());
+            let state = t.column("state");
+            let count = |k: &str| state.map_or(0, |c| t.rows.iter().filter(|r| r[c] == k).count());
+            let others: Vec<String> = ["failed", "damaged", "interrupted", "running", "pending"]
+                .iter()
+                .filter(|k| count(k) > 0)
+                .map(|k| format!(", {} {k}", count(k)))
+                .collect();
             println!(
-                "{} rows ({done} done), {} columns: {}",
+                "{} rows ({} done{}), {} columns: {}",
                 t.rows.len(),
+                count("done"),
+                others.concat(),
                 t.columns.len(),
                 path.display()
             );
+            // Damaged points are named: their rows hold no results although they ran.
+            let left: Vec<String> = (0..t.rows.len())
+                .filter(|&r| t.get(r, "state") != Some("done"))
+                .map(|r| {
+                    let name = t.get(r, "name").unwrap_or("?");
+                    let st = t.get(r, "state").unwrap_or("?");
+                    match (st, t.get(r, "error")) {
+                        ("damaged", Some(e)) => {
+                            println!("  {name}: {e}");
+                            format!("{name} ({e})")
+                        }
+                        ("failed", Some(e)) => format!("{name} (failed: {e})"),
+                        _ => format!("{name} ({st})"),
+                    }
+                })
+                .collect();
+            if complete {
+                incomplete(&dir, t.rows.len(), &left)?;
+            }
             Ok(())
         }
         SweepCmd::Plot {
@@ -438,4 +488,19 @@ fn plot_curves(
         println!("note: {n}");
     }
     Ok(())
+}
+
+/// The error of `--complete` when points are not done.
+fn incomplete(dir: &std::path::Path, total: usize, left: &[String]) -> Result<()> {
+    if left.is_empty() {
+        return Ok(());
+    }
+    let shown: Vec<&str> = left.iter().take(10).map(String::as_str).collect();
+    bail!(
+        "--complete: {} of {total} point(s) of {} are not done: {}{}",
+        left.len(),
+        dir.display(),
+        shown.join(", "),
+        if left.len() > 10 { ", ..." } else { "" }
+    )
 }

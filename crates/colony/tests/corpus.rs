@@ -28,6 +28,9 @@ struct Case {
     /// Copy the fixture run into ./run first.
     #[serde(default)]
     run: bool,
+    /// Copy the fixture sweep (two finished points, `G=10` and `G=12`) into ./sw first.
+    #[serde(default)]
+    sweep: bool,
     /// File operations after that (see `prep`).
     #[serde(default)]
     prep: Vec<String>,
@@ -74,6 +77,32 @@ fn fixture() -> &'static Path {
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         d.join("run")
+    })
+}
+
+/// A small sweep of two finished points over model.G, each with its in-run analysis
+/// (copied per case like the run).
+fn fixture_sweep() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let d = std::env::temp_dir().join(format!("colony-corpus-sweep-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("f.toml"), FIXTURE_CFG.replace("1500", "300")).unwrap();
+        std::fs::write(
+            d.join("s.toml"),
+            "base = \"f.toml\"\nthreads = 1\n[axes]\n\"model.G\" = [10.0, 12.0]\n",
+        )
+        .unwrap();
+        let spec = colony_sweep::Spec::from_file(&d.join("s.toml")).unwrap();
+        colony_sweep::plan(&spec, &d.join("sw")).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_colony"))
+            .args(["sweep", "run", "sw", "--jobs", "2"])
+            .current_dir(&d)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        d.join("sw")
     })
 }
 
@@ -314,7 +343,7 @@ fn run_case(dir: &Path, args: &[String]) -> (i32, String) {
 fn bad_input_corpus() {
     let compare = std::env::var_os("COLONY_CORPUS_BIN").is_some();
     let all = cases();
-    assert!(all.len() >= 150, "the corpus holds {} cases", all.len());
+    assert!(all.len() >= 300, "the corpus holds {} cases", all.len());
     let mut names = std::collections::HashSet::new();
     let mut failures = Vec::new();
     let mut verdicts: std::collections::BTreeMap<&str, usize> = Default::default();
@@ -329,6 +358,9 @@ fn bad_input_corpus() {
         let dir = tmp.path();
         if c.run {
             copy_dir(fixture(), &dir.join("run"));
+        }
+        if c.sweep {
+            copy_dir(fixture_sweep(), &dir.join("sw"));
         }
         for (name, text) in &c.files {
             let p = dir.join(name);
@@ -380,6 +412,7 @@ fn bad_input_corpus() {
         t0.elapsed().as_secs_f64()
     );
     let _ = std::fs::remove_dir_all(fixture().parent().unwrap());
+    let _ = std::fs::remove_dir_all(fixture_sweep().parent().unwrap());
     assert!(
         failures.is_empty(),
         "{} case(s) failed:\n{}",

@@ -47,6 +47,39 @@ pub fn create(kind: crate::config::BackendKind, p: &Params) -> Result<Box<dyn Ba
     }
 }
 
+/// The device a backend runs its steps on, as the run summary records it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Device {
+    pub name: String,
+    /// The graphics API (Vulkan).
+    pub api: String,
+    pub driver: String,
+    pub driver_info: String,
+    /// DiscreteGpu, IntegratedGpu, VirtualGpu, Cpu or Other.
+    pub device_type: String,
+    /// A CPU implementation of the API (Mesa's lavapipe, SwiftShader): far slower than
+    /// the CPU backend.
+    pub cpu_implementation: bool,
+}
+
+impl Device {
+    /// One line: name, API and driver, and whether it is a CPU implementation.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} ({}, driver {} {}{})",
+            self.name,
+            self.api,
+            self.driver,
+            self.driver_info,
+            if self.cpu_implementation {
+                "; a CPU implementation, not a GPU"
+            } else {
+                ""
+            }
+        )
+    }
+}
+
 /// Seconds spent in each phase of the step.
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Timers {
@@ -82,6 +115,10 @@ pub struct BackendStats {
 pub trait Backend: Send + Sync {
     /// A short name ("cpu").
     fn name(&self) -> &'static str;
+    /// The device the steps run on; None for the host's CPU.
+    fn device(&self) -> Option<Device> {
+        None
+    }
     /// The parameters changed: rebuild everything derived from them.
     fn set_params(&mut self, p: &Params);
     /// The state was replaced or edited: rebuild neighbour search and forces before the
