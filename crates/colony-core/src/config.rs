@@ -315,6 +315,10 @@ pub struct InitConfig {
     pub file: Option<String>,
     /// Frame index; negative counts from the end.
     pub frame: i64,
+    /// init.kind = "frame": take the frame's box lengths along the periodic axes instead
+    /// of refusing a frame whose box differs from geometry.Lx / Ly.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub keep_frame_box: bool,
 }
 
 impl Default for InitConfig {
@@ -327,6 +331,7 @@ impl Default for InitConfig {
             jitter: 0.05,
             file: None,
             frame: -1,
+            keep_frame_box: false,
         }
     }
 }

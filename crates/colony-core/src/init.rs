@@ -60,6 +60,7 @@ pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
                 );
             }
             let mut st = t.read_foreign(i.frame)?;
+            check_frame(cfg, p, &t, &mut st, &bx)?;
             if !t.is_colony() {
                 // Another program's file carries no polarity: draw one per cell.
                 for (k, th) in st.cells.theta.iter_mut().enumerate() {
@@ -73,11 +74,6 @@ pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
                     st.particles.len()
                 );
             }
-            st.sim_box = match (bx.l, st.sim_box.l) {
-                // A frame keeps its own box where the new geometry is periodic too.
-                ([Some(_), Some(_)], [Some(_), Some(_)]) => st.sim_box,
-                _ => bx,
-            };
             st.step = 0;
             st.n_divisions = 0;
             st.n_apoptoses = 0;
@@ -158,4 +154,114 @@ fn lattice(
         }
     }
     out
+}
+
+/// Checks a frame taken by init.kind = "frame" against the config, and gives it the box
+/// the run will use: refused when 3D, non-finite, with a box that differs from the
+/// geometry's (unless init.keep_frame_box, or a [barostat], which changes it anyway),
+/// with particles outside it, or with cells whose two particles are not neighbours.
+fn check_frame(
+    cfg: &Config,
+    p: &Params,
+    t: &crate::gsd_io::Trajectory,
+    st: &mut State,
+    bx: &SimBox,
+) -> Result<()> {
+    let file = cfg.init.file.as_deref().unwrap_or_default();
+    let f = t.index(cfg.init.frame)?;
+    let bad = |m: String| ColonyError::Config(format!("init.file {file}, frame {f}: {m}"));
+    // The frame's own box along each axis (None: open or not given).
+    let mut fbox = st.sim_box.l;
+    if !t.is_colony() {
+        // HOOMD leaves out chunks equal to frame 0's.
+        let at = |name: &str| if t.has(f, name) { f } else { 0 };
+        let pos = t.arrays::<f32, 3>(at("particles/position"), "particles/position")?;
+        if let Some((k, z)) = pos.iter().enumerate().find(|(_, r)| r[2].abs() > 1e-6) {
+            return Err(bad(format!(
+                "particle {k} has z = {}: a 3D frame (colony is 2D, and flattening it would put particles on top of each other)",
+                z[2]
+            )));
+        }
+        if t.has(at("configuration/box"), "configuration/box") {
+            let b = t.scalars::<f32>(at("configuration/box"), "configuration/box")?;
+            for k in 0..2 {
+                let l = b.get(k).map_or(f64::NAN, |&x| f64::from(x));
+                if !(l.is_finite() && l > 0.0) {
+                    return Err(bad(format!(
+                        "its box length L{} = {l} is not a positive finite number",
+                        ["x", "y"][k]
+                    )));
+                }
+                fbox[k] = Some(l);
+            }
+        }
+    }
+    let keep = cfg.init.keep_frame_box || cfg.barostat.is_some();
+    let mut l = bx.l;
+    for k in 0..2 {
+        let (Some(want), name) = (bx.l[k], ["geometry.Lx", "geometry.Ly"][k]) else {
+            continue;
+        };
+        match fbox[k] {
+            Some(have) if keep => l[k] = Some(have),
+            Some(have) if (have - want).abs() <= 1e-6 * want => {}
+            Some(have) => {
+                return Err(bad(format!(
+                    "its box length along {} is {have}, but {name} = {want}: set {name} = {have}, or init.keep_frame_box = true to take the frame's box",
+                    ["x", "y"][k]
+                )));
+            }
+            None => {
+                return Err(bad(format!(
+                    "its box is open along {}, but the geometry makes that axis periodic ({name} = {want})",
+                    ["x", "y"][k]
+                )));
+            }
+        }
+    }
+    st.sim_box = SimBox { l };
+    let pos = &st.particles.pos;
+    for (i, r) in pos.iter().enumerate() {
+        for k in 0..2 {
+            let beyond = match l[k] {
+                // Frames are written between neighbour builds: up to a skin outside.
+                Some(len) => r[k].abs() > 0.5 * len + p.skin,
+                None => r[k].abs() > crate::neighbor::MAX_OPEN_COORD,
+            };
+            if beyond {
+                return Err(bad(format!(
+                    "particle {} is at ({:e}, {:e}), outside {}",
+                    st.particles.id[i],
+                    r[0],
+                    r[1],
+                    match l[k] {
+                        Some(len) => format!("the box (|{}| <= {})", ["x", "y"][k], 0.5 * len),
+                        None => format!(
+                            "the {:e}σ an open axis allows",
+                            crate::neighbor::MAX_OPEN_COORD
+                        ),
+                    }
+                )));
+            }
+        }
+    }
+    let sb = st.sim_box;
+    for c in 0..st.cells.len() {
+        let (a, b) = (st.cells.a[c] as usize, st.cells.b[c] as usize);
+        let d = sb.min_image([pos[a][0] - pos[b][0], pos[a][1] - pos[b][1]]);
+        let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if r > p.r_pp {
+            return Err(bad(format!(
+                "cannot form cells: particles {a} and {b} ({}) are {r:.3}σ apart, farther than the interaction range R_PP = {}σ (a cell's two particles are within r_c = {}σ of each other)",
+                if t.is_colony() {
+                    "one cell"
+                } else {
+                    "paired by particles/body, or as consecutive particles when there is none"
+                },
+                p.r_pp,
+                p.r_c
+            )));
+        }
+    }
+    Ok(())
 }

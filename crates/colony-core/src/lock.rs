@@ -51,6 +51,9 @@ pub struct DirLock {
     key: PathBuf,
     /// The file holding the kernel lock (`None` for a nested lock of the same thread).
     file: Option<File>,
+    /// Whether taking the lock made the directory (removed again if nothing else is put
+    /// in it, so a command that fails leaves no empty directory behind).
+    created: bool,
 }
 
 /// Directories this process holds: (thread, nesting depth).
@@ -146,6 +149,7 @@ fn lock(dir: &Path, exclusive: bool) -> Result<DirLock> {
             dir.display()
         )));
     }
+    let created = !dir.exists();
     std::fs::create_dir_all(dir).map_err(|e| ColonyError::io(dir, e))?;
     let key = dir.canonicalize().map_err(|e| ColonyError::io(dir, e))?;
     let path = key.join(LOCK_FILE);
@@ -155,7 +159,11 @@ fn lock(dir: &Path, exclusive: bool) -> Result<DirLock> {
         if let Some((t, n)) = h.get_mut(&key) {
             if *t == me {
                 *n += 1;
-                return Ok(DirLock { key, file: None });
+                return Ok(DirLock {
+                    key,
+                    file: None,
+                    created: false,
+                });
             }
             return Err(ColonyError::Busy(format!(
                 "{} is in use by another thread of this process (pid {}); one writer per directory",
@@ -231,7 +239,11 @@ fn lock(dir: &Path, exclusive: bool) -> Result<DirLock> {
         .lock()
         .unwrap_or_else(|p| p.into_inner())
         .insert(key.clone(), (me, 1));
-    Ok(DirLock { key, file: Some(f) })
+    Ok(DirLock {
+        key,
+        file: Some(f),
+        created,
+    })
 }
 
 impl DirLock {
@@ -255,6 +267,17 @@ impl Drop for DirLock {
             // A cleared record tells the next holder that this one ended cleanly; the
             // file itself stays (removing it would let two writers lock two inodes).
             let _ = f.set_len(0);
+            let only_lock = || {
+                std::fs::read_dir(&self.key).is_ok_and(|d| {
+                    d.flatten()
+                        .all(|e| e.file_name() == std::ffi::OsStr::new(LOCK_FILE))
+                })
+            };
+            // Still locked while removed: nobody else can have taken it meanwhile.
+            if self.created && only_lock() {
+                let _ = std::fs::remove_file(self.key.join(LOCK_FILE));
+                let _ = std::fs::remove_dir(&self.key);
+            }
             let _ = f.unlock();
         }
     }
@@ -307,6 +330,19 @@ mod tests {
         let l = lock_dir(dir.path()).unwrap();
         assert_eq!(holder(dir.path()).unwrap().pid, std::process::id());
         drop(l);
+    }
+
+    #[test]
+    fn a_directory_made_for_the_lock_alone_is_removed_again() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().join("new");
+        drop(lock_dir(&d).unwrap());
+        assert!(!d.exists());
+        let l = lock_dir(&d).unwrap();
+        std::fs::write(d.join("summary.json"), "{}").unwrap();
+        drop(l);
+        assert!(d.join("summary.json").exists());
+        assert!(holder(&d).is_none());
     }
 
     #[test]

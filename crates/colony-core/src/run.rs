@@ -16,6 +16,9 @@ pub const TRAJECTORY: &str = "trajectory.gsd";
 pub const TIMESERIES: &str = "timeseries.csv";
 pub const SUMMARY: &str = "summary.json";
 pub const CONFIG: &str = "config.toml";
+/// Physics changes allowed at restarts (`colony run --restart --allow-changes`): a list of
+/// {field, old, new, step}, copied into the summary.
+pub const CHANGES: &str = "config-changes.json";
 
 /// Header of the time series (timeseries.csv), one row per [`timeseries_row`].
 pub const TS_HEADER: &str = "step,t,t_ka,cells,particles,divisions,apoptoses,kBT,pressure,extent";
@@ -79,6 +82,9 @@ pub struct RunSummary {
     /// implementation); absent for CPU runs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub device: Option<crate::backend::Device>,
+    /// Physics changed at restarts: {field, old, new, step} (empty when none).
+    pub config_changes: serde_json::Value,
+    /// The config of the last part (earlier parts: `config_changes`).
     pub config: Config,
     pub params_simulation_units: crate::config::Params,
     pub units: serde_json::Value,
@@ -326,6 +332,10 @@ pub fn run(
         neighbor_builds: sim.stats().neighbor_builds,
         last_frame_step: last_frame,
         device: sim.backend_device(),
+        config_changes: std::fs::read(out.join(CHANGES))
+            .ok()
+            .and_then(|b| serde_json::from_slice(&b).ok())
+            .unwrap_or_else(|| serde_json::json!([])),
         config: cfg.clone(),
         params_simulation_units: p,
         units: units_doc(),

@@ -241,10 +241,11 @@ pub fn plan(spec: &Spec, out: &Path) -> Result<PlanReport> {
         Some(Plan::load(out)?)
     } else {
         if out.is_dir() {
+            // The planning command's own directory lock does not make it another's.
             let nonempty = std::fs::read_dir(out)
                 .map_err(|e| SweepError::io(out, e))?
-                .next()
-                .is_some();
+                .flatten()
+                .any(|e| e.file_name() != colony_core::lock::LOCK_FILE);
             if nonempty {
                 return Err(SweepError::dir(
                     out,

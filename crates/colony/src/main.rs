@@ -64,6 +64,13 @@ pub const EXAMPLES: [(&str, &str); 4] = [
 ];
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so printing into a closed pipe (`colony paper list | head`)
+    // would panic; with the default action the process ends quietly, like other tools.
+    #[cfg(unix)]
+    // SAFETY: called first thing, before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     #[cfg(feature = "gpu")]
     colony_gpu::register();

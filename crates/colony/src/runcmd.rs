@@ -34,14 +34,19 @@ pub struct RunArgs {
     /// this GSD file). With --out X, DIR is left as it is and the continued run goes to X.
     #[arg(long)]
     pub restart: Option<PathBuf>,
+    /// Let a restart change the physics ([model], [geometry], [barostat], run.dt) of the
+    /// run it continues; each change and its step are recorded in summary.json.
+    #[arg(long, requires = "restart")]
+    pub allow_changes: bool,
 }
 
 /// Files and folders a run writes into its directory.
-const RUN_FILES: [&str; 6] = [
+const RUN_FILES: [&str; 7] = [
     TRAJECTORY,
     colony_core::run::TIMESERIES,
     colony_core::run::SUMMARY,
     CONFIG,
+    colony_core::run::CHANGES,
     colony_measure::observer::ANALYSIS_DIR,
     "plots",
 ];
@@ -195,8 +200,18 @@ fn last_readable(t: &Trajectory, path: &Path) -> Result<(colony_core::State, u64
 }
 
 fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
+    // A run directory has one writer: a restart in place holds it before reading and
+    // trimming its trajectory, a new run before it clears (--force) or fills --out.
+    let mut lock = None;
+    // The physics the restarted frames were made with, and the restart step.
+    let mut recorded = None;
     let (mut cfg, state, out, resume) = match &a.restart {
         Some(r) => {
+            // Continue in place unless another --out is named.
+            let resume = r.is_dir() && a.out.as_ref().is_none_or(|o| same_dir(o, r));
+            if resume {
+                lock = Some(colony_core::lock::lock_dir(r)?);
+            }
             let (dir, traj) = if r.is_dir() {
                 (r.clone(), r.join(TRAJECTORY))
             } else {
@@ -207,6 +222,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
             };
             let t = open_restart(&traj)?;
             let (state, last) = last_readable(&t, &traj)?;
+            recorded = Some((recorded_config(&t, &dir)?, state.step));
             let cfg = match &a.config {
                 Some(p) => Config::from_file(p)?,
                 None if dir.join(CONFIG).exists() => Config::from_file(&dir.join(CONFIG))?,
@@ -216,8 +232,6 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
                 )?,
             };
             drop(t);
-            // Continue in place unless another --out is named.
-            let resume = r.is_dir() && a.out.as_ref().is_none_or(|o| same_dir(o, r));
             let out = if resume {
                 r.clone()
             } else {
@@ -266,11 +280,33 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
             state.step
         );
     }
+    let changes = match recorded {
+        Some((rec, step)) => Some(check_changes(&cfg, rec, step, a.allow_changes)?),
+        None => None,
+    };
     if cfg.output.trajectory_every == 0 {
         log::warn!("output.trajectory_every = 0: only the first and the last frame are written");
     }
     if !resume {
+        if out.exists() && !out.is_dir() {
+            bail!("--out {}: exists and is not a directory", out.display());
+        }
+        lock = Some(colony_core::lock::lock_dir(&out)?);
         claim_out(&out, a.force)?;
+    }
+    if let Some(c) = &changes {
+        let path = out.join(run::CHANGES);
+        if c.is_empty() {
+            if path.exists() {
+                std::fs::remove_file(&path)
+                    .with_context(|| format!("removing {}", path.display()))?;
+            }
+        } else {
+            let json = serde_json::to_vec_pretty(c)?;
+            run::write_atomic(&path, &json)?;
+        }
+    }
+    if !resume {
     } else if cfg.measure.is_some() {
         // The resumed part is measured alone: keep the earlier measurement beside it.
         let dir = out.join(colony_measure::observer::ANALYSIS_DIR);
@@ -295,6 +331,7 @@ fn run_in_pool(a: RunArgs, threads: usize) -> Result<()> {
             );
         }
     }
+    let _lock = lock;
     let mut sim = Simulation::with_kind(params, state, cfg.run.backend)?;
     if let Some(d) = sim.backend_device() {
         eprintln!("backend: gpu on {}", d.describe());
@@ -366,4 +403,139 @@ fn same_dir(a: &Path, b: &Path) -> bool {
         (Ok(x), Ok(y)) => x == y,
         _ => a == b,
     }
+}
+
+/// One change of the physics at a restart, as recorded in summary.json.
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug, PartialEq)]
+pub struct Change {
+    pub field: String,
+    pub old: serde_json::Value,
+    pub new: serde_json::Value,
+    pub step: u64,
+}
+
+/// Parts of a config that are physics: a restart may not change them silently.
+const PHYSICS: [&str; 4] = ["model", "geometry", "barostat", "run.dt"];
+
+/// The config a run's frames were made with, as JSON: the one its trajectory carries
+/// (written by the first part; config.toml beside it may have been edited), with the
+/// changes allowed at earlier restarts (`DIR/config-changes.json`) applied. `None` for a
+/// trajectory without a config (another program's).
+fn recorded_config(t: &Trajectory, dir: &Path) -> Result<Option<(serde_json::Value, Vec<Change>)>> {
+    let Some(text) = t.config() else {
+        return Ok(None);
+    };
+    let Ok(cfg) = Config::from_toml_str(&text) else {
+        log::warn!(
+            "the trajectory's own config does not parse: the restart's physics is not checked against it"
+        );
+        return Ok(None);
+    };
+    let mut v = serde_json::to_value(&cfg)?;
+    let path = dir.join(run::CHANGES);
+    let changes: Vec<Change> = match std::fs::read(&path) {
+        Ok(b) => serde_json::from_slice(&b)
+            .with_context(|| format!("{}: not a list of config changes", path.display()))?,
+        Err(_) => Vec::new(),
+    };
+    for c in &changes {
+        set_path(&mut v, &c.field, c.new.clone());
+    }
+    Ok(Some((v, changes)))
+}
+
+fn set_path(v: &mut serde_json::Value, path: &str, new: serde_json::Value) {
+    let mut at = v;
+    let parts: Vec<&str> = path.split('.').collect();
+    for (k, p) in parts.iter().enumerate() {
+        if !at.is_object() {
+            *at = serde_json::Value::Object(Default::default());
+        }
+        let obj = at.as_object_mut().expect("an object");
+        if k + 1 == parts.len() {
+            if new.is_null() {
+                obj.remove(*p);
+            } else {
+                obj.insert(p.to_string(), new);
+            }
+            return;
+        }
+        at = obj.entry(p.to_string()).or_insert(serde_json::Value::Null);
+    }
+}
+
+fn get_path<'a>(v: &'a serde_json::Value, path: &str) -> &'a serde_json::Value {
+    path.split('.')
+        .try_fold(v, |v, p| v.get(p))
+        .unwrap_or(&serde_json::Value::Null)
+}
+
+/// The leaves where two JSON values differ, as (dotted path, old, new); a missing
+/// table (no [barostat]) compares as an empty one.
+fn diff(
+    path: &str,
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    out: &mut Vec<(String, serde_json::Value, serde_json::Value)>,
+) {
+    use serde_json::Value::Null;
+    let empty = serde_json::Map::new();
+    fn table<'a>(
+        v: &'a serde_json::Value,
+        empty: &'a serde_json::Map<String, serde_json::Value>,
+    ) -> Option<&'a serde_json::Map<String, serde_json::Value>> {
+        v.as_object().or(v.is_null().then_some(empty))
+    }
+    match (table(a, &empty), table(b, &empty)) {
+        (Some(x), Some(y)) if a.is_object() || b.is_object() => {
+            let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            for k in keys {
+                let (va, vb) = (x.get(k).unwrap_or(&Null), y.get(k).unwrap_or(&Null));
+                diff(&format!("{path}.{k}"), va, vb, out);
+            }
+        }
+        _ if a != b => out.push((path.to_string(), a.clone(), b.clone())),
+        _ => {}
+    }
+}
+
+/// Compares a restart's physics with the recorded one: refused when they differ unless
+/// `allow`; returns the list of changes to record (earlier ones up to `step`, and these).
+fn check_changes(
+    cfg: &Config,
+    recorded: Option<(serde_json::Value, Vec<Change>)>,
+    step: u64,
+    allow: bool,
+) -> Result<Vec<Change>> {
+    let Some((old, earlier)) = recorded else {
+        return Ok(Vec::new());
+    };
+    let new = serde_json::to_value(cfg)?;
+    let mut found = Vec::new();
+    for sec in PHYSICS {
+        diff(sec, get_path(&old, sec), get_path(&new, sec), &mut found);
+    }
+    // Changes of a part now redone (after the restart step) no longer hold.
+    let mut out: Vec<Change> = earlier.into_iter().filter(|c| c.step <= step).collect();
+    if found.is_empty() {
+        return Ok(out);
+    }
+    let list = found
+        .iter()
+        .map(|(f, o, n)| format!("{f} = {o} -> {n}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    if !allow {
+        bail!(
+            "the restart changes the run's physics: {list} (against the config its trajectory was made with); give --allow-changes to continue with the change (recorded with step {step} in summary.json), or start a new run from the frame with init.kind = \"frame\""
+        );
+    }
+    log::warn!("--allow-changes: from step {step} on, {list}");
+    out.extend(found.into_iter().map(|(field, old, new)| Change {
+        field,
+        old,
+        new,
+        step,
+    }));
+    Ok(out)
 }

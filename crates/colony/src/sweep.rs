@@ -148,6 +148,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
     match a.cmd {
         SweepCmd::Plan { spec, out } => {
             let s = Spec::from_file(&spec)?;
+            // (Re)planning rewrites sweep.json: not while runners work on the points.
+            let _lock = colony_core::lock::lock_dir(&out)?;
             let r = colony_sweep::plan(&s, &out)?;
             let axes: Vec<String> = s
                 .axes
@@ -175,6 +177,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
             retry_failed,
         } => {
             let plan = colony_sweep::Plan::load(&dir)?;
+            // Runners share the sweep (each point has its own lock); a replan waits.
+            let _lock = colony_core::lock::lock_dir_shared(&dir)?;
             let per_point = threads.unwrap_or(plan.threads).max(1);
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             let jobs = jobs.unwrap_or((cores / per_point).max(1));
@@ -223,6 +227,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             retry_failed,
         } => {
             let plan = colony_sweep::Plan::load(&dir)?;
+            let _lock = colony_core::lock::lock_dir_shared(&dir)?;
             let index = plan.find(&point)?;
             let name = &plan.points[index].name;
             let opts = PointOptions {
@@ -275,6 +280,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 only: None,
             };
             let _ = s.submit;
+            let _lock = s
+                .dir
+                .is_dir()
+                .then(|| colony_core::lock::lock_dir_shared(&s.dir))
+                .transpose()?;
             let r = colony_sweep::slurm::submit(&s.dir, &opts)?;
             for n in &r.notes {
                 eprintln!("note: {n}");
