@@ -56,8 +56,13 @@ fn the_gpu_run_names_its_adapter_and_is_quiet_without_xdg_runtime_dir() {
 #[test]
 fn a_cpu_run_records_no_device() {
     let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("c.toml"),
+        "[run]\nsteps = 50\n[init]\nkind = \"disk\"\nradius = 3.0\n",
+    )
+    .unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_colony"))
-        .args(["run", "--steps", "50", "--out", "c"])
+        .args(["run", "c.toml", "--out", "c"])
         .current_dir(d.path())
         .output()
         .unwrap();

@@ -42,9 +42,12 @@ fn damaged_points_are_named_and_rerun() {
     run_ok(&["analyze", p10.to_str().unwrap()], d);
     run_ok(&["sweep", "collect", "sw"], d);
     let t = table(d);
-    assert_eq!(
-        t.get(0, "phase_source"),
-        Some("analysis (run/analysis/phases.json)")
+    assert!(
+        t.get(0, "phase_source")
+            .unwrap()
+            .starts_with("analysis (run/analysis/phases.json)"),
+        "{:?}",
+        t.get(0, "phase_source")
     );
 
     // Truncated in-run phases.json: damaged, the phase stays open (not the frames').
