@@ -63,43 +63,74 @@ pub struct Plot1dReport {
     pub notes: Vec<String>,
 }
 
-/// The axes of the sweep that vary, seeds left out.
+/// The axes of the sweep that vary, seeds left out: by their values in the points, so a
+/// sweep of listed points (a calibration's, a figure's) counts too.
 pub fn varying_axes(plan: &Plan) -> Vec<String> {
     plan.axes
         .iter()
-        .filter(|a| a.values.len() > 1 && a.path != "run.seed")
+        .filter(|a| a.path != "run.seed")
+        .filter(|a| {
+            let mut seen: Vec<&toml::Value> = Vec::new();
+            for p in &plan.points {
+                if let Some(v) = p.params.iter().find(|q| q.path == a.path).map(|q| &q.value)
+                    && !seen.contains(&v)
+                {
+                    seen.push(v);
+                }
+            }
+            seen.len() > 1
+        })
         .map(|a| a.path.clone())
         .collect()
 }
 
-/// Resolves a user's column name against the table: exact, `NAME.value`, or a unique
-/// column whose last segment (before `.value`) is NAME.
-pub fn resolve_column(t: &Table, name: &str) -> Result<String> {
-    if t.column(name).is_some() && t.column(&format!("{name}.value")).is_none() {
-        return Ok(name.to_string());
+/// `a.b.value.value` -> `a.b`: the quantity a column holds (estimates nest `.value`).
+fn quantity(c: &str) -> &str {
+    let mut c = c;
+    while let Some(s) = c.strip_suffix(".value") {
+        c = s;
     }
-    let v = format!("{name}.value");
-    if t.column(&v).is_some() {
-        return Ok(v);
+    c
+}
+
+/// Resolves a user's column name against the table: exact, `NAME.value` (nested as
+/// estimates are: `phases.speed` is `phases.speed.value.value`), or a unique column whose
+/// quantity's last segment is NAME.
+pub fn resolve_column(t: &Table, name: &str) -> Result<String> {
+    let mut c = name.to_string();
+    while t.column(&format!("{c}.value")).is_some() {
+        c.push_str(".value");
+    }
+    if t.column(&c).is_some() {
+        return Ok(c);
     }
     let hits: Vec<&String> = t
         .columns
         .iter()
         .filter(|c| {
-            let c = c.strip_suffix(".value").unwrap_or(c);
-            c.rsplit('.').next() == Some(name) && c.contains('.')
+            let q = quantity(c);
+            q.rsplit('.').next() == Some(name) && q.contains('.')
         })
         .collect();
     match hits.as_slice() {
         [one] => Ok((*one).clone()),
         [] => {
             let numeric = numeric_columns(t);
+            let shown: Vec<&str> = numeric.iter().take(40).map(String::as_str).collect();
             Err(SweepError::Usage(format!(
-                "--column `{name}`: no such results column; numeric columns: {}",
+                "--column `{name}`: no such results column; numeric columns: {}{}",
                 if numeric.is_empty() {
                     "none (run `colony sweep run` first)".to_string()
                 } else {
-                    numeric.join(", ")
+                    shown.join(", ")
+                },
+                if numeric.len() > shown.len() {
+                    format!(
+                        ", ... ({} more in results.csv)",
+                        numeric.len() - shown.len()
+                    )
+                } else {
+                    String::new()
                 }
             )))
         }
@@ -133,16 +164,19 @@ fn numeric_columns(t: &Table) -> Vec<String> {
         .enumerate()
         .filter(|(_, c)| {
             !BOOKKEEPING.contains(&c.as_str())
-                && !c.ends_with(".error")
-                && !c.ends_with("_err")
-                && !c.ends_with("_error")
+                && ![".error", "_err", "_error", ".blocks", ".points", ".rows"]
+                    .iter()
+                    .any(|e| c.ends_with(e))
+                && ![".options.", ".units.", ".in_run.", ".files."]
+                    .iter()
+                    .any(|m| c.contains(m))
         })
         .filter(|(k, _)| {
             t.rows
                 .iter()
                 .any(|r| r.get(*k).is_some_and(|v| v.parse::<f64>().is_ok()))
         })
-        .map(|(_, c)| c.strip_suffix(".value").unwrap_or(c).to_string())
+        .map(|(_, c)| quantity(c).to_string())
         .collect()
 }
 
@@ -366,12 +400,7 @@ pub fn plot_1d(dir: &Path, opts: &Plot1dOptions) -> Result<Plot1dReport> {
                 plan.name, p.column
             ))
             .x_label(x.clone())
-            .y_label(
-                p.column
-                    .strip_suffix(".value")
-                    .unwrap_or(&p.column)
-                    .to_string(),
-            )
+            .y_label(quantity(&p.column).to_string())
             .log_x(opts.log_x)
             .log_y(opts.log_y)
             .legend(if others.is_empty() {

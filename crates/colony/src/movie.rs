@@ -204,22 +204,26 @@ fn color_scale(
             )
         }
         ColorBy::Pressure => {
-            // The 98th percentile of |P| over the movie: a few noisy particles do not wash it out.
-            let mut a: Vec<f64> = frames
+            // Each frame's 98th percentile of |P| (a few noisy particles do not wash it out),
+            // the median over the frames (nor does a transient, such as a packed start).
+            let mut per: Vec<f64> = frames
                 .iter()
-                .flat_map(|f| f.c.iter().map(|v| v.abs()))
-                .filter(|v| v.is_finite())
+                .filter_map(|f| {
+                    let mut a: Vec<f64> =
+                        f.c.iter()
+                            .map(|v| v.abs())
+                            .filter(|v| v.is_finite())
+                            .collect();
+                    a.sort_by(f64::total_cmp);
+                    a.get((a.len() as f64 * 0.98) as usize).copied()
+                })
                 .collect();
-            a.sort_by(f64::total_cmp);
-            let m = a
-                .get((a.len() as f64 * 0.98) as usize)
-                .copied()
-                .unwrap_or(1.0)
-                .max(1e-12);
+            per.sort_by(f64::total_cmp);
+            let m = per.get(per.len() / 2).copied().unwrap_or(1.0).max(1e-12);
             (
                 ColorMap::Diverging,
                 (-m, m),
-                "local pressure (ε/σ²)  (< 0: tension)".to_string(),
+                "local pressure (ε/σ²)".to_string(),
             )
         }
         ColorBy::Polarity => (
