@@ -1,8 +1,9 @@
 //! Host structs shared with the shaders, each defined once: [`host_device_struct!`] makes
 //! the `#[repr(C)]` Rust struct and writes its WGSL declaration (`WGSL`) from the same field
-//! list, and [`colony_shader`] puts those declarations in front of colony.wgsl. A field
-//! added, removed, reordered or retyped on one side is therefore on both, and the layout
-//! test below checks the offsets naga computes against the Rust ones.
+//! list, and [`colony_shader`] puts those declarations and the force laws' WGSL (colony-core's
+//! src/forces/*.wgsl) in front of colony.wgsl. A field added, removed, reordered or retyped
+//! on one side is therefore on both, and the layout test below checks the offsets naga
+//! computes against the Rust ones.
 
 /// A `#[repr(C)]`, `Pod` struct of 4-byte scalars (u32, i32, f32: WGSL spells them as
 /// Rust does) with its WGSL twin in the associated const `WGSL`.
@@ -31,14 +32,24 @@ macro_rules! host_device_struct {
 }
 pub(crate) use host_device_struct;
 
-/// colony.wgsl with the shared struct declarations in front of it.
+/// colony.wgsl with the shared struct declarations and the force laws in front of it.
 pub(crate) fn colony_shader() -> String {
     format!(
-        "// generated from colony-gpu/src/buffers.rs\n{}{}\n{}",
+        "// generated from colony-gpu/src/buffers.rs\n{}{}\n{}{}",
         crate::buffers::Uniform::WGSL,
         crate::buffers::DevCell::WGSL,
+        laws_wgsl(),
         include_str!("shaders/colony.wgsl")
     )
+}
+
+/// The force laws' WGSL, each file beside its Rust twin in colony-core's src/forces/
+/// (exported there as `WGSL_LAWS`), as the kernels and the per-law test see them.
+pub(crate) fn laws_wgsl() -> String {
+    colony_core::forces::WGSL_LAWS
+        .iter()
+        .map(|(file, src)| format!("// ---- colony-core/src/forces/{file}\n{src}\n"))
+        .collect()
 }
 
 #[cfg(test)]
@@ -51,9 +62,8 @@ mod tests {
     /// with naga's layout of every type.
     fn module() -> (naga::Module, naga::proc::Layouter) {
         let src = super::colony_shader();
-        let m = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| {
-            panic!("colony.wgsl does not parse:\n{}", e.emit_to_string(&src))
-        });
+        let m = naga::front::wgsl::parse_str(&src)
+            .unwrap_or_else(|e| panic!("colony.wgsl does not parse:\n{}", e.emit_to_string(&src)));
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::empty(),
@@ -75,9 +85,15 @@ mod tests {
         let naga::TypeInner::Struct { members, span } = &ty.inner else {
             panic!("{name} is not a struct");
         };
-        assert_eq!(*span as usize, rust_size, "{name}: size on the device and the host");
+        assert_eq!(
+            *span as usize, rust_size,
+            "{name}: size on the device and the host"
+        );
         assert_eq!(l[h].size as usize, rust_size);
-        let names: Vec<&str> = members.iter().map(|x| x.name.as_deref().unwrap_or("")).collect();
+        let names: Vec<&str> = members
+            .iter()
+            .map(|x| x.name.as_deref().unwrap_or(""))
+            .collect();
         assert_eq!(names, fields, "{name}: fields");
         for (k, mem) in members.iter().enumerate() {
             assert_eq!(

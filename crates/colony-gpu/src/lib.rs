@@ -15,6 +15,8 @@ mod buffers;
 mod context;
 mod layout;
 pub mod philox;
+#[doc(hidden)]
+pub mod testing;
 
 pub use backend::GpuBackend;
 

@@ -10,6 +10,8 @@ pub(crate) mod batch;
 pub(crate) mod dpd;
 pub mod elj;
 pub mod growth;
+#[doc(hidden)]
+pub mod laws;
 pub(crate) mod motility;
 mod pass;
 pub(crate) mod substrate;
@@ -18,6 +20,19 @@ pub mod terms;
 pub use batch::Isa;
 pub(crate) use pass::{Pass, compute};
 pub use terms::{PairKind, PairTerm, ParticleTerm};
+
+/// The force laws in WGSL, `(file, source)`, each beside its Rust twin (`elj.wgsl` next to
+/// `elj.rs`, ...; dpd.wgsl calls elj.wgsl's `elj_force`): the GPU backend puts them in
+/// front of its kernels, and its per-law test (colony-gpu's tests/laws.rs) evaluates each
+/// on the device against its Rust twin, reached through [`laws`].
+#[doc(hidden)]
+pub const WGSL_LAWS: &[(&str, &str)] = &[
+    ("elj.wgsl", include_str!("elj.wgsl")),
+    ("dpd.wgsl", include_str!("dpd.wgsl")),
+    ("growth.wgsl", include_str!("growth.wgsl")),
+    ("substrate.wgsl", include_str!("substrate.wgsl")),
+    ("motility.wgsl", include_str!("motility.wgsl")),
+];
 
 use crate::config::Params;
 use crate::geometry::SimBox;

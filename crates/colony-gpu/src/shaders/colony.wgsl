@@ -46,7 +46,6 @@ const S_NTOT: u32 = 7u;   // neighbour-list entries (copied from the scan's tota
 const S_BUILD: u32 = 8u;  // 1: this step rebuilds the list (decided on the device)
 const S_BUILDS: u32 = 9u; // rebuilds since the status was reset
 
-const R_M: f32 = 1.122462048309373;
 const TAU: f32 = 6.283185307179586;
 
 // Purposes of random numbers (the counter's last word), as on the CPU.
@@ -130,19 +129,8 @@ fn ord(x: f32) -> u32 {
     return select(b | 0x80000000u, ~b, (b & 0x80000000u) != 0u);
 }
 
-// ---- force laws (docs/model.md §3); the CPU's are in colony-core's forces/
-
-fn lj_inv(s: f32) -> f32 {
-    let s2 = s * s;
-    let s6 = s2 * s2 * s2;
-    return 24.0 * P.eps * s6 * (2.0 * s6 - 1.0) * s;
-}
-
-fn elj_force(r: f32, inv_r: f32) -> f32 {
-    let tail = r >= R_M + P.sigma_bar;
-    let s = select(inv_r, 1.0 / (r - P.sigma_bar), tail);
-    return select(0.0, lj_inv(s), r < R_M || tail);
-}
+// ---- force laws (docs/model.md §3): each in a file beside its CPU twin in colony-core's
+// src/forces/ (elj.wgsl next to elj.rs, ...), put in front of this file (layout.rs).
 
 fn outer(r: vec2<f32>, fo: vec2<f32>) -> vec4<f32> {
     return vec4<f32>(r.x * fo.x, r.x * fo.y, r.y * fo.x, r.y * fo.y);
@@ -209,7 +197,7 @@ fn polarity(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = gid.x;
     if (c >= P.nc) { return; }
     let xi = normal2(draw(cell[c].cid, 0u, POLARITY));
-    cell[c].theta = cell[c].theta + P.amp_theta * xi.x;
+    cell[c].theta = motility_diffuse(cell[c].theta, xi.x, P.amp_theta);
 }
 
 // Barostat: every length scales by mu.
@@ -230,9 +218,8 @@ fn cell_pair(a: u32) -> CellPair {
     let qa = pv[a];
     let qb = pv[a + 1u];
     let dab = min_image(qa.xy - qb.xy);
-    let rab = length(dab);
-    let e = select(vec2<f32>(1.0, 0.0), dab / rab, rab > 0.0);
-    return CellPair(dab, e, -P.gamma_c * dot(e, qa.zw - qb.zw));
+    let e = growth_axis(dab);
+    return CellPair(dab, e, growth_dissipative(e, qa.zw - qb.zw, P.gamma_c));
 }
 
 // DPD-VV step 3: every force at the current positions, random numbers keyed by the
@@ -252,17 +239,17 @@ fn forces_all(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ida = pid[a];
     let idb = pid[a + 1u];
     let xc = normal2(draw(min(ida, idb), max(ida, idb), CELL_NOISE)).x;
-    let fc = (P.g + P.amp_c * xc) * e;
+    let fc = growth_growth_random(P.g, growth_random(xc, P.amp_c)) * e;
     let sgn = select(-1.0, 1.0, i == a);
     var fcr = sgn * fc;
-    var fd = sgn * fdc * e - P.gamma_b * qi.zw;
+    var fd = sgn * fdc * e + substrate_friction(qi.zw, P.gamma_b);
     var w = outer(0.5 * dab, fc);
-    if (P.amp_b > 0.0) {
-        fcr = fcr + P.amp_b * normal2(draw(pid[i], 0u, SUBSTRATE_NOISE));
+    if (substrate_has_noise(P.amp_b)) {
+        fcr = fcr + substrate_noise(normal2(draw(pid[i], 0u, SUBSTRATE_NOISE)), P.amp_b);
     }
     if (P.f_mot != 0.0) {
         let th = cell[c].theta;
-        fcr = fcr + P.f_mot * vec2<f32>(cos(th), sin(th));
+        fcr = fcr + motility_force(motility_polarity(th, P.f_mot), P.f_mot);
     }
     let idi = pid[i];
     let k1 = min(ncount[i + 1u], P.cap);
@@ -275,13 +262,16 @@ fn forces_all(@builtin(global_invocation_id) gid: vec3<u32>) {
             let r = sqrt(r2);
             let inv_r = 1.0 / r;
             let ep = d * inv_r;
-            let wt = 1.0 - r * P.inv_rpp;
+            let wt = dpd_weight(r, P.inv_rpp);
             let idj = pid[j];
             let xi = normal2(draw(min(idi, idj), max(idi, idj), PAIR_NOISE)).x;
-            let fm = select(0.0, elj_force(r, inv_r), r2 < P.relj2) + P.amp_t * wt * xi;
+            let fm = dpd_conservative_random(
+                dpd_conservative(r2, r, inv_r, P.relj2, P.eps, P.sigma_bar),
+                dpd_random(wt, xi, P.amp_t),
+            );
             let fp = fm * ep;
             fcr = fcr + fp;
-            fd = fd - P.gamma_t * wt * wt * dot(ep, qi.zw - qj.zw) * ep;
+            fd = fd + dpd_dissipative(wt, dot(ep, qi.zw - qj.zw), P.gamma_t) * ep;
             w = w + outer(0.5 * d, fp);
         }
     }
@@ -300,7 +290,7 @@ fn forces_diss(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dab = cp.dab;
     let fdc = cp.fdc * cp.e;
     let sgn = select(-1.0, 1.0, i == a);
-    var fd = sgn * fdc - P.gamma_b * qi.zw;
+    var fd = sgn * fdc + substrate_friction(qi.zw, P.gamma_b);
     var w = outer(0.5 * dab, fdc);
     let k1 = min(ncount[i + 1u], P.cap);
     for (var k = ncount[i]; k < k1; k = k + 1u) {
@@ -311,8 +301,8 @@ fn forces_diss(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (r2 < P.rpp2) {
             let r = sqrt(r2);
             let ep = d / r;
-            let wt = 1.0 - r * P.inv_rpp;
-            let fp = -P.gamma_t * wt * wt * dot(ep, qi.zw - qj.zw) * ep;
+            let wt = dpd_weight(r, P.inv_rpp);
+            let fp = dpd_dissipative(wt, dot(ep, qi.zw - qj.zw), P.gamma_t) * ep;
             fd = fd + fp;
             w = w + outer(0.5 * d, fp);
         }
