@@ -272,7 +272,7 @@ fn check(p: &Params, label: &str) {
             let tol = 1e-5 * want.abs() + c.floor;
             let err = (got - want).abs();
             worst[c.law] = worst[c.law].max(err / tol.max(f64::MIN_POSITIVE));
-            if !(err <= tol) {
+            if err.is_nan() || err > tol {
                 bad.push(format!(
                     "{label}: {}{:?}[{m}]: device {got:e}, CPU {want:e} (|Δ| {err:e} > {tol:e})",
                     LAWS[c.law].0, c.args
