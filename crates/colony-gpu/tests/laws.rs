@@ -341,3 +341,22 @@ fn a_wrong_twin_is_caught() {
         out[0]
     );
 }
+
+/// The law files are pure functions (no bindings, no module variables), so the per-law
+/// entry point evaluates exactly what the kernels call; and no `%` (see kernels.rs).
+#[test]
+fn law_files_are_pure_functions_without_remainder() {
+    assert_eq!(
+        colony_core::forces::WGSL_LAWS.len(),
+        5,
+        "elj, dpd, growth, substrate, motility"
+    );
+    for (name, src) in colony_core::forces::WGSL_LAWS {
+        for (k, line) in src.lines().enumerate() {
+            let code = line.split("//").next().unwrap_or("");
+            for bad in ["%", "@group", "@binding", "var<", "P."] {
+                assert!(!code.contains(bad), "{name}:{}: `{bad}` in {line}", k + 1);
+            }
+        }
+    }
+}
