@@ -57,7 +57,10 @@ pub fn late_window(t: &[f64], r0: &[f64], lambda: f64) -> Option<[f64; 2]> {
     let thr = LATE_R0_OVER_LAMBDA * lambda;
     let last = *t.last()?;
     // The last sample below the threshold ends the start-up.
-    let start = match r0.iter().rposition(|r| !(*r >= thr)) {
+    let start = match r0
+        .iter()
+        .rposition(|r| r.partial_cmp(&thr).is_none_or(|o| o.is_lt()))
+    {
         None => *t.first()?,
         Some(i) if i + 1 < t.len() => t[i + 1],
         Some(_) => return None,

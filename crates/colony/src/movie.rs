@@ -511,7 +511,7 @@ fn movie_view(frames: &[FrameData], l: [Option<f64>; 2]) -> View {
         if let Some(l) = l[k] {
             return (-0.5 * l, 0.5 * l);
         }
-        if !(lo[k] <= hi[k]) {
+        if lo[k].partial_cmp(&hi[k]).is_none_or(|o| o.is_gt()) {
             return (-5.0, 5.0);
         }
         let (a, b) = (lo[k] - 0.5, hi[k] + 0.5);

@@ -138,7 +138,7 @@ fn gif_has_one_frame_per_trajectory_frame_and_shows_growth() {
             ],
             None,
         );
-        assert!(out.contains(&format!("{color}")), "{out}");
+        assert!(out.contains(&color.to_string()), "{out}");
         let (w, h, frames) = read_gif(&path);
         assert_eq!((w, h), (640, 480));
         assert_eq!(frames.len(), n.div_ceil(3), "{out}");

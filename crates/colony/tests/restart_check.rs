@@ -145,7 +145,9 @@ fn init_frames_are_checked() {
         )
     };
     let strip = "[geometry]\nkind = \"strip\"\nLy = 20.0";
-    let cases: Vec<(Vec<[f32; 3]>, [f32; 6], String, &str)> = vec![
+    // (positions, box, config, expected message)
+    type Case<'a> = (Vec<[f32; 3]>, [f32; 6], String, &'a str);
+    let cases: Vec<Case> = vec![
         (
             pairs(8, 0.5),
             [20.0, 20.0, 20.0, 0.0, 0.0, 0.0],
