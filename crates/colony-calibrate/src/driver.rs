@@ -371,7 +371,11 @@ pub fn evaluate(spec: &CalSpec, st: &State, out: &Path) -> Result<Vec<Vec<Target
         let dir = out.join(TARGETS_DIR).join(run_dir_name(spec, ti));
         let table = colony_sweep::collect(&dir)?;
         let plan = colony_sweep::Plan::load(&dir)?;
-        check_column_exists(t, &table)?;
+        // A search must not choose a best point without it; a screening reports such a
+        // target as unmeasured (its missing count), beside the targets it could rank.
+        if spec.screen.is_none() {
+            check_column_exists(t, &table)?;
+        }
         let mut by_cand = Vec::new();
         for c in &st.candidates {
             let mut runs: Vec<std::result::Result<Measured, String>> = Vec::new();

@@ -110,7 +110,10 @@ fn screening_ranks_knobs_and_resumes_with_the_same_design() {
         assert!(f[4].parse::<f64>().unwrap() > 0.0, "{r}");
         // The unmeasurable target: no value, and why.
         assert_eq!(f[7], "", "{r}");
-        assert!(f[9].contains("no value in column"), "{r}");
+        assert!(
+            f[9].contains("have no column `phases.nonexistent.value`"),
+            "{r}"
+        );
     }
     // Both values of the categorical knob are used.
     assert!(
