@@ -116,7 +116,11 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
     let ph = &r.panels[1];
     assert_eq!(ph.column, "bulk.P_H");
     assert_eq!(ph.error_column, None);
-    assert_eq!(ph.curves[0].y, vec![-1.0, 0.0, 1.4000000000000004]);
+    let want = [-1.0, 0.0, 1.4];
+    assert_eq!(ph.curves[0].y.len(), want.len());
+    for (y, w) in ph.curves[0].y.iter().zip(want) {
+        assert!((y - w).abs() < 1e-12, "{:?}", ph.curves[0].y);
+    }
 
     // Unknown columns name what there is; a phase diagram needs two axes.
     let err = fails(&["sweep", "plot", s(&dir), "--column", "nope"]);
@@ -181,7 +185,7 @@ fn a_second_axis_gives_one_curve_per_value_unless_pinned() {
         .iter()
         .map(|c| c.label.as_str())
         .collect();
-    assert_eq!(labels, ["model.v0=0.0", "model.v0=10.0"]);
+    assert_eq!(labels, ["model.v0=0", "model.v0=10"]);
     // Pinned: one curve; a single replica keeps its own error.
     let r = plot_1d(
         &dir,
