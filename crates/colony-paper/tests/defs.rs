@@ -14,6 +14,12 @@ fn every_scale_plans_valid_configs() {
                 assert!(figure::plan(&f, s, t.path()).is_err());
                 continue;
             }
+            if !f.has_scale(s) {
+                // `paper` covers the 2D colony figures only: the others plan nothing there.
+                assert!(figure::plan(&f, s, t.path()).unwrap().is_empty());
+                assert_eq!(f.cost(s).0, 0);
+                continue;
+            }
             let dirs = figure::plan(&f, s, t.path()).unwrap();
             assert!(!dirs.is_empty());
             for d in &dirs {
