@@ -798,8 +798,8 @@ fn scale_units(p: &mut Profile, u: &Units) {
 
 /// The outward direction at a position: radial from the centre of mass (colony), away
 /// from the strip centre (strip), +x (bulk).
-fn outward(ctx: &Context, p: [f64; 2], com: [f64; 2], centre: f64) -> [f64; 2] {
-    match ctx.geometry {
+pub fn outward(geometry: Geometry, p: [f64; 2], com: [f64; 2], centre: f64) -> [f64; 2] {
+    match geometry {
         Geometry::Colony => {
             let d = [p[0] - com[0], p[1] - com[1]];
             let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
@@ -870,7 +870,7 @@ fn snapshot(
     for i in 0..s.n_particles() {
         let c = s.cell_of[i] as usize;
         let th = s.theta[c];
-        let e = outward(ctx, s.pos[i], com, centre);
+        let e = outward(ctx.geometry, s.pos[i], com, centre);
         pol.push(th.cos() * e[0] + th.sin() * e[1]);
         age.push(ctx.time_of(s.step.saturating_sub(s.birth_step[c])));
     }

@@ -334,7 +334,7 @@ pub fn run(a: MovieArgs) -> Result<()> {
                     .zip(&s.cell_of)
                     .map(|(p, &k)| {
                         let th = s.theta[k as usize];
-                        let e = outward(geometry, *p, com, centre);
+                        let e = colony_measure::analysis::outward(geometry, *p, com, centre);
                         th.cos() * e[0] + th.sin() * e[1]
                     })
                     .collect()
@@ -470,23 +470,6 @@ fn fmt_num(v: f64) -> String {
     } else {
         let s = format!("{v:.3}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
-    }
-}
-
-/// Outward unit vector: from the centre of mass (colony), from the strip centre (strip), +x.
-fn outward(g: Geometry, p: [f64; 2], com: [f64; 2], centre: f64) -> [f64; 2] {
-    match g {
-        Geometry::Colony => {
-            let d = [p[0] - com[0], p[1] - com[1]];
-            let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
-            if r > 1e-12 {
-                [d[0] / r, d[1] / r]
-            } else {
-                [1.0, 0.0]
-            }
-        }
-        Geometry::Strip => [if p[0] >= centre { 1.0 } else { -1.0 }, 0.0],
-        Geometry::Bulk => [1.0, 0.0],
     }
 }
 
