@@ -162,7 +162,8 @@ def test_sigint_stops_bulk(tmp_path):
 
 def test_sigint_stops_analyze(tmp_path):
     r, lag = interrupt("""
-        sim = colony.Simulation.from_dict({"run": {"steps": 300, "seed": 1},
+        # 600 frames: about 1 s of analysis on a fast machine, several on a loaded one.
+        sim = colony.Simulation.from_dict({"run": {"steps": 1200, "seed": 1},
             "geometry": {"kind": "bulk", "Lx": 40.0, "Ly": 40.0}, "init": {"kind": "fill"},
             "output": {"trajectory_every": 2}, "measure": {"every": 2}})
         sim.run(out="run", plots=False)
