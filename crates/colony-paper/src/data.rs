@@ -62,10 +62,12 @@ impl Run {
         self.summary.get(key).and_then(Value::as_f64)
     }
 
-    /// Wall seconds and particle-steps of the run plus its bulk measurement, if any.
+    /// Wall seconds and particle-steps of the run (with the killed attempts it continued)
+    /// plus its bulk measurement, if any.
     pub fn cost(&self) -> (f64, f64) {
-        let mut w = self.num("wall_time_s").unwrap_or(0.0);
-        let mut ps = self.num("particle_steps").unwrap_or(0.0);
+        let (w0, ps0) = colony_sweep::resume::earlier_cost(&self.dir);
+        let mut w = self.num("wall_time_s").unwrap_or(0.0) + w0;
+        let mut ps = self.num("particle_steps").unwrap_or(0.0) + ps0;
         if let Ok(b) = self.bulk()
             && let Some(c) = b.get("cost")
         {

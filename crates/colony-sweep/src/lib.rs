@@ -17,6 +17,7 @@ pub mod plan;
 pub mod plot;
 pub mod plot1d;
 pub mod point;
+pub mod resume;
 pub mod slurm;
 pub mod spec;
 pub mod status;

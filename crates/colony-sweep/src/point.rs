@@ -13,10 +13,12 @@
 //! points/NAME/failed.json     the error of the last failed attempt; failed-run/ is its output
 //! ```
 //! Only a rename publishes `run/`, and only `done.json` (checked against run/summary.json) marks
-//! a point done, so a killed attempt leaves at most a `work-K/` that the next attempt deletes.
+//! a point done, so a killed attempt leaves at most a `work-K/`. The next attempt continues it
+//! from its last complete frame (`resume`), or deletes it when it holds none.
 
 use crate::error::{Result, SweepError};
 use crate::plan::Plan;
+use crate::resume;
 use crate::spec;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
@@ -78,7 +80,7 @@ pub enum PointState {
     Failed(FailedRecord),
     /// Someone holds the point's lock (the record, when readable).
     Running(Option<RunningRecord>),
-    /// An attempt started and was killed; the point will be redone.
+    /// An attempt started and was killed; the next one continues from its last frame.
     Interrupted(RunningRecord),
     Pending,
 }
@@ -353,7 +355,12 @@ pub fn run_point(dir: &Path, index: usize, opts: &PointOptions) -> Result<PointO
             slurm_job: job,
         },
     )?;
-    clean_leftovers(&pd)?;
+    // A killed attempt's work directory with a frame to continue from survives the clean-up.
+    let resume = summary_ok(&pd.join(RUN_DIR))
+        .is_none()
+        .then(|| resume::find(&pd))
+        .flatten();
+    clean_leftovers(&pd, resume.as_ref().map(|r| r.dir.as_path()))?;
 
     let fail = |stage: &str,
                 error: String,
@@ -400,16 +407,30 @@ pub fn run_point(dir: &Path, index: usize, opts: &PointOptions) -> Result<PointO
         remove_dir(&run_dir)?;
         remove_file(&pd.join(ANALYSES))?;
         let work = pd.join(format!("{WORK_PREFIX}{attempt}"));
-        std::fs::create_dir_all(&work).map_err(|e| SweepError::io(&work, e))?;
         let log = work.join("run.log");
         let mut cmd = Command::new(&opts.exe);
-        cmd.arg("run")
-            .arg(&cfg_path)
-            .arg("--out")
-            .arg(&work)
-            .arg("--threads")
-            .arg(threads.to_string());
-        let code = run_logged(&mut cmd, &log)?;
+        cmd.arg("run").arg(&cfg_path);
+        match &resume {
+            Some(r) => {
+                std::fs::rename(&r.dir, &work).map_err(|e| SweepError::io(&r.dir, e))?;
+                write_json(&work.join(resume::RESUMED), &r.segments)?;
+                log_attempt(
+                    &pd,
+                    &format!(
+                        "attempt={attempt} resumes attempt={} from step={}",
+                        r.attempt, r.step
+                    ),
+                )?;
+                // In place: the run keeps its frames up to the restart step and goes on.
+                cmd.arg("--restart").arg(&work);
+            }
+            None => {
+                std::fs::create_dir_all(&work).map_err(|e| SweepError::io(&work, e))?;
+                cmd.arg("--out").arg(&work);
+            }
+        }
+        cmd.arg("--threads").arg(threads.to_string());
+        let code = run_logged(&mut cmd, &log, resume.is_some())?;
         match summary_ok(&work) {
             Some(_) => {
                 std::fs::rename(&work, &run_dir).map_err(|e| SweepError::io(&work, e))?;
@@ -444,7 +465,7 @@ pub fn run_point(dir: &Path, index: usize, opts: &PointOptions) -> Result<PointO
         let log = run_dir.join(format!("{sub}.log"));
         let mut cmd = Command::new(&opts.exe);
         cmd.arg(sub).arg(&run_dir).args(words);
-        let code = run_logged(&mut cmd, &log)?;
+        let code = run_logged(&mut cmd, &log, false)?;
         if !code.success() {
             return fail(
                 sub,
@@ -504,12 +525,16 @@ fn slurm_job_id() -> Option<String> {
     })
 }
 
-/// Removes what a killed or failed attempt left: work directories, the old failure.
-fn clean_leftovers(pd: &Path) -> Result<()> {
+/// Removes what a killed or failed attempt left: work directories (but `keep`, the one to
+/// continue), the old failure.
+fn clean_leftovers(pd: &Path, keep: Option<&Path>) -> Result<()> {
     let entries = std::fs::read_dir(pd).map_err(|e| SweepError::io(pd, e))?;
     for e in entries.flatten() {
         let name = e.file_name();
         let name = name.to_string_lossy();
+        if keep == Some(e.path().as_path()) {
+            continue;
+        }
         if name.starts_with(WORK_PREFIX) || name == FAILED_RUN {
             remove_dir(&e.path())?;
         } else if name.starts_with('.') && name.ends_with(".tmp") {
@@ -535,8 +560,14 @@ fn remove_file(p: &Path) -> Result<()> {
 }
 
 /// Runs `cmd` to its end with stdout and stderr into `log`.
-fn run_logged(cmd: &mut Command, log: &Path) -> Result<std::process::ExitStatus> {
-    let f = File::create(log).map_err(|e| SweepError::io(log, e))?;
+fn run_logged(cmd: &mut Command, log: &Path, append: bool) -> Result<std::process::ExitStatus> {
+    let f = std::fs::OpenOptions::new()
+        .create(true)
+        .write(true)
+        .append(append)
+        .truncate(!append)
+        .open(log)
+        .map_err(|e| SweepError::io(log, e))?;
     let f2 = f.try_clone().map_err(|e| SweepError::io(log, e))?;
     cmd.stdin(Stdio::null()).stdout(f).stderr(f2);
     let mut child = spawn_tied(cmd).map_err(|e| SweepError::io(cmd.get_program(), e))?;

@@ -191,13 +191,17 @@ pub fn status(dir: &Path) -> Result<StatusReport> {
             PointState::Interrupted(r) => (
                 Kind::Interrupted,
                 format!(
-                    "attempt {} (pid {} on {}{}) stopped before finishing",
+                    "attempt {} (pid {} on {}{}) stopped before finishing; {}",
                     r.attempt,
                     r.pid,
                     r.host,
                     r.slurm_job
                         .map(|j| format!(", job {j}"))
-                        .unwrap_or_default()
+                        .unwrap_or_default(),
+                    match crate::resume::find(&pd) {
+                        Some(c) => format!("the next attempt continues from step {}", c.step),
+                        None => "the next attempt starts it again".into(),
+                    }
                 ),
             ),
             PointState::Pending => (Kind::Pending, String::new()),

@@ -356,12 +356,51 @@ fn killing_sweep_run_and_rerunning_completes_each_point_once() {
             t.get(r, "summary.final_step"),
             Some(steps.to_string().as_str())
         );
-        assert_eq!(
-            t.get(r, "summary.start_step"),
-            Some("0"),
-            "a redone point starts from scratch"
+    }
+    // A point killed in the middle of its run went on from the last frame of its trajectory
+    // (or started again when it had none), and ended where a run never stopped ends, bit for bit.
+    let mut resumed = 0;
+    for (p, before) in points.iter().zip(&done_before) {
+        let run = p.join("run");
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap())
+                .unwrap();
+        let start = summary["start_step"].as_u64().unwrap();
+        let segments = colony_sweep::resume::segments(&run);
+        if *before || start == 0 {
+            assert!(segments.is_empty(), "{}: {segments:?}", p.display());
+            continue;
+        }
+        resumed += 1;
+        assert_eq!(segments.len(), 1, "{}", p.display());
+        assert_eq!(segments[0].kept_step, start);
+        assert!(segments[0].particle_steps > 0.0 && segments[0].wall_s > 0.0);
+        let log = std::fs::read_to_string(p.join("attempts.log")).unwrap();
+        assert!(
+            log.contains(&format!("resumes attempt=1 from step={start}")),
+            "{log}"
+        );
+        let reference = tmp
+            .path()
+            .join(format!("ref-{}", p.file_name().unwrap().display()));
+        ok(&[
+            "run",
+            s(&p.join("config.toml")),
+            "--out",
+            s(&reference),
+            "--threads",
+            "1",
+        ]);
+        let a = colony_core::gsd_io::read_state(&run.join("trajectory.gsd"), -1).unwrap();
+        let b = colony_core::gsd_io::read_state(&reference.join("trajectory.gsd"), -1).unwrap();
+        assert_eq!(a.step, b.step);
+        assert!(
+            a.particles.pos == b.particles.pos && a.particles.vel == b.particles.vel,
+            "{}: the continued run differs from one never stopped",
+            p.display()
         );
     }
+    eprintln!("{resumed} killed point(s) continued from their last frame");
 }
 
 #[test]
