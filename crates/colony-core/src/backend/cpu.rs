@@ -244,7 +244,7 @@ impl Backend for CpuBackend {
 /// W_i = ½ Σ_j r_ij ⊗ F_ij over all pair forces (ELJ, growth, pair dissipative and
 /// random) as the last step applied them: F^C and F^R at the positions, keyed by the
 /// state's step, F^D with its velocities.
-fn per_particle_virial(
+pub(super) fn per_particle_virial(
     st: &State,
     nl: &NeighborList,
     buf: &ForceBuffers,

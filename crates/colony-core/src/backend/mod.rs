@@ -1,11 +1,13 @@
 //! The backend boundary: what runs the steps of a [`crate::Simulation`]. A backend owns
 //! everything derived from the state (neighbour search, force buffers, device copies)
 //! and the force passes and topology changes; the state itself, the parameters, the run
-//! loop and every measurement stay above it. `cpu` is the first backend; the design
+//! loop and every measurement stay above it. `cpu` is the first backend ([`HostTerms`]
+//! evaluates its measurements for a state another backend copied back); the design
 //! note in `docs/backends.md` says what a GPU backend implements and how it is
 //! validated.
 
 pub(crate) mod cpu;
+mod host;
 
 use crate::config::Params;
 use crate::error::Result;
@@ -16,6 +18,7 @@ use crate::state::State;
 use std::sync::{Arc, OnceLock};
 
 pub use cpu::CpuBackend;
+pub use host::HostTerms;
 
 /// Makes a backend for the given parameters.
 pub type Factory = fn(&Params) -> Result<Box<dyn Backend>>;
