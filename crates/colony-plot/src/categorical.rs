@@ -5,11 +5,10 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::Ranged;
 use plotters::prelude::*;
 
 use crate::frame::{
-    Axes, Bounds, Bounds2, Dots, Frame, Map, Marks, SCATTER_AXES, Scale, Title, frame_methods,
+    Axes, Bounds, Bounds2, Chart, Frame, Map, SCATTER_AXES, Scale, Title, draw_dots, frame_methods,
     window,
 };
 use crate::legend::{self, Entry, Glyph, Legend, Obstacles, Shape};
@@ -228,20 +227,11 @@ impl CategoricalPlot {
             Marker::Pixels(r) => r.max(1) as i32,
             Marker::DataRadius(r) => axes.radius_px(&px, r),
         };
-        let marks = CatMarks {
-            dots: Dots {
-                pts: p
-                    .cats
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(i, pts)| pts.iter().map(move |&q| (q, self.color_at(i))))
-                    .collect(),
-                r_px,
-            },
-            curves: &self.curves,
-            scale,
-        };
-        axes.draw(&body, &marks)?;
+        let mut chart = axes.draw(&body)?;
+        let colored = p.cats.iter().enumerate();
+        let dots = colored.flat_map(|(i, pts)| pts.iter().map(move |&q| (q, self.color_at(i))));
+        draw_dots(&mut chart, dots, r_px)?;
+        self.draw_curves(&mut chart, scale)?;
         let request = legend::Request {
             wanted: self.legend,
             entries: self.entries(),
@@ -250,6 +240,28 @@ impl CategoricalPlot {
         };
         if let Some(lg) = request.place(&mut axes, &px, |m| self.obstacles(p, r_px, m)) {
             lg.draw(root)?;
+        }
+        Ok(())
+    }
+
+    /// The curves over the dots, dashed at the figure's scale.
+    fn draw_curves<DB: DrawingBackend>(
+        &self,
+        chart: &mut Chart<'_, DB>,
+        scale: Scale,
+    ) -> Result<(), PlotError> {
+        let fs = |b: f64| scale.px(b);
+        for c in &self.curves {
+            let style = c.color.to_plotters().stroke_width(CURVE_PX);
+            for line in c.drawn() {
+                let pts = line.clone();
+                if c.dashed {
+                    chart.draw_series(DashedLineSeries::new(pts, fs(9.0), fs(6.0), style))
+                } else {
+                    chart.draw_series(LineSeries::new(pts, style))
+                }
+                .map_err(render_err)?;
+            }
         }
         Ok(())
     }
@@ -300,39 +312,4 @@ struct PreparedCats {
     cats: Vec<Vec<(f64, f64)>>,
     skipped: usize,
     bounds: Bounds2,
-}
-
-/// The dots of every category, then the curves over them.
-struct CatMarks<'a> {
-    dots: Dots,
-    curves: &'a [Curve],
-    scale: Scale,
-}
-
-impl Marks for CatMarks<'_> {
-    fn draw<DB, X, Y>(
-        &self,
-        chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
-    ) -> Result<(), PlotError>
-    where
-        DB: DrawingBackend,
-        X: Ranged<ValueType = f64>,
-        Y: Ranged<ValueType = f64>,
-    {
-        self.dots.draw(chart)?;
-        let fs = |b: f64| self.scale.px(b);
-        for c in self.curves {
-            let style = c.color.to_plotters().stroke_width(CURVE_PX);
-            for line in c.drawn() {
-                let pts = line.clone();
-                if c.dashed {
-                    chart.draw_series(DashedLineSeries::new(pts, fs(9.0), fs(6.0), style))
-                } else {
-                    chart.draw_series(LineSeries::new(pts, style))
-                }
-                .map_err(render_err)?;
-            }
-        }
-        Ok(())
-    }
 }

@@ -1,11 +1,13 @@
 //! The frame every figure shares: the title, the chart area with its margins, the axes with
 //! their ticks and labels (linear or logarithmic) and the data ↔ pixel map. Each plot kind
-//! only draws its own marks inside it, through [`Marks`].
+//! only draws its own marks into the [`Chart`] it gets.
 
 use std::ops::Range;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::{AsRangedCoord, Ranged, ValueFormatter};
+use plotters::coord::combinators::LogCoord;
+use plotters::coord::ranged1d::{KeyPointHint, NoDefaultFormatting, Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -435,42 +437,21 @@ impl<'a> Axes<'a> {
         }
     }
 
-    /// Draws the axes, grid and tick labels on `area`, then the marks inside them.
-    pub fn draw<DB: DrawingBackend, M: Marks>(
+    /// Draws the axes, grid and tick labels on `area`; the plot kind then draws its marks
+    /// into the returned chart, in data units.
+    pub fn draw<'b, DB: DrawingBackend>(
         &self,
-        area: &DrawingArea<DB, Shift>,
-        marks: &M,
-    ) -> Result<(), PlotError> {
-        let ((x0, x1), (y0, y1)) = (self.x, self.y);
-        match (self.log_x, self.log_y) {
-            (false, false) => self.draw_in(area, x0..x1, y0..y1, marks),
-            (true, false) => self.draw_in(area, (x0..x1).log_scale(), y0..y1, marks),
-            (false, true) => self.draw_in(area, x0..x1, (y0..y1).log_scale(), marks),
-            (true, true) => self.draw_in(area, (x0..x1).log_scale(), (y0..y1).log_scale(), marks),
-        }
-    }
-
-    fn draw_in<DB, X, Y, M>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        xs: X,
-        ys: Y,
-        marks: &M,
-    ) -> Result<(), PlotError>
-    where
-        DB: DrawingBackend,
-        X: AsRangedCoord<Value = f64>,
-        Y: AsRangedCoord<Value = f64>,
-        X::CoordDescType: ValueFormatter<f64>,
-        Y::CoordDescType: ValueFormatter<f64>,
-        M: Marks,
-    {
+        area: &'b DrawingArea<DB, Shift>,
+    ) -> Result<Chart<'b, DB>, PlotError> {
         let s = self.scale;
         let xspan = self.x.1 - self.x.0;
         let yspan = self.y.1 - self.y.0;
         let mut chart = self
             .builder(area)
-            .build_cartesian_2d(xs, ys)
+            .build_cartesian_2d(
+                AxisCoord::new(self.x, self.log_x),
+                AxisCoord::new(self.y, self.log_y),
+            )
             .map_err(render_err)?;
         let grey = |v: u8| RGBColor(v, v, v);
         chart
@@ -485,20 +466,63 @@ impl<'a> Axes<'a> {
             .bold_line_style(grey(self.style.bold_grid))
             .draw()
             .map_err(render_err)?;
-        marks.draw(&mut chart)
+        Ok(chart)
     }
 }
 
-/// What a plot kind draws inside its axes (lines, markers, bands), in data units.
-pub(crate) trait Marks {
-    fn draw<DB, X, Y>(
-        &self,
-        chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
-    ) -> Result<(), PlotError>
-    where
-        DB: DrawingBackend,
-        X: Ranged<ValueType = f64>,
-        Y: Ranged<ValueType = f64>;
+/// A chart of any plot kind, linear or logarithmic on either axis.
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<AxisCoord, AxisCoord>>;
+
+/// One axis, linear or logarithmic: a single coordinate type for every chart, so the marks
+/// are drawn by the same code whatever the scales.
+pub(crate) enum AxisCoord {
+    Linear(RangedCoordf64),
+    Log(LogCoord<f64>),
+}
+
+impl AxisCoord {
+    fn new((lo, hi): (f64, f64), log: bool) -> Self {
+        if log {
+            AxisCoord::Log((lo..hi).log_scale().into())
+        } else {
+            AxisCoord::Linear((lo..hi).into())
+        }
+    }
+}
+
+impl Ranged for AxisCoord {
+    type FormatOption = NoDefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        match self {
+            AxisCoord::Linear(c) => c.map(value, limit),
+            AxisCoord::Log(c) => c.map(value, limit),
+        }
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        match self {
+            AxisCoord::Linear(c) => c.key_points(hint),
+            AxisCoord::Log(c) => c.key_points(hint),
+        }
+    }
+
+    fn range(&self) -> Range<f64> {
+        match self {
+            AxisCoord::Linear(c) => c.range(),
+            AxisCoord::Log(c) => c.range(),
+        }
+    }
+}
+
+impl ValueFormatter<f64> for AxisCoord {
+    fn format_ext(&self, value: &f64) -> String {
+        match self {
+            AxisCoord::Linear(c) => c.format_ext(value),
+            AxisCoord::Log(c) => c.format_ext(value),
+        }
+    }
 }
 
 /// An x range and a y range.
@@ -525,31 +549,19 @@ pub(crate) fn window(view: Option<Bounds2>, xb: Bounds, yb: Bounds) -> Result<Bo
     }
 }
 
-/// Filled dots of one radius in pixels, each with its colour, in drawing order.
-pub(crate) struct Dots {
-    pub pts: Vec<((f64, f64), RGBColor)>,
-    pub r_px: i32,
-}
-
-impl Marks for Dots {
-    fn draw<DB, X, Y>(
-        &self,
-        chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
-    ) -> Result<(), PlotError>
-    where
-        DB: DrawingBackend,
-        X: Ranged<ValueType = f64>,
-        Y: Ranged<ValueType = f64>,
-    {
-        chart
-            .draw_series(
-                self.pts
-                    .iter()
-                    .map(|&(q, c)| Circle::new(q, self.r_px, c.filled())),
-            )
-            .map_err(render_err)?;
-        Ok(())
-    }
+/// Draws filled dots of one radius in pixels, each with its colour, in order.
+pub(crate) fn draw_dots<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    pts: impl IntoIterator<Item = ((f64, f64), RGBColor)>,
+    r_px: i32,
+) -> Result<(), PlotError> {
+    chart
+        .draw_series(
+            pts.into_iter()
+                .map(|(q, c)| Circle::new(q, r_px, c.filled())),
+        )
+        .map_err(render_err)?;
+    Ok(())
 }
 
 /// A rectangle in backend pixels (y down).

@@ -5,10 +5,9 @@
 use std::path::Path;
 
 use plotters::coord::Shift;
-use plotters::coord::ranged1d::Ranged;
 use plotters::prelude::*;
 
-use crate::frame::{Axes, Bounds, Frame, LINE_AXES, Map, Marks, Scale, Title, frame_methods};
+use crate::frame::{Axes, Bounds, Chart, Frame, LINE_AXES, Map, Scale, Title, frame_methods};
 use crate::legend::{self, Entry, Glyph, Legend, LegendBox, LegendPlan, Obstacles, Shape};
 use crate::{
     PlotError, RenderReport, Rgb, check_size, ensure_font, palette, render_err, save_atomic,
@@ -446,49 +445,24 @@ impl LinePlot {
     ) -> Result<(), PlotError> {
         let plan = self.plan(p, area)?;
         let body = plan.title.draw(area)?;
-        let marks = LineMarks {
-            plot: self,
-            p,
-            x: plan.axes.x,
-            y: plan.axes.y,
-            scale: plan.axes.scale,
-        };
-        plan.axes.draw(&body, &marks)?;
+        let mut chart = plan.axes.draw(&body)?;
+        self.draw_marks(&mut chart, p, &plan.axes)?;
         if let Some(lg) = &plan.legend {
             lg.draw(area)?;
         }
         Ok(())
     }
-}
 
-impl Series {
-    fn color_at(&self, i: usize) -> Rgb {
-        self.color.unwrap_or_else(|| palette(i))
-    }
-}
-
-/// The series and reference lines of a plot, drawn into its axes over the final ranges.
-struct LineMarks<'a> {
-    plot: &'a LinePlot,
-    p: &'a Prepared,
-    x: (f64, f64),
-    y: (f64, f64),
-    scale: Scale,
-}
-
-impl Marks for LineMarks<'_> {
-    fn draw<DB, X, Y>(
+    /// The series and reference lines, drawn into the chart of `axes` (the final ranges).
+    fn draw_marks<DB: DrawingBackend>(
         &self,
-        chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,
-    ) -> Result<(), PlotError>
-    where
-        DB: DrawingBackend,
-        X: Ranged<ValueType = f64>,
-        Y: Ranged<ValueType = f64>,
-    {
-        let plot = self.plot;
-        let fs = |b: f64| self.scale.px(b);
-        let ((x0, x1), (y0, y1)) = (self.x, self.y);
+        chart: &mut Chart<'_, DB>,
+        p: &Prepared,
+        axes: &Axes<'_>,
+    ) -> Result<(), PlotError> {
+        let plot = self;
+        let fs = |b: f64| axes.scale.px(b);
+        let ((x0, x1), (y0, y1)) = (axes.x, axes.y);
         // A band's lower edge, clipped to the axis (at its bottom where ≤ 0 on a log axis).
         let lower = |y: f64, e: f64| {
             let lo = y - e;
@@ -504,7 +478,7 @@ impl Marks for LineMarks<'_> {
                 continue;
             }
             let c = s.color_at(i).to_plotters();
-            for seg in &self.p.segments[i] {
+            for seg in &p.segments[i] {
                 if s.bars {
                     for &(x, y, e) in seg {
                         chart
@@ -530,7 +504,7 @@ impl Marks for LineMarks<'_> {
 
         for (i, s) in plot.series.iter().enumerate() {
             let style = s.color_at(i).to_plotters().stroke_width(s.width);
-            for seg in &self.p.segments[i] {
+            for seg in &p.segments[i] {
                 let pts: Vec<(f64, f64)> = seg.iter().map(|&(x, y, _)| (x, y)).collect();
                 match s.style {
                     LineStyle::Solid => chart.draw_series(LineSeries::new(pts, style)),
@@ -561,6 +535,12 @@ impl Marks for LineMarks<'_> {
                 .map_err(render_err)?;
         }
         Ok(())
+    }
+}
+
+impl Series {
+    fn color_at(&self, i: usize) -> Rgb {
+        self.color.unwrap_or_else(|| palette(i))
     }
 }
 

@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::frame::{
-    Axes, Bounds, Bounds2, Dots, Frame, SCATTER_AXES, Scale, Title, fmt_tick, frame_methods,
+    Axes, Bounds, Bounds2, Frame, SCATTER_AXES, Scale, Title, draw_dots, fmt_tick, frame_methods,
     padded_range, window,
 };
 use crate::{FONT, PlotError, RenderReport, Rgb, check_size, ensure_font, render_err, save_atomic};
@@ -248,15 +248,14 @@ impl ScatterPlot {
         let mut axes = Axes::linear(&self.frame, SCATTER_AXES, Scale::of(&main), p.bounds);
         axes.equalize(&main)?;
         let cmap = self.cmap;
-        let dots = Dots {
-            pts: p
-                .pts
-                .iter()
-                .map(|&(x, y, c)| ((x, y), cmap.at((c - clo) / (chi - clo)).to_plotters()))
-                .collect(),
-            r_px: axes.radius_px(&axes.pixels(&main)?, self.radius),
-        };
-        axes.draw(&main, &dots)?;
+        let r_px = axes.radius_px(&axes.pixels(&main)?, self.radius);
+        let mut chart = axes.draw(&main)?;
+        let color = |c: f64| cmap.at((c - clo) / (chi - clo)).to_plotters();
+        draw_dots(
+            &mut chart,
+            p.pts.iter().map(|&(x, y, c)| ((x, y), color(c))),
+            r_px,
+        )?;
         draw_colorbar(&bar, scale, cmap, clo, chi, &self.value_label)
     }
 }
