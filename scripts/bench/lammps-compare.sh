@@ -84,7 +84,7 @@ die() {
   exit 2
 }
 
-need_value() { [ $# -ge 2 ] && [ -n "$2" ] || die "$1 needs a value (see --help)"; }
+need_value() { if [ $# -lt 2 ] || [ -z "$2" ]; then die "$1 needs a value (see --help)"; fi; }
 
 while [ $# -gt 0 ]; do
   case $1 in
@@ -224,5 +224,5 @@ for n in "${size_list[@]}"; do
 done
 
 echo
-echo "# fastest of $repeats; particle-steps per second (colony counts its particles after the timed steps: divisions and deaths change them)"
+echo "# fastest of $repeats; particle-steps per second (colony counts its particles after the timed steps: divisions and deaths change them); load average at end: $(cut -d' ' -f1-3 /proc/loadavg)"
 deck summary "$results"
