@@ -2,8 +2,11 @@
 //! validated into [`Params`] in simulation units before a run starts.
 
 use crate::error::{ColonyError, Result};
-use crate::forces::elj;
+use crate::geometry::SimBox;
+use rules::{Model, Names, check, check_barostat, check_periodic};
 use serde::{Deserialize, Serialize};
+
+mod rules;
 
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -274,6 +277,17 @@ pub struct GeometryConfig {
     pub ly: f64,
 }
 
+impl GeometryConfig {
+    /// The simulation box of this geometry.
+    pub fn sim_box(&self) -> SimBox {
+        match self.kind {
+            GeometryKind::Bulk => SimBox::bulk(self.lx, self.ly),
+            GeometryKind::Strip => SimBox::strip(self.ly),
+            GeometryKind::Colony => SimBox::open(),
+        }
+    }
+}
+
 impl Default for GeometryConfig {
     fn default() -> Self {
         GeometryConfig {
@@ -426,14 +440,6 @@ fn one_line(src: &str, e: &toml::de::Error) -> String {
     }
 }
 
-fn check(field: &str, v: f64, ok: bool, allowed: &str) -> Result<()> {
-    if v.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(ColonyError::range(field, v, allowed))
-    }
-}
-
 impl Config {
     /// Parses TOML; unknown keys and wrong types are errors naming the key. Model keys that
     /// are not given take the values of `model.preset`.
@@ -519,8 +525,8 @@ impl Config {
     /// geometry: the same periodic axes, and the same periodic lengths unless a barostat
     /// changes them or `init.kind = "frame"` keeps the frame's box.
     pub fn check_state_box(&self, st: &crate::State) -> Result<()> {
-        let want = crate::init::sim_box(self);
-        let periodic = |b: &crate::geometry::SimBox| [b.l[0].is_some(), b.l[1].is_some()];
+        let want = self.geometry.sim_box();
+        let periodic = |b: &SimBox| [b.l[0].is_some(), b.l[1].is_some()];
         if periodic(&want) != periodic(&st.sim_box) {
             let kind = match periodic(&st.sim_box) {
                 [true, true] => "bulk",
@@ -567,58 +573,28 @@ impl Config {
     pub fn params(&self) -> Result<Params> {
         let m = &self.model;
         let r = &self.run;
-        check("run.dt", r.dt, r.dt > 0.0, "Δt > 0 (in τ)")?;
-        check("model.k_a", m.k_a, m.k_a >= 0.0, "k_a >= 0 (in 1/τ)")?;
-        check("model.mass", m.mass, m.mass > 0.0, "m > 0")?;
-        check("model.kBT", m.kbt, m.kbt >= 0.0, "k_BT >= 0")?;
-        check("model.epsilon", m.epsilon, m.epsilon >= 0.0, "ε >= 0")?;
-        check("model.G", m.g, m.g >= 0.0, "G >= 0")?;
-        check("model.v0", m.v0, m.v0 >= 0.0, "v0 >= 0")?;
-        for (f, v) in [
-            ("model.gamma_c", m.gamma_c),
-            ("model.gamma_t", m.gamma_t),
-            ("model.gamma_b", m.gamma_b),
-        ] {
-            check(f, v, v >= 0.0, "friction >= 0")?;
-        }
-        check(
-            "model.sigma_bar",
-            m.sigma_bar,
-            m.sigma_bar >= 0.0,
-            "plateau width σ̄ >= 0",
-        )?;
-        let r_m = elj::R_M;
-        check(
-            "model.R_PP",
-            m.r_pp,
-            m.r_pp > r_m + m.sigma_bar,
-            &format!("R_PP > r_m + σ̄ = {:.4}", r_m + m.sigma_bar),
-        )?;
         let r_elj = m.r_elj.unwrap_or(m.r_pp);
-        check_r_elj("model.R_ELJ", r_elj, m.r_pp)?;
-        // r_c matters only when cells divide.
-        check(
-            "model.r_c",
-            m.r_c,
-            !m.division || (m.r_c >= r_m && m.r_c < r_m + m.sigma_bar),
-            &format!(
-                "r_c on the ELJ plateau [{:.4}, {:.4}) σ, else the old particles get a kick at division",
-                r_m,
-                r_m + m.sigma_bar
-            ),
-        )?;
-        check(
-            "model.r_d",
-            m.r_d,
-            m.r_d > 0.0 && m.r_d < 0.1,
-            "0 < r_d < 0.1 σ",
-        )?;
-        check(
-            "run.skin",
-            r.skin,
-            r.skin > 0.0 && r.skin <= 2.0,
-            "0 < skin <= 2 σ",
-        )?;
+        Model {
+            dt: r.dt,
+            k_a: m.k_a,
+            mass: m.mass,
+            kbt: m.kbt,
+            epsilon: m.epsilon,
+            g: m.g,
+            v0: m.v0,
+            gamma_c: m.gamma_c,
+            gamma_t: m.gamma_t,
+            gamma_b: m.gamma_b,
+            sigma_bar: m.sigma_bar,
+            r_pp: m.r_pp,
+            r_elj,
+            r_c: m.r_c,
+            division: m.division,
+            r_d: m.r_d,
+            skin: r.skin,
+            d_r: m.d_r,
+        }
+        .check(Names::Config)?;
         // Reduced units: velocities in σ k_a, frictions in ε/(k_a σ²), rates in k_a.
         let (vs, gs, ds) = match m.units {
             Units::Simulation => (1.0, 1.0, 1.0),
@@ -633,10 +609,7 @@ impl Config {
         }
         let gamma_b = m.gamma_b * gs;
         let d_r = match m.d_r {
-            Some(d) => {
-                check("model.D_R", d, d >= 0.0, "D_R >= 0")?;
-                d * ds
-            }
+            Some(d) => d * ds,
             None if gamma_b > 0.0 => 3.0 * m.kbt / gamma_b,
             None => 0.0,
         };
@@ -671,9 +644,7 @@ impl Config {
         };
         p.check_time_step()?;
         if let Some(b) = &p.barostat {
-            check("barostat.P0", b.p0, true, "a finite pressure")?;
-            check("barostat.beta_t", b.beta_t, b.beta_t > 0.0, "β_T > 0")?;
-            check("barostat.t_p", b.t_p, b.t_p > 0.0, "t_P > 0 (in τ)")?;
+            check_barostat(b)?;
             if self.geometry.kind != GeometryKind::Bulk {
                 return Err(ColonyError::Config(
                     "[barostat] needs geometry.kind = \"bulk\"".into(),
@@ -681,16 +652,13 @@ impl Config {
             }
         }
         let g = &self.geometry;
-        // The cell list needs three cells of R_PP + skin along a periodic axis.
-        let lmin = 3.0 * (m.r_pp + r.skin);
-        let allowed =
-            format!("a periodic length >= 3·(R_PP + skin) = {lmin:.3}σ (too small for the cutoff)");
+        let periodic = |field, l| check_periodic(field, l, m.r_pp, r.skin);
         match g.kind {
             GeometryKind::Bulk => {
-                check("geometry.Lx", g.lx, g.lx >= lmin, &allowed)?;
-                check("geometry.Ly", g.ly, g.ly >= lmin, &allowed)?;
+                periodic("geometry.Lx", g.lx)?;
+                periodic("geometry.Ly", g.ly)?;
             }
-            GeometryKind::Strip => check("geometry.Ly", g.ly, g.ly >= lmin, &allowed)?,
+            GeometryKind::Strip => periodic("geometry.Ly", g.ly)?,
             GeometryKind::Colony => {}
         }
         let i = &self.init;
@@ -739,17 +707,6 @@ impl Config {
     }
 }
 
-/// The ELJ cutoff: from r_m (below it would cut the repulsive core) up to the pair cutoff
-/// R_PP, which bounds the neighbour list.
-fn check_r_elj(field: &str, r_elj: f64, r_pp: f64) -> Result<()> {
-    check(
-        field,
-        r_elj,
-        r_elj >= elj::R_M && r_elj <= r_pp,
-        &format!("r_m = {:.4} <= R_ELJ <= R_PP = {r_pp} σ", elj::R_M),
-    )
-}
-
 impl Params {
     /// Motility force on each particle: γ_b·v0, or half of it when the cell shares it.
     pub fn f_mot(&self) -> f64 {
@@ -757,125 +714,5 @@ impl Params {
             MotilityForce::Particle => self.gamma_b * self.v0,
             MotilityForce::Cell => 0.5 * self.gamma_b * self.v0,
         }
-    }
-
-    /// Checks parameters set directly (not from a config), in simulation units: the
-    /// same ranges as [`Config::params`] with the field names of [`Params`].
-    pub fn validate(&self) -> Result<()> {
-        check("params.dt", self.dt, self.dt > 0.0, "Δt > 0 (in τ)")?;
-        check("params.mass", self.mass, self.mass > 0.0, "m > 0")?;
-        for (f, v) in [
-            ("params.k_a", self.k_a),
-            ("params.kbt", self.kbt),
-            ("params.g", self.g),
-            ("params.epsilon", self.epsilon),
-            ("params.v0", self.v0),
-            ("params.gamma_c", self.gamma_c),
-            ("params.gamma_t", self.gamma_t),
-            ("params.gamma_b", self.gamma_b),
-            ("params.sigma_bar", self.sigma_bar),
-            ("params.d_r", self.d_r),
-        ] {
-            check(f, v, v >= 0.0, ">= 0")?;
-        }
-        let r_m = elj::R_M;
-        check(
-            "params.r_pp",
-            self.r_pp,
-            self.r_pp > r_m + self.sigma_bar,
-            &format!("R_PP > r_m + σ̄ = {:.4}", r_m + self.sigma_bar),
-        )?;
-        check_r_elj("params.r_elj", self.r_elj, self.r_pp)?;
-        check(
-            "params.r_c",
-            self.r_c,
-            !self.division || (self.r_c >= r_m && self.r_c < r_m + self.sigma_bar),
-            &format!(
-                "r_c on the ELJ plateau [{:.4}, {:.4}) σ",
-                r_m,
-                r_m + self.sigma_bar
-            ),
-        )?;
-        check(
-            "params.r_d",
-            self.r_d,
-            self.r_d > 0.0 && self.r_d < 0.1,
-            "0 < r_d < 0.1 σ",
-        )?;
-        check(
-            "params.skin",
-            self.skin,
-            self.skin > 0.0 && self.skin <= 2.0,
-            "0 < skin <= 2 σ",
-        )?;
-        if let Some(b) = &self.barostat {
-            check("barostat.P0", b.p0, true, "a finite pressure")?;
-            check("barostat.beta_t", b.beta_t, b.beta_t > 0.0, "β_T > 0")?;
-            check("barostat.t_p", b.t_p, b.t_p > 0.0, "t_P > 0 (in τ)")?;
-        }
-        self.check_time_step()
-    }
-
-    /// The cell list needs three cells of R_PP + skin along every periodic axis.
-    pub fn check_box(&self, st: &crate::State) -> Result<()> {
-        let lmin = 3.0 * (self.r_pp + self.skin);
-        for (k, l) in st.sim_box.l.iter().enumerate() {
-            if let Some(l) = *l {
-                check(
-                    ["box.Lx", "box.Ly"][k],
-                    l,
-                    l >= lmin,
-                    &format!("a periodic length >= 3·(R_PP + skin) = {lmin:.3}σ"),
-                )?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Explicit integration is stable only when Δt resolves the fastest relaxation.
-    fn check_time_step(&self) -> Result<()> {
-        let dt = self.dt;
-        // Pair friction acts on the reduced mass m/2 (Δt·2γ/m); substrate friction on one
-        // particle's mass (Δt·γ_b/m). The message names the value as configured.
-        for (field, gamma, rate, rule) in [
-            (
-                "model.gamma_c",
-                self.gamma_c,
-                2.0 * self.gamma_c,
-                "Δt·2γ_c/m",
-            ),
-            (
-                "model.gamma_t",
-                self.gamma_t,
-                2.0 * self.gamma_t,
-                "Δt·2γ_t/m",
-            ),
-            ("model.gamma_b", self.gamma_b, self.gamma_b, "Δt·γ_b/m"),
-        ] {
-            let x = rate * dt / self.mass;
-            if x > 0.5 {
-                return Err(ColonyError::range(
-                    "run.dt",
-                    dt,
-                    format!(
-                        "{rule} <= 0.5 for {field} = {gamma} (simulation units): Δt <= {:.3e}",
-                        0.5 * self.mass / rate
-                    ),
-                ));
-            }
-        }
-        // Stiffest conservative force: ELJ curvature at 0.9σ, reduced mass m/2.
-        let omega = (2.0 * elj::curvature(0.9, self.epsilon, self.sigma_bar) / self.mass).sqrt();
-        if omega * dt > 0.2 {
-            return Err(ColonyError::range(
-                "run.dt",
-                dt,
-                format!(
-                    "Δt·ω <= 0.2 with ω = {omega:.1}/τ the ELJ vibration frequency at 0.9σ: Δt <= {:.3e}",
-                    0.2 / omega
-                ),
-            ));
-        }
-        Ok(())
     }
 }

@@ -3,21 +3,12 @@
 //! neighbouring sites of a triangular lattice, so no two particles start in the
 //! repulsive core.
 
-use crate::config::{Config, GeometryKind, InitKind, Params};
+use crate::config::{Config, InitKind, Params};
 use crate::error::{ColonyError, Result};
 use crate::geometry::SimBox;
 use crate::rng::{self, Purpose};
 use crate::state::{NO_PARENT, NewCell, State};
 use std::f64::consts::TAU;
-
-pub fn sim_box(cfg: &Config) -> SimBox {
-    let g = &cfg.geometry;
-    match g.kind {
-        GeometryKind::Bulk => SimBox::bulk(g.lx, g.ly),
-        GeometryKind::Strip => SimBox::strip(g.ly),
-        GeometryKind::Colony => SimBox::open(),
-    }
-}
 
 /// Builds the initial state of a run.
 ///
@@ -28,7 +19,7 @@ pub fn sim_box(cfg: &Config) -> SimBox {
 /// st.validate().unwrap();
 /// ```
 pub fn initial_state(cfg: &Config, p: &Params) -> Result<State> {
-    let bx = sim_box(cfg);
+    let bx = cfg.geometry.sim_box();
     let i = &cfg.init;
     let mut st = State::new(bx);
     let sites: Vec<[[f64; 2]; 2]> = match i.kind {
