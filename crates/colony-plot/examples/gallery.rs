@@ -194,6 +194,12 @@ fn scatters(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|v| gs.iter().map(|g| v - 30.0 - 1.5 * g).collect())
         .collect();
+    let zero_line = |label: &str, color, dashed, z: &[Vec<f64>]| Curve {
+        label: label.into(),
+        color,
+        dashed,
+        lines: contour::marching_squares(&gs, &vs, z, 0.0),
+    };
     let mut map = CategoricalPlot::new("phase map with contours")
         .labels("G*", "v0*")
         .marker(Marker::Pixels(9))
@@ -218,18 +224,8 @@ fn scatters(dir: &std::path::Path) -> Result<(), Box<dyn std::error::Error>> {
             y: ay,
         })
         .category("pressure", bx, by)
-        .curve(Curve {
-            label: "P_H = 0".into(),
-            color: Rgb(0, 0, 0),
-            dashed: false,
-            lines: contour::marching_squares(&gs, &vs, &ph, 0.0),
-        })
-        .curve(Curve {
-            label: "v = 0".into(),
-            color: Rgb(200, 30, 30),
-            dashed: true,
-            lines: contour::marching_squares(&gs, &vs, &vz, 0.0),
-        });
+        .curve(zero_line("P_H = 0", Rgb(0, 0, 0), false, &ph))
+        .curve(zero_line("v = 0", Rgb(200, 30, 30), true, &vz));
     map.save_png(dir.join("phase_contours.png"))?;
 
     // Cells coloured by cluster, at their size, equal aspect.

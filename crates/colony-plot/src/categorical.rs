@@ -9,7 +9,7 @@ use plotters::prelude::*;
 
 use crate::frame::{
     Axes, Bounds, Bounds2, Chart, Frame, Map, SCATTER_AXES, Scale, Title, draw_dots, frame_methods,
-    window,
+    setters, window,
 };
 use crate::legend::{self, Entry, Glyph, Legend, Obstacles, Shape};
 use crate::line::LineStyle;
@@ -121,22 +121,13 @@ impl CategoricalPlot {
         self
     }
 
-    /// Marker size.
-    pub fn marker(mut self, m: Marker) -> Self {
-        self.marker = m;
-        self
-    }
-
-    /// Equal data units per pixel on both axes (for spatial maps).
-    pub fn equal_aspect(mut self, on: bool) -> Self {
-        self.equal_aspect = on;
-        self
-    }
-
-    /// Legend placement.
-    pub fn legend(mut self, l: Legend) -> Self {
-        self.legend = l;
-        self
+    setters! {
+        /// Marker size.
+        marker(m: Marker) => marker = m;
+        /// Equal data units per pixel on both axes (for spatial maps).
+        equal_aspect(on: bool) => equal_aspect = on;
+        /// Legend placement.
+        legend(l: Legend) => legend = l;
     }
 
     /// Renders and writes the PNG atomically.

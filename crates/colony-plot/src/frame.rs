@@ -65,6 +65,21 @@ impl Frame {
     }
 }
 
+/// Builder methods that set one field: `/// doc` then `name(arg: Type) => field = value;`
+/// gives `pub fn name(mut self, arg: Type) -> Self` that stores `value` in `self.field`.
+macro_rules! setters {
+    ($($(#[$doc:meta])* $name:ident($($arg:ident: $ty:ty),*) => $($field:ident).+ = $value:expr;)*) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(mut self, $($arg: $ty),*) -> Self {
+                self.$($field).+ = $value;
+                self
+            }
+        )*
+    };
+}
+pub(crate) use setters;
+
 /// Builder methods shared by the plot builders, written once. Each takes the name of the
 /// builder's `Frame` field; `size` and `title_lines` come with every one, `labels` (both
 /// axis labels at once) and `view` (a fixed window, kept in the builder's `view` field, with

@@ -110,6 +110,11 @@ pub struct RenderReport {
 pub struct Rgb(pub u8, pub u8, pub u8);
 
 impl Rgb {
+    /// From a 0xRRGGBB code, as colour tables are published.
+    pub(crate) const fn hex(v: u32) -> Rgb {
+        Rgb((v >> 16) as u8, (v >> 8) as u8, v as u8)
+    }
+
     pub(crate) fn to_plotters(self) -> RGBColor {
         RGBColor(self.0, self.1, self.2)
     }
@@ -117,16 +122,16 @@ impl Rgb {
 
 /// A qualitative palette (matplotlib "tab10"): distinct colours for series and categories.
 pub const PALETTE: [Rgb; 10] = [
-    Rgb(31, 119, 180),
-    Rgb(255, 127, 14),
-    Rgb(44, 160, 44),
-    Rgb(214, 39, 40),
-    Rgb(148, 103, 189),
-    Rgb(140, 86, 75),
-    Rgb(227, 119, 194),
-    Rgb(127, 127, 127),
-    Rgb(188, 189, 34),
-    Rgb(23, 190, 207),
+    Rgb::hex(0x1f77b4),
+    Rgb::hex(0xff7f0e),
+    Rgb::hex(0x2ca02c),
+    Rgb::hex(0xd62728),
+    Rgb::hex(0x9467bd),
+    Rgb::hex(0x8c564b),
+    Rgb::hex(0xe377c2),
+    Rgb::hex(0x7f7f7f),
+    Rgb::hex(0xbcbd22),
+    Rgb::hex(0x17becf),
 ];
 
 /// The `i`-th palette colour, cycling.

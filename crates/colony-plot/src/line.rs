@@ -7,7 +7,9 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::frame::{Axes, Bounds, Chart, Frame, LINE_AXES, Map, Scale, Title, frame_methods};
+use crate::frame::{
+    Axes, Bounds, Chart, Frame, LINE_AXES, Map, Scale, Title, frame_methods, setters,
+};
 use crate::legend::{self, Entry, Glyph, Legend, LegendBox, LegendPlan, Obstacles, Shape};
 use crate::{
     PlotError, RenderReport, Rgb, check_size, ensure_font, palette, render_err, save_atomic,
@@ -65,28 +67,20 @@ impl Series {
         self
     }
 
-    /// Colour; by default the plot's palette colour for the series index.
-    pub fn color(mut self, c: Rgb) -> Self {
-        self.color = Some(c);
-        self
+    setters! {
+        /// Colour; by default the plot's palette colour for the series index.
+        color(c: Rgb) => color = Some(c);
+        /// Line style.
+        style(s: LineStyle) => style = s;
+        /// Symmetric error band y ± err (same length as y), drawn filled and translucent.
+        band(err: impl Into<Vec<f64>>) => band = Some(err.into());
+        /// Line width (or marker radius for [`LineStyle::Points`]) in pixels.
+        width(w: u32) => width = w.max(1);
     }
 
-    /// Line style.
-    pub fn style(mut self, s: LineStyle) -> Self {
-        self.style = s;
-        self
-    }
-
-    /// Symmetric error band y ± err (same length as y), drawn filled and translucent.
-    pub fn band(mut self, err: impl Into<Vec<f64>>) -> Self {
-        self.band = Some(err.into());
-        self
-    }
-
-    /// Line width (or marker radius for [`LineStyle::Points`]) in pixels.
-    pub fn width(mut self, w: u32) -> Self {
-        self.width = w.max(1);
-        self
+    /// The colour drawn for the series at index `i` of its plot.
+    fn color_at(&self, i: usize) -> Rgb {
+        self.color.unwrap_or_else(|| palette(i))
     }
 }
 
@@ -148,46 +142,21 @@ impl LinePlot {
 
     frame_methods!(frame);
 
-    /// x-axis label; give the quantity and its unit, e.g. `"t·k_a"` or `"x [σ]"`.
-    pub fn x_label(mut self, s: impl Into<String>) -> Self {
-        self.frame.x_label = s.into();
-        self
-    }
-
-    /// y-axis label with unit.
-    pub fn y_label(mut self, s: impl Into<String>) -> Self {
-        self.frame.y_label = s.into();
-        self
-    }
-
-    /// Logarithmic x axis (points with x ≤ 0 are skipped).
-    pub fn log_x(mut self, on: bool) -> Self {
-        self.log_x = on;
-        self
-    }
-
-    /// Logarithmic y axis (points with y ≤ 0 are skipped; band edges ≤ 0 are clipped).
-    pub fn log_y(mut self, on: bool) -> Self {
-        self.log_y = on;
-        self
-    }
-
-    /// Fixed x range instead of the data range.
-    pub fn x_range(mut self, lo: f64, hi: f64) -> Self {
-        self.x_range = Some((lo, hi));
-        self
-    }
-
-    /// Fixed y range instead of the data range.
-    pub fn y_range(mut self, lo: f64, hi: f64) -> Self {
-        self.y_range = Some((lo, hi));
-        self
-    }
-
-    /// Legend placement.
-    pub fn legend(mut self, l: Legend) -> Self {
-        self.legend = l;
-        self
+    setters! {
+        /// x-axis label; give the quantity and its unit, e.g. `"t·k_a"` or `"x [σ]"`.
+        x_label(s: impl Into<String>) => frame.x_label = s.into();
+        /// y-axis label with unit.
+        y_label(s: impl Into<String>) => frame.y_label = s.into();
+        /// Logarithmic x axis (points with x ≤ 0 are skipped).
+        log_x(on: bool) => log_x = on;
+        /// Logarithmic y axis (points with y ≤ 0 are skipped; band edges ≤ 0 are clipped).
+        log_y(on: bool) => log_y = on;
+        /// Fixed x range instead of the data range.
+        x_range(lo: f64, hi: f64) => x_range = Some((lo, hi));
+        /// Fixed y range instead of the data range.
+        y_range(lo: f64, hi: f64) => y_range = Some((lo, hi));
+        /// Legend placement.
+        legend(l: Legend) => legend = l;
     }
 
     /// Adds a series.
@@ -535,12 +504,6 @@ impl LinePlot {
                 .map_err(render_err)?;
         }
         Ok(())
-    }
-}
-
-impl Series {
-    fn color_at(&self, i: usize) -> Rgb {
-        self.color.unwrap_or_else(|| palette(i))
     }
 }
 

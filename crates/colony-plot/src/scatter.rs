@@ -8,7 +8,7 @@ use plotters::prelude::*;
 
 use crate::frame::{
     Axes, Bounds, Bounds2, Frame, SCATTER_AXES, Scale, Title, draw_dots, fmt_tick, frame_methods,
-    padded_range, window,
+    padded_range, setters, window,
 };
 use crate::{FONT, PlotError, RenderReport, Rgb, check_size, ensure_font, render_err, save_atomic};
 
@@ -23,25 +23,19 @@ pub enum ColorMap {
     Diverging,
 }
 
-const VIRIDIS: [(u8, u8, u8); 9] = [
-    (68, 1, 84),
-    (71, 44, 122),
-    (59, 82, 139),
-    (44, 114, 142),
-    (33, 145, 140),
-    (40, 174, 128),
-    (94, 201, 98),
-    (173, 220, 48),
-    (253, 231, 37),
+/// Sampled from matplotlib's viridis (0xRRGGBB).
+const VIRIDIS: [u32; 9] = [
+    0x440154, 0x472c7a, 0x3b528b, 0x2c728e, 0x21918c, 0x28ae80, 0x5ec962, 0xaddc30, 0xfde725,
 ];
 
-const DIVERGING: [(u8, u8, u8); 3] = [(59, 76, 192), (238, 238, 238), (180, 4, 38)];
+/// Ends and centre of a blue–white–red map (0xRRGGBB).
+const DIVERGING: [u32; 3] = [0x3b4cc0, 0xeeeeee, 0xb40426];
 
 impl ColorMap {
     /// Colour at `t` in [0, 1] (clamped; NaN maps to the low end).
     pub fn at(self, t: f64) -> Rgb {
         let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-        let table: &[(u8, u8, u8)] = match self {
+        let table: &[u32] = match self {
             ColorMap::Viridis => &VIRIDIS,
             ColorMap::Diverging => &DIVERGING,
         };
@@ -50,7 +44,7 @@ impl ColorMap {
         let i = (pos.floor() as usize).min(n - 1);
         let f = pos - i as f64;
         let lerp = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
-        let (a, b) = (table[i], table[i + 1]);
+        let (a, b) = (Rgb::hex(table[i]), Rgb::hex(table[i + 1]));
         Rgb(lerp(a.0, b.0), lerp(a.1, b.1), lerp(a.2, b.2))
     }
 
@@ -128,28 +122,15 @@ impl ScatterPlot {
         self
     }
 
-    /// Marker radius in data units.
-    pub fn radius(mut self, r: f64) -> Self {
-        self.radius = r;
-        self
-    }
-
-    /// Colour map.
-    pub fn color_map(mut self, m: ColorMap) -> Self {
-        self.cmap = m;
-        self
-    }
-
-    /// Colour-bar label (quantity and unit, e.g. "P [ε/σ²]").
-    pub fn value_label(mut self, s: impl Into<String>) -> Self {
-        self.value_label = s.into();
-        self
-    }
-
-    /// Fixed colour range (for comparable frames); the diverging map widens it to ±max|·|.
-    pub fn value_range(mut self, lo: f64, hi: f64) -> Self {
-        self.value_range = Some((lo, hi));
-        self
+    setters! {
+        /// Marker radius in data units.
+        radius(r: f64) => radius = r;
+        /// Colour map.
+        color_map(m: ColorMap) => cmap = m;
+        /// Colour-bar label (quantity and unit, e.g. "P [ε/σ²]").
+        value_label(s: impl Into<String>) => value_label = s.into();
+        /// Fixed colour range (for comparable frames); the diverging map widens it to ±max|·|.
+        value_range(lo: f64, hi: f64) => value_range = Some((lo, hi));
     }
 
     /// Renders and writes the PNG atomically.
