@@ -53,6 +53,19 @@ impl RunParams {
         .filter_map(|(k, v)| v.map(|v| (k, v)))
         .collect()
     }
+
+    /// (name, this value, `other`'s value) of each parameter both give and that differs
+    /// beyond round-off (10⁻⁹ relative, absolute below 1).
+    pub fn differences(&self, other: &RunParams) -> Vec<(&'static str, f64, f64)> {
+        let theirs = other.known();
+        self.known()
+            .into_iter()
+            .filter_map(|(k, a)| {
+                let &(_, b) = theirs.iter().find(|(n, _)| *n == k)?;
+                ((a - b).abs() > 1e-9 * a.abs().max(b.abs()).max(1.0)).then_some((k, a, b))
+            })
+            .collect()
+    }
 }
 
 /// `theory_input` as written, every field optional so a missing one can be named.
@@ -154,5 +167,28 @@ impl BulkFile {
             k_a: need("k_a", "params_simulation_units.k_a", prm.k_a)?,
             units: String::new(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn differences_name_the_parameters_both_give_that_differ() {
+        let run = RunParams {
+            g: Some(0.5),
+            k_a: Some(0.01),
+            v0: Some(1.0),
+            ..Default::default()
+        };
+        let bulk = RunParams {
+            g: Some(0.5 + 1e-12),
+            k_a: Some(0.02),
+            kbt: Some(0.1),
+            ..Default::default()
+        };
+        assert_eq!(run.differences(&bulk), [("k_a", 0.01, 0.02)]);
+        assert!(run.differences(&RunParams::default()).is_empty());
     }
 }

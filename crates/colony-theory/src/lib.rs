@@ -14,12 +14,15 @@
 //! - [`motile`]: the front of a large strip with motility ([`StripFront`]).
 //! - [`fit`]: F, λm, T from a measured polarization / force-density profile.
 //! - [`radial`]: 2D disk ([`RadialColony`]), numerical BVP and Bessel closed form.
+//! - [`analysis`]: a run's analysis (phases.json, profile CSVs) read into a
+//!   [`predict::MeasuredRun`]: the speed, the x0 that goes with it, the front frame.
 //! - [`table`], [`compare`]: profile tables (CSV) and theory-vs-measurement PNGs.
 //! - [`predict()`]: the whole `colony theory` computation from typed inputs ([`input`]:
 //!   the bulk numbers of bulk.json; [`predict::MeasuredRun`]: a run's analysis).
 //!
 //! The derivations are in `THEORY.md` next to this crate's Cargo.toml.
 
+pub mod analysis;
 pub mod bessel;
 pub mod compare;
 mod error;
@@ -35,6 +38,7 @@ pub mod strip;
 pub mod table;
 pub mod units;
 
+pub use analysis::{MeasuredField, PhasesFile, ProfileFolding};
 pub use compare::{ComparisonCurve, ComparisonFigure, MeasuredProfile};
 pub use error::{Result, TheoryError};
 pub use fit::{ExpFit, fit_front_exponential, fit_polarization_profile};

@@ -8,6 +8,7 @@ use crate::error::{Result, TheoryError, positive};
 use crate::motile::StripFront;
 use crate::radial::RadialSolution;
 use crate::strip::{DeltaStrip, PiecewiseStrip};
+use crate::units::PhysicalUnits;
 
 /// A model evaluated in the front frame u = x − x0 (u ≤ 0 inside the colony, 0 at the front).
 ///
@@ -69,6 +70,22 @@ pub struct ProfileTable {
 }
 
 impl ProfileTable {
+    /// The columns in physical units: x − x0 in µm, P_x in mN/m, v in µm/h (the table's
+    /// lengths in σ, stresses in ε/σ², velocities in σ·k_a).
+    pub fn physical_columns(&self, pu: &PhysicalUnits) -> [Vec<f64>; 3] {
+        [
+            self.x_minus_x0
+                .iter()
+                .map(|x| pu.length_m(*x) * 1e6)
+                .collect(),
+            self.p_x
+                .iter()
+                .map(|x| pu.stress_2d_n_per_m(*x) * 1e3)
+                .collect(),
+            self.v.iter().map(|x| pu.velocity_um_per_h(*x)).collect(),
+        ]
+    }
+
     /// Writes `x_minus_x0,p_x,v` CSV with a header line.
     pub fn write_csv<W: Write>(&self, w: W) -> Result<()> {
         write_csv(
@@ -149,4 +166,23 @@ pub fn write_csv<W: Write>(mut w: W, headers: &[&str], cols: &[&[f64]]) -> Resul
         writeln!(w, "{}", row.join(","))?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn physical_columns_convert_each_column() {
+        let t = ProfileTable {
+            x_minus_x0: vec![-2.0, 0.0],
+            p_x: vec![-0.5, 0.0],
+            v: vec![1.0, 3.0],
+        };
+        // σ = 20 µm, ε/σ² = 5 mN/m, σ·k_a = 1/6 µm/h.
+        let [x, p, v] = t.physical_columns(&PhysicalUnits::paper_experiment());
+        assert!((x[0] + 40.0).abs() < 1e-12 && x[1] == 0.0);
+        assert!((p[0] + 2.5).abs() < 1e-12 && p[1] == 0.0);
+        assert!((v[0] - 1.0 / 6.0).abs() < 1e-12 && (v[1] - 0.5).abs() < 1e-12);
+    }
 }

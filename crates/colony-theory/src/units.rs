@@ -104,6 +104,83 @@ impl PhysicalUnits {
         })
     }
 
+    /// Parses `sigma=20um,inv_ka=120h,epsilon=2e-12J[,height=5um]` (lengths in m, mm, um
+    /// or µm, nm; times in s, min, h, d; the energy in J). `what` names the spec in
+    /// messages (e.g. the option it came from).
+    pub fn parse(spec: &str, what: &str) -> Result<Self> {
+        let err = |m: String| TheoryError::Input(m);
+        let mut sigma = None;
+        let mut inv_ka = None;
+        let mut eps = None;
+        let mut height = None;
+        for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| err(format!("{what}: `{part}` is not key=value")))?;
+            let (n, unit) = v.split_at(number_end(v));
+            let x: f64 = n
+                .parse()
+                .map_err(|_| err(format!("{what}: `{n}` in `{part}` is not a number")))?;
+            let len = |u: &str| -> Result<f64> {
+                Ok(match u {
+                    "m" => 1.0,
+                    "mm" => 1e-3,
+                    "um" | "µm" => 1e-6,
+                    "nm" => 1e-9,
+                    _ => {
+                        return Err(err(format!(
+                            "{what} {k}: unknown length unit `{u}` (m, mm, um, nm)"
+                        )));
+                    }
+                })
+            };
+            match k {
+                "sigma" => sigma = Some(x * len(unit)?),
+                "height" => height = Some(x * len(unit)?),
+                "inv_ka" => {
+                    let f = match unit {
+                        "s" => 1.0,
+                        "min" => 60.0,
+                        "h" => HOUR,
+                        "d" => 24.0 * HOUR,
+                        _ => {
+                            return Err(err(format!(
+                                "{what} inv_ka: unknown time unit `{unit}` (s, min, h, d)"
+                            )));
+                        }
+                    };
+                    inv_ka = Some(x * f);
+                }
+                "epsilon" => {
+                    if !(unit == "J" || unit.is_empty()) {
+                        return Err(err(format!(
+                            "{what} epsilon: give the energy in J, e.g. 2e-12J"
+                        )));
+                    }
+                    eps = Some(x);
+                }
+                _ => {
+                    return Err(err(format!(
+                        "{what}: unknown key `{k}` (sigma, inv_ka, epsilon, height)"
+                    )));
+                }
+            }
+        }
+        let need = |o: Option<f64>, k: &str| {
+            o.ok_or_else(|| {
+                err(format!(
+                    "{what} needs {k}= (e.g. sigma=20um,inv_ka=120h,epsilon=2e-12J)"
+                ))
+            })
+        };
+        Self::new(
+            need(sigma, "sigma")?,
+            need(inv_ka, "inv_ka")?,
+            need(eps, "epsilon")?,
+            height,
+        )
+    }
+
     /// The paper's match to an experiment: σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J.
     pub fn paper_experiment() -> Self {
         Self {
@@ -196,5 +273,90 @@ impl PhysicalUnits {
     /// Reduced density ρ* (cells per σ²) → cells per m².
     pub fn density_per_m2(&self, rho_star: f64) -> f64 {
         rho_star / (self.sigma_m * self.sigma_m)
+    }
+}
+
+/// Where the number of `2e-12J` ends: at the first character that is neither a digit, a
+/// sign, a point nor an exponent's `e` (one between a digit and a digit or sign).
+fn number_end(v: &str) -> usize {
+    let b = v.as_bytes();
+    (0..b.len())
+        .find(|&i| {
+            let c = b[i];
+            let exponent = (c == b'e' || c == b'E')
+                && i > 0
+                && b[i - 1].is_ascii_digit()
+                && b.get(i + 1)
+                    .is_some_and(|n| n.is_ascii_digit() || *n == b'-' || *n == b'+');
+            !(c.is_ascii_digit() || c == b'.' || c == b'-' || c == b'+' || exponent)
+        })
+        .unwrap_or(v.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn physical_scales_parse_with_units_and_exponents() {
+        let p = PhysicalUnits::parse(
+            "sigma=20um,inv_ka=120h,epsilon=2e-12J,height=5um",
+            "--physical",
+        )
+        .unwrap();
+        assert!((p.sigma_m() - 20e-6).abs() < 1e-18);
+        assert!((p.inv_ka_s() - 432000.0).abs() < 1e-6);
+        assert!((p.epsilon_j() - 2e-12).abs() < 1e-24);
+        assert!((p.height_m().unwrap() - 5e-6).abs() < 1e-18);
+        let e = PhysicalUnits::parse("sigma=20um,inv_ka=120h", "--physical").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "--physical needs epsilon= (e.g. sigma=20um,inv_ka=120h,epsilon=2e-12J)"
+        );
+        let e =
+            PhysicalUnits::parse("sigma=20parsec,inv_ka=1h,epsilon=1J", "--physical").unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("--physical sigma: unknown length unit"),
+            "{e}"
+        );
+        let e = PhysicalUnits::parse("sigma=20um,inv_ka=1h,epsilon=-1J", "x").unwrap_err();
+        assert!(e.to_string().contains("epsilon_j = -1"), "{e}");
+        assert!(PhysicalUnits::parse("sigma:1m", "x").is_err());
+        assert!(PhysicalUnits::parse("sigma=1e-x5m", "x").is_err());
+    }
+
+    #[test]
+    fn the_same_scales_in_other_units_parse_to_the_same_value() {
+        let paper = PhysicalUnits::paper_experiment();
+        for spec in [
+            "sigma=20um,inv_ka=120h,epsilon=2e-12J",
+            "sigma=20µm,inv_ka=5d,epsilon=2e-12",
+            "sigma=0.02mm, inv_ka=7200min, epsilon=2E-12J",
+            "epsilon=2e-12J,inv_ka=432000s,sigma=2e4nm",
+        ] {
+            let p = PhysicalUnits::parse(spec, "x").unwrap();
+            let rel = |a: f64, b: f64| ((a - b) / b).abs();
+            assert!(rel(p.sigma_m(), paper.sigma_m()) < 1e-12, "{spec}");
+            assert!(rel(p.inv_ka_s(), paper.inv_ka_s()) < 1e-12, "{spec}");
+            assert!(rel(p.epsilon_j(), paper.epsilon_j()) < 1e-12, "{spec}");
+        }
+    }
+
+    #[test]
+    fn conversions_round_trip() {
+        let r = ReducedScale::new(0.01).unwrap();
+        for x in [-3.5, 0.0, 0.25, 7.0] {
+            assert!((r.velocity_from_reduced(r.velocity_to_reduced(x)) - x).abs() < 1e-12);
+            assert!((r.time_from_reduced(r.time_to_reduced(x)) - x).abs() < 1e-12);
+            assert!((r.friction_from_reduced(r.friction_to_reduced(x)) - x).abs() < 1e-12);
+            assert!((r.kappa_from_reduced(r.kappa_to_reduced(x)) - x).abs() < 1e-12);
+        }
+        // One σ·k_a at σ = 20 µm, 1/k_a = 120 h is 1/6 µm/h; 1/k_a is 120 h.
+        let p = PhysicalUnits::paper_experiment();
+        assert!((p.velocity_um_per_h(1.0) - 20.0 / 120.0).abs() < 1e-12);
+        assert!((p.time_h(1.0) - 120.0).abs() < 1e-9);
+        assert!((p.length_m(3.0) / p.sigma_m() - 3.0).abs() < 1e-12);
+        assert!(ReducedScale::new(0.0).is_err());
     }
 }
