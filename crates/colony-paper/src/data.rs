@@ -118,6 +118,39 @@ pub fn est_at(v: &Value, path: &[&str]) -> Option<Est> {
     Some((val, err))
 }
 
+/// The phase that `colony analyze` decided in a phases.json (`""`: undecided) and whether
+/// it marked it uncertain (an undecided phase is).
+pub fn phase_of(phases: &Value) -> (&str, bool) {
+    let phase = phases
+        .pointer("/phase/phase")
+        .and_then(Value::as_str)
+        .unwrap_or("");
+    let uncertain = phases
+        .pointer("/phase/uncertain")
+        .and_then(Value::as_bool)
+        .unwrap_or(true);
+    (phase, uncertain)
+}
+
+/// The index of a decided phase: 0 = I … 3 = IV, 4 = uncertain; `None` where undecided.
+pub fn phase_index(phases: &Value) -> Option<usize> {
+    match phase_of(phases) {
+        ("", _) => None,
+        (_, true) => Some(4),
+        ("I", _) => Some(0),
+        ("II", _) => Some(1),
+        ("III", _) => Some(2),
+        _ => Some(3),
+    }
+}
+
+/// A text at a JSON pointer of phases.json (`/phase/reason`, say), or `default`.
+pub fn text_at<'a>(v: &'a Value, pointer: &str, default: &'a str) -> &'a str {
+    v.pointer(pointer)
+        .and_then(Value::as_str)
+        .unwrap_or(default)
+}
+
 pub fn read_json(path: &Path) -> Result<Value> {
     let s = std::fs::read_to_string(path).map_err(|e| PaperError::io(path, e))?;
     serde_json::from_str(&s).map_err(|e| PaperError::parse(path, e))

@@ -310,6 +310,17 @@ impl Eval {
         });
     }
 
+    /// Judges claim `id` on a measured value ± error (`None`: not measured).
+    pub fn claim_est(
+        &mut self,
+        id: &str,
+        quantity: impl Into<String>,
+        v: Option<crate::data::Est>,
+        target: Target,
+    ) {
+        self.claim(id, quantity, v.map(|x| x.0), v.map(|x| x.1), target);
+    }
+
     /// A note for the report; paths under OUT are written relative to it, so a committed
     /// report names no machine's directories.
     pub fn note(&mut self, s: impl Into<String>) {

@@ -7,9 +7,10 @@
 
 use crate::data::{Est, est_at};
 use crate::error::Result;
+use crate::figs::pipeline::phase_plot;
 use crate::figs::{StripSize, strip_group_sized, strip_size};
 use crate::figure::{Eval, Group, Pt, Scale};
-use colony_plot::{CategoricalPlot, Category, Curve, Rgb};
+use colony_plot::{Curve, Rgb};
 
 /// (ε*, G*) of each panel.
 pub const FAMILIES: [(f64, f64); 3] = [(2.0, 16.4), (1.0, 8.6), (1.0, 11.4)];
@@ -43,22 +44,8 @@ fn size(s: Scale) -> StripSize {
     match s {
         // The figures' test strips: the pipeline, not a phase.
         Scale::Test => strip_size(s),
-        Scale::Quick | Scale::Paper => StripSize {
-            ly: 12.0,
-            width: 24.0,
-            dur: 1.5,
-            win0: 0.5,
-            traj: 50000,
-            every: 200,
-        },
-        Scale::Full => StripSize {
-            ly: 15.0,
-            width: 40.0,
-            dur: 4.5,
-            win0: 1.5,
-            traj: 50000,
-            every: 200,
-        },
+        Scale::Quick | Scale::Paper => StripSize::new(12.0, 24.0, 1.5, 0.5, 50000, 200),
+        Scale::Full => StripSize::new(15.0, 40.0, 4.5, 1.5, 50000, 200),
     }
 }
 
@@ -113,16 +100,6 @@ const LABELS: [&str; 7] = [
     "no result",
 ];
 
-const COLORS: [Rgb; 7] = [
-    Rgb(31, 119, 180),
-    Rgb(214, 39, 40),
-    Rgb(148, 103, 189),
-    Rgb(44, 160, 44),
-    Rgb(170, 170, 170),
-    Rgb(255, 187, 120),
-    Rgb(0, 0, 0),
-];
-
 fn read(e: &Eval, p: &Pt) -> Cell {
     let get = |k: &str| p.get(k).unwrap_or(f64::NAN);
     let mut c = Cell {
@@ -157,22 +134,7 @@ fn read(e: &Eval, p: &Pt) -> Cell {
     c.cluster = ph
         .pointer("/clusters/largest_fraction_mean")
         .and_then(|v| v.as_f64());
-    let phase = ph
-        .pointer("/phase/phase")
-        .and_then(|v| v.as_str())
-        .unwrap_or("");
-    let uncertain = ph
-        .pointer("/phase/uncertain")
-        .and_then(|v| v.as_bool())
-        .unwrap_or(true);
-    c.phase = match (phase, uncertain) {
-        ("", _) => 6,
-        (_, true) => 4,
-        ("I", _) => 0,
-        ("II", _) => 1,
-        ("III", _) => 2,
-        _ => 3,
-    };
+    c.phase = crate::data::phase_index(&ph).unwrap_or(6);
     c
 }
 
@@ -203,22 +165,17 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
             cats[c.phase].0.push(c.gb.log10());
             cats[c.phase].1.push(y_of(c.v0, &v0s));
         }
-        let mut plot = CategoricalPlot::new(format!(
-            "Phase map of strips at ε* = {eps}, G* = {g}: where the paper's v0* can sit \
-             (v0* = 0 drawn on the bottom row)"
-        ))
-        .labels("log10 γ_b*  (substrate friction, reduced)", "log10 v0*")
-        // Room above the grid for the legend.
-        .view((x0, x1), (ylo, yhi + 2.1))
-        .marker(colony_plot::Marker::Pixels(9));
-        for (k, (x, y)) in cats.into_iter().enumerate() {
-            plot = plot.category_with(Category {
-                label: LABELS[k].into(),
-                color: Some(COLORS[k]),
-                x,
-                y,
-            });
-        }
+        let mut plot = phase_plot(
+            format!(
+                "Phase map of strips at ε* = {eps}, G* = {g}: where the paper's v0* can sit \
+                 (v0* = 0 drawn on the bottom row)"
+            ),
+            ("log10 γ_b*  (substrate friction, reduced)", "log10 v0*"),
+            // Room above the grid for the legend.
+            ((x0, x1), (ylo, yhi + 2.1)),
+            cats,
+            &LABELS,
+        );
         // F^M = γ_b*·v0* (ε/σ per particle) equal to what one ELJ pair holds.
         let fmax = ELJ_MAX_FORCE * eps;
         let line: Vec<(f64, f64)> = (0..=40)

@@ -41,6 +41,14 @@ pub enum Target {
 }
 
 impl Target {
+    /// [`Target::Equals`]: `value` within `tol`, decided by an error of at most `resolution`.
+    pub const fn equals(value: f64, tol: f64, resolution: f64) -> Target {
+        Target::Equals {
+            value,
+            tol,
+            resolution,
+        }
+    }
     pub fn describe(&self) -> String {
         match self {
             Target::Equals { value, tol, .. } if *tol > 0.0 => format!("{value} ± {tol}"),

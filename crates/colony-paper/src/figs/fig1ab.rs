@@ -2,6 +2,7 @@
 
 use super::pipeline::*;
 use super::*;
+use crate::data::{est_at, text_at};
 use crate::error::Result;
 use crate::figure::{Eval, Group, Scale};
 use crate::verdict::Target;
@@ -19,20 +20,17 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     let run = e.run("colony", &p)?;
     colony_figures(e, &run, "fig1ab", "Fig. 1a/b, ε* = 2, G* = 16.4, v0* = 0")?;
     let ph = run.phases()?;
-    let bp = crate::data::est_at(&ph, &["bulk_pressure"]);
-    e.claim(
+    e.claim_est(
         "centre_tension",
         "pressure of the centre [ε/σ²]",
-        bp.map(|x| x.0),
-        bp.map(|x| x.1),
+        est_at(&ph, &["bulk_pressure"]),
         Target::Below(0.0),
     );
     let sp = late_fits(e, "colony", &p)?.speed;
-    e.claim(
+    e.claim_est(
         "keeps_growing",
         "dr0/dt over the window [σ·k_a]",
-        sp.map(|x| x.0),
-        sp.map(|x| x.1),
+        sp,
         Target::Above(0.0),
     );
     let b = bulk_nums(&e.run("bulk", &p)?)?;
@@ -49,12 +47,8 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     );
     e.note(format!(
         "phase: {} ({}); P_H = {:.3} ± {:.3} ε/σ², λ = {}",
-        ph.pointer("/phase/phase")
-            .and_then(|v| v.as_str())
-            .unwrap_or("undecided"),
-        ph.pointer("/phase/reason")
-            .and_then(|v| v.as_str())
-            .unwrap_or(""),
+        text_at(&ph, "/phase/phase", "undecided"),
+        text_at(&ph, "/phase/reason", ""),
         b.p_h.0,
         b.p_h.1,
         lam.map_or("—".into(), |l| format!("{l:.2} σ"))

@@ -81,29 +81,23 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         "Fig. 1c/d, ε* = 2, G* = 15, v0* = 42.1",
     )?;
     let ph = motile.phases()?;
-    let bp = crate::data::est_at(&ph, &["bulk_pressure"]);
-    e.claim(
+    e.claim_est(
         "motile_tension",
         "pressure of the centre of the motile colony [ε/σ²]",
-        bp.map(|x| x.0),
-        bp.map(|x| x.1),
+        crate::data::est_at(&ph, &["bulk_pressure"]),
         Target::Below(0.0),
     );
     let rm = late_roughness(&motile)?;
     let rs = late_roughness(&still)?;
     e.note(format!(
         "boundary roughness std(r)/mean(r) of the edge radius r(θ) over up to 32 angular sectors, second half of the frames: motile {}, non-motile {}",
-        rm.map_or("—".into(), |r| format!("{:.3} ± {:.3}", r.0, r.1)),
-        rs.map_or("—".into(), |r| format!("{:.3} ± {:.3}", r.0, r.1)),
+        pm(rm, ""),
+        pm(rs, ""),
     ));
-    let d = rm
-        .zip(rs)
-        .map(|(a, b)| (a.0 - b.0, (a.1 * a.1 + b.1 * b.1).sqrt()));
-    e.claim(
+    e.claim_est(
         "fingering",
         "boundary roughness, motile − non-motile colony",
-        d.map(|x| x.0),
-        d.map(|x| x.1),
+        rm.zip(rs).map(|(a, b)| diff(a, b)),
         Target::Above(0.0),
     );
     // The roughness of every frame of both colonies, as a table.

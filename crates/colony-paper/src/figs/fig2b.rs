@@ -5,18 +5,14 @@ use super::*;
 use crate::error::Result;
 use crate::figure::{Eval, Group, Scale};
 use crate::verdict::Target;
-use colony_plot::{CategoricalPlot, Category, Curve, Rgb, contour};
+use colony_plot::{Curve, Rgb, contour};
 
 /// The strips whose phase a figure decides (Fig. 2b): long enough for the phase rule of
 /// `colony analyze` (4 t·k_a, fit window at least 1 t·k_a) at quick scale, which the
 /// 3 t·k_a of the profile strips is not.
 fn phase_strip_size(s: Scale) -> StripSize {
     match s {
-        Scale::Quick => StripSize {
-            dur: 4.5,
-            win0: 1.5,
-            ..strip_size(s)
-        },
+        Scale::Quick => StripSize::new(15.0, 40.0, 4.5, 1.5, 20000, 200),
         _ => strip_size(s),
     }
 }
@@ -34,12 +30,10 @@ fn fig2b_grid(s: Scale) -> (Vec<f64>, Vec<f64>) {
 
 pub(super) fn groups(s: Scale) -> Vec<Group> {
     let (g, v) = fig2b_grid(s);
-    let mut p = Vec::new();
-    for &gi in &g {
-        for &vi in &v {
-            p.push((gi, 1.0, vi));
-        }
-    }
+    let p: Vec<_> = g
+        .iter()
+        .flat_map(|&g| v.iter().map(move |&v| (g, 1.0, v)))
+        .collect();
     vec![
         strip_group_sized("strips", phase_strip_size(s), pts(&p)),
         bulk_group("bulk", s, pts(&p), true),
@@ -65,8 +59,8 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     for p in &points {
         let (g, v0) = (gp(p), vp(p));
         let (Some(i), Some(j)) = (
-            gs.iter().position(|x| (x - g).abs() < 1e-9),
-            vs.iter().position(|x| (x - v0).abs() < 1e-9),
+            gs.iter().position(|&x| is(x, g)),
+            vs.iter().position(|&x| is(x, v0)),
         ) else {
             continue;
         };
@@ -74,23 +68,8 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         let ph = run.phases()?;
         let b = bulk_nums(&e.run("bulk", &p.name)?)?;
         ph_grid[j][i] = b.p_h.0;
-        let sp = crate::data::est_at(&ph, &["speed", "value"]);
-        v_grid[j][i] = sp.map_or(f64::NAN, |s| s.0);
-        let phase = ph
-            .pointer("/phase/phase")
-            .and_then(|v| v.as_str())
-            .unwrap_or("");
-        let uncertain = ph
-            .pointer("/phase/uncertain")
-            .and_then(|v| v.as_bool())
-            .unwrap_or(true);
-        let k = match (phase, uncertain) {
-            (_, true) | ("", _) => 4,
-            ("I", _) => 0,
-            ("II", _) => 1,
-            ("III", _) => 2,
-            _ => 3,
-        };
+        v_grid[j][i] = crate::data::est_at(&ph, &["speed", "value"]).map_or(f64::NAN, |s| s.0);
+        let k = crate::data::phase_index(&ph).unwrap_or(4);
         cats[k].0.push(g);
         cats[k].1.push(v0);
         if k < 4 {
@@ -111,29 +90,17 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         }
         rows.push(vec![g, v0, b.p_h.0, b.p_h.1, v_grid[j][i], k as f64]);
     }
-    let colors = [
-        Rgb(31, 119, 180),
-        Rgb(214, 39, 40),
-        Rgb(148, 103, 189),
-        Rgb(44, 160, 44),
-        Rgb(170, 170, 170),
-    ];
     // Room above the grid for the legend, so it covers no point.
     let (g0, g1) = (gs[0], gs[gs.len() - 1]);
     let (v0lo, v0hi) = (vs[0], vs[vs.len() - 1]);
     let (pg, pv) = (0.08 * (g1 - g0).max(1.0), 0.08 * (v0hi - v0lo).max(1.0));
-    let mut plot = CategoricalPlot::new("Fig. 2b: phases of growth at ε* = 1 (quasi-1d strips)")
-        .labels("G*", "v0*")
-        .view((g0 - pg, g1 + pg), (v0lo - pv, v0hi + 8.0 * pv))
-        .marker(colony_plot::Marker::Pixels(9));
-    for (k, (x, y)) in cats.into_iter().enumerate() {
-        plot = plot.category_with(Category {
-            label: labels[k].into(),
-            color: Some(colors[k]),
-            x,
-            y,
-        });
-    }
+    let mut plot = phase_plot(
+        "Fig. 2b: phases of growth at ε* = 1 (quasi-1d strips)",
+        ("G*", "v0*"),
+        ((g0 - pg, g1 + pg), (v0lo - pv, v0hi + 8.0 * pv)),
+        cats,
+        &labels,
+    );
     plot = plot
         .curve(Curve {
             label: "P_H = 0 (bulk runs)".into(),

@@ -3,6 +3,7 @@
 
 use super::pipeline::*;
 use super::*;
+use crate::data::Est;
 use crate::error::Result;
 use crate::figure::{Eval, Group, Scale};
 use crate::verdict::Target;
@@ -15,29 +16,45 @@ pub(super) fn groups(s: Scale) -> Vec<Group> {
         Scale::Quick | Scale::Paper => &[14.0, 16.4, 22.0],
         Scale::Full => &[12.0, 14.0, 16.4, 19.0, 22.0],
     };
-    let p: Vec<(f64, f64, f64)> = g.iter().map(|&g| (g, 2.0, 0.0)).collect();
-    vec![
-        strip_group("strips", s, pts(&p)),
-        bulk_group("bulk", s, pts(&p), false),
-    ]
+    strips_and_bulk(s, along_g(g, 2.0, 0.0), along_g(g, 2.0, 0.0), false)
+}
+
+/// The piecewise theory of a strip from the independent bulk numbers and Δx* = 0.7, with
+/// its half width x0 and λ; or why there is none.
+fn theory(
+    bulk: &BulkNums,
+    x0: Option<f64>,
+    speed: Option<Est>,
+) -> std::result::Result<(PiecewiseStrip, f64, f64), String> {
+    let (Some(b), Some(x0), Some((sp, _))) = (bulk.params(), x0, speed) else {
+        return Err("no theory: bulk κ, the half width or the speed is missing".into());
+    };
+    let dx = DEFAULT_DX.min(0.5 * x0);
+    dk_from_speed_piecewise(&b, dx, Some(x0), sp * bulk.k_a)
+        .and_then(|dk| PiecewiseStrip::new(b, dk, dx, x0))
+        .map(|th| (th, x0, b.lambda()))
+        .map_err(|err| format!("no theory: {err}"))
 }
 
 pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     let points = e.group("strips")?.points.clone();
     let win0 = strip_size(e.scale).win0;
-    let (mut p_plot, mut v_plot, mut f_plot) = (
-        LinePlot::new("Fig. 3a: non-motile strips, pressure P_x (solid) and piecewise theory (dashed), shifted in x")
-            .x_label("x + shift [σ]")
-            .y_label("P_x [ε/σ²]")
-            .hline(0.0, None),
-        LinePlot::new("Fig. 3a: velocity v_x (dotted: measured, dashed: theory)")
-            .x_label("x + shift [σ]")
-            .y_label("v_x [σ·k_a]")
-            .hline(0.0, None),
-        LinePlot::new("Fig. 3b: pressure at the front (distance from the front, negative P_H)")
-            .x_label("distance from the front [σ]")
-            .y_label("P_x [ε/σ²]")
-            .hline(0.0, None),
+    let plot =
+        |title: &str, x: &str, y: &str| LinePlot::new(title).x_label(x).y_label(y).hline(0.0, None);
+    let mut p_plot = plot(
+        "Fig. 3a: non-motile strips, pressure P_x (solid) and piecewise theory (dashed), shifted in x",
+        "x + shift [σ]",
+        "P_x [ε/σ²]",
+    );
+    let mut v_plot = plot(
+        "Fig. 3a: velocity v_x (dotted: measured, dashed: theory)",
+        "x + shift [σ]",
+        "v_x [σ·k_a]",
+    );
+    let mut f_plot = plot(
+        "Fig. 3b: pressure at the front (distance from the front, negative P_H)",
+        "distance from the front [σ]",
+        "P_x [ε/σ²]",
     );
     let mut shift = 0.0;
     let mut rows = Vec::new();
@@ -47,131 +64,83 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         let col = palette(k);
         let run = e.run("strips", &p.name)?;
         let bulk = bulk_nums(&e.run("bulk", &p.name)?)?;
-        let prof = run.profile("lab_P_x.csv")?;
-        let vel = run.profile("lab_v_out.csv")?;
-        let (x, v, err) = xs(&prof);
+        let prof = Xye::of(&run.profile("lab_P_x.csv")?);
+        let vel = Xye::of(&run.profile("lab_v_out.csv")?);
         let x0 = mean_half_width(&run, win0)?;
         let speed = run.estimate(&["speed", "value"])?;
         let strip_p = run.estimate(&["bulk_pressure"])?;
         let label = format!("G* = {g}");
-        let sx: Vec<f64> = x.iter().map(|x| x + shift).collect();
-        p_plot = p_plot.series(
-            Series::new(label.clone(), sx.clone(), v.clone())
-                .band(err.clone())
-                .color(col),
-        );
+        p_plot = p_plot.series(prof.shift(shift).band(label.clone()).color(col));
         // Lab v_out is outward; v_x = sign(x)·v_out.
-        let (vx, vv, ve) = xs(&vel);
-        let vxs: Vec<f64> = vx.iter().map(|x| x + shift).collect();
-        let vsigned: Vec<f64> = vx.iter().zip(&vv).map(|(x, v)| v * x.signum()).collect();
-        v_plot = v_plot.series(
-            Series::new(label.clone(), vxs, vsigned)
-                .band(ve)
-                .style(LineStyle::Dotted)
-                .color(col),
-        );
-        let front = run.profile("front_P_x.csv")?;
-        let (fx, fv, fe) = xs(&front);
-        if bulk.p_h.0 < 0.0 {
-            f_plot = f_plot.series(
-                Series::new(label.clone(), fx.clone(), fv)
-                    .band(fe)
-                    .color(col),
-            );
+        let vx = Xye {
+            y: vel
+                .x
+                .iter()
+                .zip(&vel.y)
+                .map(|(x, v)| v * x.signum())
+                .collect(),
+            ..vel.shift(shift)
+        };
+        v_plot = v_plot.series(vx.band(label.clone()).style(LineStyle::Dotted).color(col));
+        let front = Xye::of(&run.profile("front_P_x.csv")?);
+        let tension = bulk.p_h.0 < 0.0;
+        if tension {
+            f_plot = f_plot.series(front.band(label.clone()).color(col));
         }
-        // The piecewise theory from the independent bulk numbers and Δx* = 0.7.
-        let theory_note: String;
-        if let (Some(b), Some(x0), Some((sp, _))) = (bulk.params(), x0, speed) {
-            let v_sim = sp * bulk.k_a;
-            let dx = DEFAULT_DX.min(0.5 * x0);
-            let th = dk_from_speed_piecewise(&b, dx, Some(x0), v_sim)
-                .and_then(|dk| PiecewiseStrip::new(b, dk, dx, x0));
-            match th {
-                Ok(th) => {
-                    let n = 200;
-                    let tx: Vec<f64> = (0..=n)
-                        .map(|i| -x0 + 2.0 * x0 * i as f64 / n as f64)
-                        .collect();
-                    let tp: Vec<f64> = tx.iter().map(|&x| th.p_x(x)).collect();
-                    let tv: Vec<f64> = tx.iter().map(|&x| th.v(x) / bulk.k_a).collect();
-                    let txs: Vec<f64> = tx.iter().map(|x| x + shift).collect();
-                    p_plot = p_plot.series(
-                        Series::new("", txs.clone(), tp)
-                            .style(LineStyle::Dashed)
-                            .color(col),
-                    );
-                    v_plot =
-                        v_plot.series(Series::new("", txs, tv).style(LineStyle::Dashed).color(col));
-                    if bulk.p_h.0 < 0.0 {
-                        let d: Vec<f64> = (0..=n).map(|i| x0 * i as f64 / n as f64).collect();
-                        let dp: Vec<f64> = d.iter().map(|&d| th.p_x(x0 - d)).collect();
-                        f_plot = f_plot
-                            .series(Series::new("", d, dp).style(LineStyle::Dashed).color(col));
-                    }
-                    // χ² per bin of the measured P_x about the theory, inside the strip.
-                    let z: Vec<f64> = x
-                        .iter()
-                        .zip(&v)
-                        .zip(&err)
-                        .filter(|((x, _), e)| x.abs() < x0 && **e > 0.0)
-                        .map(|((x, v), e)| ((v - th.p_x(*x)) / e).powi(2))
-                        .collect();
-                    if !z.is_empty() {
-                        chi.push((g, z.iter().sum::<f64>() / z.len() as f64, z.len()));
-                    }
-                    theory_note = format!(
-                        "Δk = {:.4} k_a, λ = {:.2} σ",
-                        th.dk() / bulk.k_a,
-                        b.lambda()
-                    );
+        let theory_note = match theory(&bulk, x0, speed) {
+            Ok((th, x0, lambda)) => {
+                let dashed = |x: Vec<f64>, y: Vec<f64>| {
+                    Series::new("", x, y).style(LineStyle::Dashed).color(col)
+                };
+                let n = 200;
+                let tx: Vec<f64> = (0..=n)
+                    .map(|i| -x0 + 2.0 * x0 * i as f64 / n as f64)
+                    .collect();
+                let tp: Vec<f64> = tx.iter().map(|&x| th.p_x(x)).collect();
+                let tv: Vec<f64> = tx.iter().map(|&x| th.v(x) / bulk.k_a).collect();
+                let txs: Vec<f64> = tx.iter().map(|x| x + shift).collect();
+                p_plot = p_plot.series(dashed(txs.clone(), tp));
+                v_plot = v_plot.series(dashed(txs, tv));
+                if tension {
+                    let d: Vec<f64> = (0..=n).map(|i| x0 * i as f64 / n as f64).collect();
+                    let dp: Vec<f64> = d.iter().map(|&d| th.p_x(x0 - d)).collect();
+                    f_plot = f_plot.series(dashed(d, dp));
                 }
-                Err(err) => theory_note = format!("no theory: {err}"),
+                // χ² per bin of the measured P_x about the theory, inside the strip.
+                let z: Vec<f64> = (0..prof.x.len())
+                    .filter(|&i| prof.x[i].abs() < x0 && prof.err[i] > 0.0)
+                    .map(|i| ((prof.y[i] - th.p_x(prof.x[i])) / prof.err[i]).powi(2))
+                    .collect();
+                if !z.is_empty() {
+                    chi.push((g, z.iter().sum::<f64>() / z.len() as f64, z.len()));
+                }
+                format!("Δk = {:.4} k_a, λ = {lambda:.2} σ", th.dk() / bulk.k_a)
             }
-        } else {
-            theory_note = "no theory: bulk κ, the half width or the speed is missing".into();
-        }
+            Err(why) => why,
+        };
         e.note(format!(
-            "G* = {g}: P_H = {:.3} ± {:.3} ε/σ², strip bulk P = {}, speed = {}, mean half width {} σ; {theory_note}",
-            bulk.p_h.0,
-            bulk.p_h.1,
-            strip_p.map_or("—".into(), |(a, b)| format!("{a:.3} ± {b:.3}")),
-            speed.map_or("—".into(), |(a, b)| format!("{a:.3} ± {b:.3} σ·k_a")),
+            "G* = {g}: P_H = {}, strip bulk P = {}, speed = {}, mean half width {} σ; {theory_note}",
+            pm(Some(bulk.p_h), " ε/σ²"),
+            pm(strip_p, ""),
+            pm(speed, " σ·k_a"),
             x0.map_or("—".into(), |x| format!("{x:.2}")),
         ));
-        rows.push(vec![
-            g,
-            bulk.p_h.0,
-            bulk.p_h.1,
-            strip_p.map_or(f64::NAN, |x| x.0),
-            strip_p.map_or(f64::NAN, |x| x.1),
-            speed.map_or(f64::NAN, |x| x.0),
-            speed.map_or(f64::NAN, |x| x.1),
-            x0.unwrap_or(f64::NAN),
-        ]);
-        if (g - 16.4).abs() < 1e-9 {
-            e.claim(
+        let (sp, spe) = or_nan(strip_p);
+        let (v, ve) = or_nan(speed);
+        let hw = x0.unwrap_or(f64::NAN);
+        rows.push(vec![g, bulk.p_h.0, bulk.p_h.1, sp, spe, v, ve, hw]);
+        if is(g, 16.4) {
+            e.claim_est(
                 "bulk_tension",
                 "strip bulk P at G* = 16.4 [ε/σ²]",
-                strip_p.map(|x| x.0),
-                strip_p.map(|x| x.1),
+                strip_p,
                 Target::Below(0.0),
             );
-            let d = strip_p.map(|s| {
-                (
-                    s.0 - bulk.p_h.0,
-                    (s.1 * s.1 + bulk.p_h.1 * bulk.p_h.1).sqrt(),
-                )
-            });
-            e.claim(
+            e.claim_est(
                 "bulk_is_P_H",
                 "strip bulk P − bulk P_H at G* = 16.4 [ε/σ²]",
-                d.map(|x| x.0),
-                d.map(|x| x.1),
-                Target::Equals {
-                    value: 0.0,
-                    tol: 0.2,
-                    resolution: 0.5,
-                },
+                strip_p.map(|s| diff(s, bulk.p_h)),
+                Target::equals(0.0, 0.2, 0.5),
             );
         }
         shift += 2.0 * x0.unwrap_or(10.0) + 8.0;
@@ -194,13 +163,12 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     )?;
     let n: usize = chi.iter().map(|c| c.2).sum();
     let mean = (n > 0).then(|| chi.iter().map(|c| c.1 * c.2 as f64).sum::<f64>() / n as f64);
-    e.claim(
+    claim_chi2(
+        e,
         "theory_profile",
         "χ² per bin of measured P_x about the piecewise theory",
         mean,
-        // The spread of χ²/n itself when the theory holds: √(2/n).
-        mean.map(|_| (2.0 / n.max(1) as f64).sqrt()),
-        Target::Below(2.0),
+        n,
     );
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Fig. 4: motile strips: polarization, pressure against the motile theory, traction
 //! balance, and the tension T against v0 and G.
 
+use super::fig5::{fig5_bulk_v0, fig5_v0};
 use super::pipeline::*;
 use super::*;
 use crate::data::Run;
@@ -8,7 +9,7 @@ use crate::error::{PaperError, Result};
 use crate::figure::{Eval, Group, Scale};
 use crate::fit;
 use crate::verdict::Target;
-use colony_plot::{LinePlot, LineStyle, Series, contour, palette};
+use colony_plot::{LinePlot, LineStyle, Series, palette};
 
 /// v0* of the T(v0) sweep (Fig. 5a's, so the runs are shared) and G* of the T(G) sweep.
 fn fig4_g(s: Scale) -> Vec<f64> {
@@ -25,24 +26,11 @@ fn fig4_v0_for_g(_: Scale) -> f64 {
 }
 
 pub(super) fn groups(s: Scale) -> Vec<Group> {
-    let mut p: Vec<(f64, f64, f64)> = super::fig5::fig5_v0(s)
-        .iter()
-        .map(|&v| (11.4, 1.0, v))
-        .collect();
-    for g in fig4_g(s) {
-        if (g - 11.4f64).abs() > 1e-9 {
-            p.push((g, 1.0, fig4_v0_for_g(s)));
-        }
-    }
+    let mut p = along_v0(11.4, 1.0, &fig5_v0(s));
+    let other_g: Vec<f64> = fig4_g(s).into_iter().filter(|&g| !is(g, 11.4)).collect();
+    p.extend(along_g(&other_g, 1.0, fig4_v0_for_g(s)));
     // The motile theory of Fig. 4b needs the bulk numbers: Fig. 5b's bulk runs (shared).
-    let b: Vec<(f64, f64, f64)> = super::fig5::fig5_bulk_v0(s)
-        .iter()
-        .map(|&v| (11.4, 1.0, v))
-        .collect();
-    vec![
-        strip_group("strips", s, pts(&p)),
-        bulk_group("bulk", s, pts(&b), false),
-    ]
+    strips_and_bulk(s, p, along_v0(11.4, 1.0, &fig5_bulk_v0(s)), false)
 }
 
 /// The motile-front theory (MODEL.md's motile strip) of one strip from its bulk run: F and
@@ -137,37 +125,31 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         .map(|p| p.name.clone())
         .collect();
     let mut chi = (0.0, 0usize);
-    let (mut tv, mut tg) = (Vec::new(), Vec::new());
+    // T against v0* at G* = 11.4 and against G* at v0* = vfix.
+    let (mut tv, mut tg) = (Xye::default(), Xye::default());
     let mut k = 0;
     for p in &points {
         let run = e.run("strips", &p.name)?;
         let t = run.estimate(&["tension_T"])?;
-        let on_v = (gp(p) - 11.4).abs() < 1e-9;
-        if on_v {
+        if is(gp(p), 11.4) {
             if let Some(t) = t {
-                tv.push((vp(p), t.0, t.1));
+                tv.push(vp(p), t);
             }
             if vp(p) > 0.0 {
-                let (x, y, er) = xs(&run.profile("front_polarization.csv")?);
                 let c = palette(k);
-                pol = pol.series(
-                    Series::new(format!("v0* = {}", vp(p)), x, y)
-                        .band(er)
-                        .color(c),
-                );
-                let (x, y, er) = xs(&run.profile("front_P_x.csv")?);
-                let depth = x.iter().copied().fold(0.0, f64::max);
-                pres = pres.series(
-                    Series::new(format!("v0* = {}", vp(p)), x.clone(), y.clone())
-                        .band(er.clone())
-                        .color(c),
-                );
+                let label = format!("v0* = {}", vp(p));
+                let pz = Xye::of(&run.profile("front_polarization.csv")?);
+                pol = pol.series(pz.band(label.clone()).color(c));
+                let px_m = Xye::of(&run.profile("front_P_x.csv")?);
+                let depth = px_m.x.iter().copied().fold(0.0, f64::max);
+                pres = pres.series(px_m.band(label).color(c));
                 if bulk_names.contains(&p.name) {
                     match motile_theory(&run, &e.run("bulk", &p.name)?, win0) {
                         Ok((d, px, note)) => {
                             // χ² per bin of the measured P_x about the theory (linear
                             // interpolation on its fine grid).
-                            for ((xi, yi), ei) in x.iter().zip(&y).zip(&er) {
+                            let Xye { x, y, err } = &px_m;
+                            for ((xi, yi), ei) in x.iter().zip(y).zip(err) {
                                 if let (true, Some(t)) = (*ei > 0.0, interp(&d, &px, *xi)) {
                                     chi.0 += ((yi - t) / ei).powi(2);
                                     chi.1 += 1;
@@ -191,10 +173,10 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
                 k += 1;
             }
         }
-        if (vp(p) - vfix).abs() < 1e-9
+        if is(vp(p), vfix)
             && let Some(t) = t
         {
-            tg.push((gp(p), t.0, t.1));
+            tg.push(gp(p), t);
         }
     }
     if k > 0 {
@@ -202,20 +184,19 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         pres.save_png(e.plot_path("fig4b_pressure.png"))?;
     }
     let mean = (chi.1 > 0).then(|| chi.0 / chi.1 as f64);
-    e.claim(
+    claim_chi2(
+        e,
         "motile_theory_profile",
         "χ² per bin of measured P_x about the motile theory (G* = 11.4, motile points with bulk runs)",
         mean,
-        // The spread of χ²/n itself when the theory holds: √(2/n).
-        mean.map(|_| (2.0 / chi.1.max(1) as f64).sqrt()),
-        Target::Below(2.0),
+        chi.1,
     );
     // Friction and motility parts of the traction balance at the largest v0 whose strip
     // measured one (a scattering strip stopped at max_cells before its window has none).
     let balance = points
         .iter()
         .rev()
-        .filter(|p| (gp(p) - 11.4).abs() < 1e-9)
+        .filter(|p| is(gp(p), 11.4))
         .find_map(|p| {
             let r = e.run("strips", &p.name).ok()?;
             let t = crate::data::Table::read(
@@ -246,62 +227,54 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         .hline(0.0, None)
         .save_png(e.plot_path("fig4c_traction.png"))?;
     }
-    let col = |v: &[(f64, f64, f64)], i: usize| {
-        v.iter().map(|r| [r.0, r.1, r.2][i]).collect::<Vec<f64>>()
-    };
-    let (x, y, er) = (col(&tv, 0), col(&tv, 1), col(&tv, 2));
-    let pos: Vec<(f64, f64)> = x
-        .iter()
-        .zip(&y)
-        .filter(|(a, b)| **a > 0.0 && **b > 0.0)
-        .map(|(a, b)| (*a, *b))
-        .collect();
+    let pos: Vec<(f64, f64)> =
+        tv.x.iter()
+            .zip(&tv.y)
+            .filter(|(a, b)| **a > 0.0 && **b > 0.0)
+            .map(|(a, b)| (*a, *b))
+            .collect();
     let (px, py): (Vec<f64>, Vec<f64>) = pos.into_iter().unzip();
     let pl = if px.len() >= 3 {
         fit::power_law(&px, &py)
     } else {
         None
     };
-    e.claim(
+    e.claim_est(
         "T_quadratic_v0",
         "exponent of T ∝ v0^p at G* = 11.4 (ε* = 1)",
-        pl.map(|p| p.0),
-        pl.map(|p| p.1),
-        Target::Equals {
-            value: 2.0,
-            tol: 0.2,
-            resolution: 0.4,
-        },
+        pl,
+        Target::equals(2.0, 0.2, 0.4),
     );
-    let fq = fit::poly(&x, &y, Some(&er), 2);
-    contour::sweep_1d(
+    let mut rows: Vec<Vec<f64>> = tv
+        .rows()
+        .into_iter()
+        .map(|r| [vec![11.4], r].concat())
+        .collect();
+    rows.extend(tg.rows().into_iter().map(|r| vec![r[0], vfix, r[1], r[2]]));
+    let fv = Fitted::new(e, None, "strips", tv, 2, "quadratic fit");
+    sweep_plot(
         "Fig. 4d: motility tension T against v0* (G* = 11.4, ε* = 1)",
         "v0*",
         "T [ε/σ²]",
-        &[("strips".into(), x.clone(), y.clone(), er.clone())],
-        &[fit_line(fq, &x, "quadratic fit")],
+        &[fv],
     )
     .save_png(e.plot_path("fig4d_T_v0.png"))?;
-    let (x, y, er) = (col(&tg, 0), col(&tg, 1), col(&tg, 2));
-    let f = judge_fit(
+    let what = format!("T against G* at v0* = {vfix}");
+    let fg = Fitted::new(
         e,
-        "T_linear_G",
-        &format!("T against G* at v0* = {vfix}"),
-        &x,
-        &y,
-        &er,
+        Some(("T_linear_G", &what)),
+        "strips",
+        tg,
         1,
+        "linear fit",
     );
-    contour::sweep_1d(
+    sweep_plot(
         &format!("Fig. 4e: motility tension T against G* (v0* = {vfix}, ε* = 1)"),
         "G*",
         "T [ε/σ²]",
-        &[("strips".into(), x.clone(), y.clone(), er.clone())],
-        &[fit_line(f, &x, "linear fit")],
+        &[fg],
     )
     .save_png(e.plot_path("fig4e_T_G.png"))?;
-    let mut rows: Vec<Vec<f64>> = tv.iter().map(|r| vec![11.4, r.0, r.1, r.2]).collect();
-    rows.extend(tg.iter().map(|r| vec![r.0, vfix, r.1, r.2]));
     e.table("fig4_tension.csv", "G,v0,T,T_err", &rows)?;
     Ok(())
 }

@@ -5,9 +5,8 @@ use super::pipeline::*;
 use super::*;
 use crate::error::Result;
 use crate::figure::{Eval, Group, Pt, Scale};
-use crate::fit;
 use crate::verdict::Target;
-use colony_plot::{LineStyle, Rgb, Series, contour};
+use colony_plot::{LineStyle, Rgb, Series};
 
 pub(super) fn fig5_v0(s: Scale) -> Vec<f64> {
     match s {
@@ -28,17 +27,10 @@ pub(super) fn fig5_bulk_v0(s: Scale) -> Vec<f64> {
 }
 
 pub(super) fn groups(s: Scale) -> Vec<Group> {
-    let mut p = Vec::new();
-    for g in [11.4, 8.6] {
-        for &v in &fig5_v0(s) {
-            p.push((g, 1.0, v));
-        }
-    }
-    let b: Vec<(f64, f64, f64)> = fig5_bulk_v0(s).iter().map(|&v| (11.4, 1.0, v)).collect();
-    vec![
-        strip_group("strips", s, pts(&p)),
-        bulk_group("bulk", s, pts(&b), false),
-    ]
+    let v0s = fig5_v0(s);
+    let mut p = along_v0(11.4, 1.0, &v0s);
+    p.extend(along_v0(8.6, 1.0, &v0s));
+    strips_and_bulk(s, p, along_v0(11.4, 1.0, &fig5_bulk_v0(s)), false)
 }
 
 /// Fig. 5b: the largest tension at which a strip still grows, −P_H^C = v(x0)/s − P_H from
@@ -46,8 +38,9 @@ pub(super) fn groups(s: Scale) -> Vec<Group> {
 /// motile strip), against v0, with the strips' phases.
 fn fig5b(e: &mut Eval) -> Result<()> {
     let bulk_pts = e.group("bulk")?.points.clone();
-    let (mut x, mut y, mut er) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut gx, mut gy, mut fxs, mut fys) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut crit = Xye::default();
+    // −P_H of the strips that grow and of those that do not.
+    let (mut grow, mut stay) = (Vec::new(), Vec::new());
     let mut rows = Vec::new();
     for p in &bulk_pts {
         let b = bulk_nums(&e.run("bulk", &p.name)?)?;
@@ -57,66 +50,48 @@ fn fig5b(e: &mut Eval) -> Result<()> {
             continue;
         };
         let s_red = bp.speed_scale() / b.k_a;
-        let crit = v / s_red - b.p_h.0;
+        let c = v / s_red - b.p_h.0;
         let rel_k = b.kappa.map_or(f64::NAN, |k| (k.1 / k.0).abs());
         // s ∝ √κ: its relative error is half κ's.
         let err =
             ((ve / s_red).powi(2) + (0.5 * rel_k * v / s_red).powi(2) + b.p_h.1.powi(2)).sqrt();
-        x.push(vp(p));
-        y.push(crit);
-        er.push(err);
-        rows.push(vec![vp(p), crit, err, b.p_h.0, b.p_h.1, v, ve]);
-        let grows = v > 2.0 * ve;
-        if grows {
-            gx.push(vp(p));
-            gy.push(-b.p_h.0);
-        } else {
-            fxs.push(vp(p));
-            fys.push(-b.p_h.0);
-        }
+        crit.push(vp(p), (c, err));
+        rows.push(vec![vp(p), c, err, b.p_h.0, b.p_h.1, v, ve]);
+        let side = if v > 2.0 * ve { &mut grow } else { &mut stay };
+        side.push((vp(p), -b.p_h.0));
     }
-    if x.is_empty() {
+    let what = "slope of −P_H^C against v0* at G* = 11.4 [ε/σ² per v0*]";
+    if crit.x.is_empty() {
         e.note("Fig. 5b: no point has both κ and a speed");
-        e.claim(
-            "critical_tension_rises",
-            "slope of −P_H^C against v0* at G* = 11.4 [ε/σ² per v0*]",
-            None,
-            None,
-            Target::Above(0.0),
-        );
+        e.claim_est("critical_tension_rises", what, None, Target::Above(0.0));
         return Ok(());
     }
-    let f = fit::poly(&x, &y, Some(&er), 1);
-    let slope = f.as_ref().map(|f| (f.coef[1], f.err[1]));
-    e.claim(
+    let f = Fitted::new(e, None, "−P_H^C = v(x0)/s − P_H", crit, 1, "linear fit");
+    e.claim_est(
         "critical_tension_rises",
-        "slope of −P_H^C against v0* at G* = 11.4 [ε/σ² per v0*]",
-        slope.map(|s| s.0),
-        slope.map(|s| s.1),
+        what,
+        f.coef(1),
         Target::Above(0.0),
     );
-    let mut plot = contour::sweep_1d(
+    let mut plot = sweep_plot(
         "Fig. 5b: largest tension −P_H^C at which strips grow, against v0* (G* = 11.4, ε* = 1)",
         "v0*",
         "tension [ε/σ²]",
-        &[("−P_H^C = v(x0)/s − P_H".into(), x.clone(), y, er)],
-        &[fit_line(f, &x, "linear fit")],
+        &[f],
     );
-    if !gx.is_empty() {
-        plot = plot.series(
-            Series::new("−P_H, growing", gx, gy)
-                .style(LineStyle::Points)
-                .width(5)
-                .color(Rgb(214, 39, 40)),
-        );
-    }
-    if !fxs.is_empty() {
-        plot = plot.series(
-            Series::new("−P_H, not growing", fxs, fys)
-                .style(LineStyle::Points)
-                .width(5)
-                .color(Rgb(31, 119, 180)),
-        );
+    for (label, pts, color) in [
+        ("−P_H, growing", grow, Rgb(214, 39, 40)),
+        ("−P_H, not growing", stay, Rgb(31, 119, 180)),
+    ] {
+        if !pts.is_empty() {
+            let (x, y): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+            plot = plot.series(
+                Series::new(label, x, y)
+                    .style(LineStyle::Points)
+                    .width(5)
+                    .color(color),
+            );
+        }
     }
     plot.hline(0.0, None)
         .save_png(e.plot_path("fig5b_critical_tension.png"))?;
@@ -131,51 +106,36 @@ fn fig5b(e: &mut Eval) -> Result<()> {
 pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     fig5b(e)?;
     let points = e.group("strips")?.points.clone();
-    let mut data = Vec::new();
-    let mut fits = Vec::new();
+    let mut sets = Vec::new();
     let mut rows = Vec::new();
     for g in [11.4, 8.6] {
-        let sel: Vec<Pt> = points
-            .iter()
-            .filter(|p| (gp(p) - g).abs() < 1e-9)
-            .cloned()
-            .collect();
-        let sp = speeds(e, "strips", &sel)?;
-        let (mut x, mut y, mut er) = (Vec::new(), Vec::new(), Vec::new());
-        for (p, s) in sel.iter().zip(&sp) {
-            if let Some((v, err)) = s {
-                x.push(vp(p));
-                y.push(*v);
-                er.push(*err);
-                rows.push(vec![g, vp(p), *v, *err]);
-            }
-        }
-        let f = judge_fit(
+        let sel: Vec<Pt> = points.iter().filter(|p| is(gp(p), g)).cloned().collect();
+        let d = speeds(e, "strips", &sel, vp)?;
+        rows.extend(d.rows().into_iter().map(|r| [vec![g], r].concat()));
+        let what = format!("speed against v0* at G* = {g}");
+        let label = format!("G* = {g}");
+        let fit_label = format!("quadratic fit, G* = {g}");
+        let f = Fitted::new(
             e,
-            "speed_quadratic_v0",
-            &format!("speed against v0* at G* = {g}"),
-            &x,
-            &y,
-            &er,
+            Some(("speed_quadratic_v0", &what)),
+            label,
+            d,
             2,
+            fit_label,
         );
-        let c2 = f.as_ref().map(|f| (f.coef[2], f.err[2]));
-        e.claim(
+        e.claim_est(
             "speed_rises_v0",
             format!("quadratic coefficient of speed(v0*) at G* = {g}"),
-            c2.map(|c| c.0),
-            c2.map(|c| c.1),
+            f.coef(2),
             Target::Above(0.0),
         );
-        fits.push(fit_line(f, &x, format!("quadratic fit, G* = {g}")));
-        data.push((format!("G* = {g}"), x, y, er));
+        sets.push(f);
     }
-    contour::sweep_1d(
+    sweep_plot(
         "Fig. 5a: expansion speed of motile strips against v0* (ε* = 1)",
         "v0*",
         "dx0/dt [σ·k_a]",
-        &data,
-        &fits,
+        &sets,
     )
     .hline(0.0, None)
     .save_png(e.plot_path("fig5a_speed_v0.png"))?;

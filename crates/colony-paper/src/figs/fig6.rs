@@ -2,6 +2,7 @@
 
 use super::pipeline::*;
 use super::*;
+use crate::data::Est;
 use crate::error::Result;
 use crate::figure::{Eval, Group, Scale};
 use crate::fit;
@@ -9,24 +10,15 @@ use crate::verdict::Target;
 use colony_plot::{LinePlot, LineStyle, Rgb, Series, palette};
 
 fn fig6_points(s: Scale) -> Vec<(f64, f64, f64)> {
-    match s {
-        Scale::Test => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
-        // G* = 24 grows the fastest: its colony alone would cost about a core-hour.
-        Scale::Quick => vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)],
-        Scale::Paper => vec![
-            (16.4, 2.0, 0.0),
-            (20.0, 2.0, 0.0),
-            (24.0, 2.0, 0.0),
-            (15.0, 2.0, 42.1),
-        ],
-        Scale::Full => vec![
-            (16.4, 2.0, 0.0),
-            (20.0, 2.0, 0.0),
-            (24.0, 2.0, 0.0),
-            (15.0, 2.0, 42.1),
-            (17.8, 2.0, 42.1),
-        ],
+    // G* = 24 grows the fastest: its colony alone would cost about a core-hour.
+    let mut p = vec![(16.4, 2.0, 0.0), (20.0, 2.0, 0.0)];
+    if matches!(s, Scale::Paper | Scale::Full) {
+        p.extend([(24.0, 2.0, 0.0), (15.0, 2.0, 42.1)]);
     }
+    if s == Scale::Full {
+        p.push((17.8, 2.0, 42.1));
+    }
+    p
 }
 
 pub(super) fn groups(s: Scale) -> Vec<Group> {
@@ -43,7 +35,8 @@ pub(super) fn groups(s: Scale) -> Vec<Group> {
 
 pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     let points = e.group("colonies")?.points.clone();
-    let (mut sx, mut sxe, mut sy, mut sye) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    // (dx0/dt of the strip, dr0/dt of the colony) of each point that has both.
+    let mut both: Vec<(Est, Est)> = Vec::new();
     let mut diffs = Vec::new();
     let mut nb_series = Vec::new();
     let mut rows = Vec::new();
@@ -54,33 +47,27 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         let dr = f.speed;
         let dx = s.estimate(&["speed", "value"])?;
         if let (Some(a), Some(b)) = (dx, dr) {
-            sx.push(a.0);
-            sxe.push(a.1);
-            sy.push(b.0);
-            sye.push(b.1);
-            diffs.push((b.0 - a.0, (a.1 * a.1 + b.1 * b.1).sqrt()));
+            both.push((a, b));
+            diffs.push(diff(b, a));
             rows.push(vec![gp(p), vp(p), a.0, a.1, b.0, b.1]);
         }
         let t = c.series()?;
         if let (Some(n), Some(nb)) = (t.col("cells"), t.col("boundary_cells")) {
-            nb_series.push((format!("G* = {}, v0* = {}", gp(p), vp(p)), n, nb, k));
+            nb_series.push((gv(p), n, nb, k));
         }
-        if vp(p) == 0.0 && (gp(p) - 16.4).abs() < 1e-9 {
-            let b = f.beta;
-            e.claim(
+        if vp(p) == 0.0 && is(gp(p), 16.4) {
+            e.claim_est(
                 "Nb_sqrtN",
                 "exponent β of N_b ∝ N^β (outer edge, over the window), non-motile colony G* = 16.4",
-                b.map(|x| x.0),
-                b.map(|x| x.1),
-                Target::Equals {
-                    value: 0.5,
-                    tol: 0.05,
-                    resolution: 0.15,
-                },
+                f.beta,
+                Target::equals(0.5, 0.05, 0.15),
             );
         }
     }
-    if !sx.is_empty() {
+    if !both.is_empty() {
+        let sx: Vec<f64> = both.iter().map(|b| b.0.0).collect();
+        let sy: Vec<f64> = both.iter().map(|b| b.1.0).collect();
+        let sye: Vec<f64> = both.iter().map(|b| b.1.1).collect();
         let lo = sx.iter().chain(&sy).cloned().fold(f64::INFINITY, f64::min);
         let hi = sx
             .iter()
@@ -103,9 +90,9 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         // Horizontal error bars as a second series on the same points would hide the
         // vertical ones; the strip errors are in fig6.csv.
         plot = plot.series(
-            Series::new("runs (error: colony)", sx.clone(), sy.clone())
+            Series::new("runs (error: colony)", sx, sy)
                 .style(LineStyle::Points)
-                .error_bars(sye.clone())
+                .error_bars(sye)
                 .width(4),
         );
         plot.save_png(e.plot_path("fig6a_speeds.png"))?;
@@ -157,16 +144,11 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         &rows,
     )?;
     let m = fit::weighted_mean(&diffs);
-    e.claim(
+    e.claim_est(
         "speeds_equal",
         "weighted mean of dr0/dt − dx0/dt [σ·k_a]",
-        m.map(|x| x.0),
-        m.map(|x| x.1),
-        Target::Equals {
-            value: 0.0,
-            tol: 0.2,
-            resolution: 0.5,
-        },
+        m,
+        Target::equals(0.0, 0.2, 0.5),
     );
     Ok(())
 }

@@ -16,7 +16,7 @@ mod fig3;
 mod fig4;
 mod fig5;
 mod fig6;
-mod pipeline;
+pub(crate) mod pipeline;
 mod supp;
 
 pub use fig1cd::roughness;
@@ -33,6 +33,8 @@ const STEPS_PER_TKA: f64 = 1e5;
 /// The figures with a `paper` scale: the 2D colonies at the paper's sizes.
 pub const PAPER_SCALE: &[&str] = &["1ab", "1cd", "2a", "6"];
 
+/// The size of a strip: its height Ly, the band it starts from, its duration, the start of
+/// its measurement window (t·k_a) and how often it writes a frame and measures (steps).
 pub(crate) struct StripSize {
     pub ly: f64,
     pub width: f64,
@@ -42,34 +44,59 @@ pub(crate) struct StripSize {
     pub every: u64,
 }
 
+impl StripSize {
+    pub(crate) const fn new(
+        ly: f64,
+        width: f64,
+        dur: f64,
+        win0: f64,
+        traj: u64,
+        every: u64,
+    ) -> Self {
+        StripSize {
+            ly,
+            width,
+            dur,
+            win0,
+            traj,
+            every,
+        }
+    }
+}
+
 pub(crate) fn strip_size(s: Scale) -> StripSize {
     // The strips of Fig. 6 keep their quick size at paper scale: it is the colonies that
     // were too small.
     match s {
-        Scale::Test => StripSize {
-            ly: 10.0,
-            width: 6.0,
-            dur: 0.1,
-            win0: 0.05,
-            traj: 2000,
-            every: 50,
-        },
-        Scale::Quick | Scale::Paper => StripSize {
-            ly: 15.0,
-            width: 40.0,
-            dur: 3.0,
-            win0: 1.0,
-            traj: 20000,
-            every: 200,
-        },
-        Scale::Full => StripSize {
-            ly: 30.0,
-            width: 80.0,
-            dur: 10.0,
-            win0: 2.0,
-            traj: 50000,
-            every: 200,
-        },
+        Scale::Test => StripSize::new(10.0, 6.0, 0.1, 0.05, 2000, 50),
+        Scale::Quick | Scale::Paper => StripSize::new(15.0, 40.0, 3.0, 1.0, 20000, 200),
+        Scale::Full => StripSize::new(30.0, 80.0, 10.0, 2.0, 50000, 200),
+    }
+}
+
+/// A run config (TOML): `length` (duration or steps) and `max_cells` under `[run]`, the
+/// model point every figure starts from (its points set G*, ε*, v0*), then `sections`.
+/// Run directories are named by a hash of this text: it must not change for a given size.
+fn base_config(length: String, max_cells: Option<f64>, sections: &[(&str, String)]) -> String {
+    let mut s = format!("[run]\n{length}\nseed = 1\n");
+    if let Some(m) = max_cells {
+        s.push_str(&format!("max_cells = {m}\n"));
+    }
+    s.push_str("[model]\nG = 16.4\nepsilon = 2.0\nv0 = 0.0\n");
+    for (name, body) in sections {
+        s.push_str(&format!("[{name}]\n{body}\n"));
+    }
+    s
+}
+
+/// A group without analyses.
+fn group(name: &str, base: String, points: Vec<Pt>, est_particle_steps: f64) -> Group {
+    Group {
+        name: name.into(),
+        base,
+        points,
+        analysis: Vec::new(),
+        est_particle_steps,
     }
 }
 
@@ -79,51 +106,42 @@ fn strip_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
 
 pub(crate) fn strip_group_sized(name: &str, z: StripSize, points: Vec<Pt>) -> Group {
     let cells = z.ly * z.width * 0.6;
-    let base = format!(
-        r#"[run]
-duration = {dur}
-seed = 1
-max_cells = {maxc}
-[model]
-G = 16.4
-epsilon = 2.0
-v0 = 0.0
-[geometry]
-kind = "strip"
-Ly = {ly}
-[init]
-kind = "band"
-width = {w}
-density = 0.45
-[output]
-trajectory_every = {traj}
-timeseries_every = 200
-[measure]
-every = {every}
-bin_width = 1.0
-window = [{w0}, {dur}]
-stress_assignment = "bond"
-"#,
-        dur = z.dur,
+    let base = base_config(
+        format!("duration = {}", z.dur),
         // A scattering motile strip would grow to thousands of cells: stop it (status
         // max_cells) at 3× the band, which bounds the cost of every strip.
-        maxc = (cells * 3.0).round().max(500.0),
-        ly = z.ly,
-        w = z.width,
-        traj = z.traj,
-        every = z.every,
-        w0 = z.win0,
+        Some((cells * 3.0).round().max(500.0)),
+        &[
+            ("geometry", format!("kind = \"strip\"\nLy = {}", z.ly)),
+            (
+                "init",
+                format!("kind = \"band\"\nwidth = {}\ndensity = 0.45", z.width),
+            ),
+            (
+                "output",
+                format!("trajectory_every = {}\ntimeseries_every = 200", z.traj),
+            ),
+            (
+                "measure",
+                format!(
+                    "every = {}\nbin_width = 1.0\nwindow = [{}, {}]\nstress_assignment = \"bond\"",
+                    z.every, z.win0, z.dur
+                ),
+            ),
+        ],
     );
-    Group {
-        name: name.into(),
+    // Strips grow; 1.5 × the initial cells on average.
+    group(
+        name,
         base,
         points,
-        analysis: Vec::new(),
-        // Strips grow; 1.5 × the initial cells on average.
-        est_particle_steps: 2.0 * 1.5 * cells * z.dur * STEPS_PER_TKA,
-    }
+        2.0 * 1.5 * cells * z.dur * STEPS_PER_TKA,
+    )
 }
 
+/// The size of a colony: how it starts, its duration, measurement and fit windows (t·k_a),
+/// how often it writes a frame (steps), its mean cells (for the cost estimate) and the
+/// cells at which it stops.
 struct ColonySize {
     init: &'static str,
     dur: f64,
@@ -131,97 +149,97 @@ struct ColonySize {
     fit: [f64; 2],
     traj: u64,
     mean_cells: f64,
+    max_cells: f64,
 }
 
 fn colony_size(s: Scale) -> ColonySize {
-    match s {
-        Scale::Test => ColonySize {
-            init: "kind = \"disk\"\nradius = 3.0\ndensity = 0.45",
-            dur: 0.1,
-            window: [0.05, 0.1],
-            fit: [0.05, 0.1],
-            traj: 2000,
-            mean_cells: 15.0,
-        },
-        Scale::Quick => ColonySize {
-            init: "kind = \"single\"",
-            dur: 16.0,
-            window: [10.0, 16.0],
-            fit: [6.0, 16.0],
-            traj: 200000,
-            mean_cells: 400.0,
-        },
+    const SINGLE: &str = "kind = \"single\"";
+    let (init, dur, window, fit, traj, mean_cells, max_cells) = match s {
+        Scale::Test => (
+            "kind = \"disk\"\nradius = 3.0\ndensity = 0.45",
+            0.1,
+            [0.05, 0.1],
+            [0.05, 0.1],
+            2000,
+            15.0,
+            500.0,
+        ),
+        // A scattering motile colony would grow without bound: stop it (status max_cells)
+        // at about 4× the non-motile colony's final size.
+        Scale::Quick => (
+            SINGLE,
+            16.0,
+            [10.0, 16.0],
+            [6.0, 16.0],
+            200000,
+            400.0,
+            4000.0,
+        ),
         // The paper's Fig. 1a (t·k_a = 25; Fig. 1c's snapshots stop at 23), with a frame per
-        // t·k_a for the snapshots and the late window.
-        Scale::Paper => ColonySize {
-            init: "kind = \"single\"",
-            dur: 25.0,
-            window: [18.0, 25.0],
-            fit: [10.0, 25.0],
-            traj: 100000,
-            mean_cells: 1500.0,
-        },
-        Scale::Full => ColonySize {
-            init: "kind = \"single\"",
-            dur: 25.0,
-            window: [18.0, 25.0],
-            fit: [10.0, 25.0],
-            traj: 250000,
-            mean_cells: 900.0,
-        },
+        // t·k_a for the snapshots and the late window. It stops at what 3 hours on 2 cores
+        // allow for the colonies that grow fastest (G* = 24, the motile one); the others
+        // reach t·k_a = 25.
+        Scale::Paper => (
+            SINGLE,
+            25.0,
+            [18.0, 25.0],
+            [10.0, 25.0],
+            100000,
+            1500.0,
+            5000.0,
+        ),
+        Scale::Full => (
+            SINGLE,
+            25.0,
+            [18.0, 25.0],
+            [10.0, 25.0],
+            250000,
+            900.0,
+            10000.0,
+        ),
+    };
+    ColonySize {
+        init,
+        dur,
+        window,
+        fit,
+        traj,
+        mean_cells,
+        max_cells,
     }
 }
 
 fn colony_group(name: &str, s: Scale, points: Vec<Pt>) -> Group {
     let z = colony_size(s);
-    let base = format!(
-        r#"[run]
-duration = {dur}
-seed = 1
-max_cells = {maxc}
-[model]
-G = 16.4
-epsilon = 2.0
-v0 = 0.0
-[geometry]
-kind = "colony"
-[init]
-{init}
-[output]
-trajectory_every = {traj}
-timeseries_every = 1000
-[measure]
-every = {every}
-bin_width = 1.0
-window = [{w0}, {w1}]
-fit_window = [{f0}, {f1}]
-"#,
-        dur = z.dur,
-        // A scattering motile colony would grow without bound: stop it (status max_cells)
-        // at about 4× the non-motile colony's final size.
-        maxc = match s {
-            Scale::Test => 500,
-            Scale::Quick => 4000,
-            // What 3 hours on 2 cores allow for the colonies that grow fastest (G* = 24,
-            // the motile one): they stop there, the others reach t·k_a = 25.
-            Scale::Paper => 5000,
-            Scale::Full => 10000,
-        },
-        init = z.init,
-        traj = z.traj,
-        every = if s == Scale::Test { 50 } else { 500 },
-        w0 = z.window[0],
-        w1 = z.window[1],
-        f0 = z.fit[0],
-        f1 = z.fit[1],
+    let base = base_config(
+        format!("duration = {}", z.dur),
+        Some(z.max_cells),
+        &[
+            ("geometry", "kind = \"colony\"".into()),
+            ("init", z.init.into()),
+            (
+                "output",
+                format!("trajectory_every = {}\ntimeseries_every = 1000", z.traj),
+            ),
+            (
+                "measure",
+                format!(
+                    "every = {}\nbin_width = 1.0\nwindow = [{}, {}]\nfit_window = [{}, {}]",
+                    if s == Scale::Test { 50 } else { 500 },
+                    z.window[0],
+                    z.window[1],
+                    z.fit[0],
+                    z.fit[1]
+                ),
+            ),
+        ],
     );
-    Group {
-        name: name.into(),
+    group(
+        name,
         base,
         points,
-        analysis: Vec::new(),
-        est_particle_steps: 2.0 * z.mean_cells * z.dur * STEPS_PER_TKA,
-    }
+        2.0 * z.mean_cells * z.dur * STEPS_PER_TKA,
+    )
 }
 
 /// Bulk measurements as sweep points: a 100-step run in the bulk box, then `colony bulk`
@@ -242,36 +260,33 @@ fn bulk_group(name: &str, s: Scale, points: Vec<Pt>, p_h_only: bool) -> Group {
         ),
         Scale::Full => (30.0, "--offsets -0.5,0,0.5,1,1.5", 1.2e9),
     };
-    let base = format!(
-        r#"[run]
-steps = 100
-seed = 1
-[model]
-G = 16.4
-epsilon = 2.0
-v0 = 0.0
-[geometry]
-kind = "bulk"
-Lx = {l}
-Ly = {l}
-[init]
-kind = "fill"
-density = 0.45
-[output]
-trajectory_every = 100
-timeseries_every = 100
-"#
+    let base = base_config(
+        "steps = 100".into(),
+        None,
+        &[
+            ("geometry", format!("kind = \"bulk\"\nLx = {l}\nLy = {l}")),
+            ("init", "kind = \"fill\"\ndensity = 0.45".into()),
+            (
+                "output",
+                "trajectory_every = 100\ntimeseries_every = 100".into(),
+            ),
+        ],
     );
     let only = if p_h_only { " --p-h-only" } else { "" };
-    Group {
-        name: name.into(),
-        base,
-        points,
-        analysis: vec![format!(
-            "bulk --box {l} {flags}{only} --threads 1 --quiet --allow-partial"
-        )],
-        est_particle_steps: if p_h_only { ps / 3.0 } else { ps },
-    }
+    let mut g = group(name, base, points, if p_h_only { ps / 3.0 } else { ps });
+    g.analysis = vec![format!(
+        "bulk --box {l} {flags}{only} --threads 1 --quiet --allow-partial"
+    )];
+    g
+}
+
+/// The strips of a figure and the bulk runs that give their P_H (and, unless `p_h_only`,
+/// κ and λ).
+fn strips_and_bulk(s: Scale, strips: Vec<Pt>, bulk: Vec<Pt>, p_h_only: bool) -> Vec<Group> {
+    vec![
+        strip_group("strips", s, strips),
+        bulk_group("bulk", s, bulk, p_h_only),
+    ]
 }
 
 fn pname(g: f64, eps: f64, v0: f64) -> String {
@@ -282,6 +297,18 @@ fn pts(list: &[(f64, f64, f64)]) -> Vec<Pt> {
     list.iter()
         .map(|&(g, e, v)| Pt::gev(pname(g, e, v), g, e, v))
         .collect()
+}
+
+/// Points at (G*, ε*) over `v0s`.
+fn along_v0(g: f64, eps: f64, v0s: &[f64]) -> Vec<Pt> {
+    let p: Vec<_> = v0s.iter().map(|&v| (g, eps, v)).collect();
+    pts(&p)
+}
+
+/// Points at (ε*, v0*) over `gs`.
+fn along_g(gs: &[f64], eps: f64, v0: f64) -> Vec<Pt> {
+    let p: Vec<_> = gs.iter().map(|&g| (g, eps, v0)).collect();
+    pts(&p)
 }
 
 // ---------------------------------------------------------------- the list

@@ -8,7 +8,7 @@ use crate::figure::{Eval, Pt, Scale};
 use crate::fit;
 use crate::late;
 use crate::verdict::Target;
-use colony_plot::{LinePlot, LineStyle, Series, contour};
+use colony_plot::{CategoricalPlot, Category, LinePlot, LineStyle, Rgb, Series, contour};
 use colony_theory::BulkParams;
 
 /// Bulk numbers of a bulk point, simulation units: P_H ± err, ρ_H, κ ± err, γ, k_a.
@@ -117,19 +117,127 @@ pub(super) fn how_it_ended(run: &Run) -> String {
     )
 }
 
-pub(super) fn xs(p: &[[f64; 3]]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    (
-        p.iter().map(|r| r[0]).collect(),
-        p.iter().map(|r| r[1]).collect(),
-        p.iter().map(|r| r[2]).collect(),
-    )
-}
-
 pub(super) fn gp(p: &Pt) -> f64 {
     p.get("model.G").unwrap_or(f64::NAN)
 }
 pub(super) fn vp(p: &Pt) -> f64 {
     p.get("model.v0").unwrap_or(f64::NAN)
+}
+
+/// "G* = …, v0* = …" of a point, for labels and claims.
+pub(super) fn gv(p: &Pt) -> String {
+    format!("G* = {}, v0* = {}", gp(p), vp(p))
+}
+
+/// Whether `a` is `b` up to round-off (the G* and v0* of the points are written as given).
+pub(super) fn is(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
+
+/// "value ± error" with three decimals and a unit, or "—".
+pub(super) fn pm(v: Option<Est>, unit: &str) -> String {
+    v.map_or("—".into(), |(a, b)| format!("{a:.3} ± {b:.3}{unit}"))
+}
+
+/// The difference a − b of two estimates, errors added in quadrature.
+pub(super) fn diff(a: Est, b: Est) -> Est {
+    (a.0 - b.0, (a.1 * a.1 + b.1 * b.1).sqrt())
+}
+
+/// An estimate, or NaN ± NaN for a table.
+pub(super) fn or_nan(v: Option<Est>) -> Est {
+    v.unwrap_or((f64::NAN, f64::NAN))
+}
+
+/// Judges claim `id`, "the theory matches the measured profiles", on the mean χ² per bin
+/// over `n` bins: below 2, with the spread of χ²/n itself when the theory holds, √(2/n).
+pub(super) fn claim_chi2(e: &mut Eval, id: &str, quantity: &str, mean: Option<f64>, n: usize) {
+    let spread = mean.map(|_| (2.0 / n.max(1) as f64).sqrt());
+    e.claim(id, quantity, mean, spread, Target::Below(2.0));
+}
+
+/// Points x, y ± err: a profile's bins, or the measured values of a sweep.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Xye {
+    pub(super) x: Vec<f64>,
+    pub(super) y: Vec<f64>,
+    pub(super) err: Vec<f64>,
+}
+
+impl Xye {
+    /// A profile's rows (bin centre, value, error).
+    pub(super) fn of(rows: &[[f64; 3]]) -> Xye {
+        let mut d = Xye::default();
+        for r in rows {
+            d.push(r[0], (r[1], r[2]));
+        }
+        d
+    }
+    pub(super) fn push(&mut self, x: f64, (y, err): Est) {
+        self.x.push(x);
+        self.y.push(y);
+        self.err.push(err);
+    }
+    /// The table rows (x, y, err).
+    pub(super) fn rows(&self) -> Vec<Vec<f64>> {
+        (0..self.x.len())
+            .map(|i| vec![self.x[i], self.y[i], self.err[i]])
+            .collect()
+    }
+    /// x moved by `dx`.
+    pub(super) fn shift(&self, dx: f64) -> Xye {
+        Xye {
+            x: self.x.iter().map(|x| x + dx).collect(),
+            ..self.clone()
+        }
+    }
+    /// x scaled by `fx`, y by `fy` and the errors by |fy| (a change of units).
+    pub(super) fn scale(&self, fx: f64, fy: f64) -> Xye {
+        Xye {
+            x: self.x.iter().map(|x| x * fx).collect(),
+            y: self.y.iter().map(|y| y * fy).collect(),
+            err: self.err.iter().map(|e| e * fy.abs()).collect(),
+        }
+    }
+    /// A line with its error band.
+    pub(super) fn band(&self, label: impl Into<String>) -> Series {
+        Series::new(label, self.x.clone(), self.y.clone()).band(self.err.clone())
+    }
+}
+
+/// The colours of the phases I–IV, uncertain, runaway and no result (Fig. 2b and the map).
+pub(crate) const PHASE_COLORS: [Rgb; 7] = [
+    Rgb(31, 119, 180),
+    Rgb(214, 39, 40),
+    Rgb(148, 103, 189),
+    Rgb(44, 160, 44),
+    Rgb(170, 170, 170),
+    Rgb(255, 187, 120),
+    Rgb(0, 0, 0),
+];
+
+/// Points by phase (category `k` labelled `labels[k]`, coloured [`PHASE_COLORS`]`[k]`) over
+/// `view`, one square marker each.
+pub(crate) fn phase_plot(
+    title: impl Into<String>,
+    axes: (&str, &str),
+    view: ((f64, f64), (f64, f64)),
+    cats: Vec<(Vec<f64>, Vec<f64>)>,
+    labels: &[&str],
+) -> CategoricalPlot {
+    let mut plot = CategoricalPlot::new(title)
+        .labels(axes.0, axes.1)
+        .view(view.0, view.1)
+        .marker(colony_plot::Marker::Pixels(9));
+    for (k, (x, y)) in cats.into_iter().enumerate() {
+        plot = plot.category_with(Category {
+            label: labels[k].into(),
+            color: Some(PHASE_COLORS[k]),
+            x,
+            y,
+        });
+    }
+    plot
 }
 
 /// Superimposed snapshots (at most 6 frames) and the radial stress profile of a colony.
@@ -154,47 +262,118 @@ pub(super) fn colony_figures(e: &mut Eval, run: &Run, tag: &str, title: &str) ->
         )
         .save_png(e.plot_path(&format!("{tag}_snapshots.png")))?;
     }
-    if !run.dir.join("analysis").join("radial_P_r.csv").exists() {
-        e.note(format!(
-            "{title}: no stress profile: {} before its measurement window",
-            how_it_ended(run)
-        ));
+    if !has_profiles(
+        e,
+        run,
+        "radial_P_r.csv",
+        &format!("{title}: no stress profile"),
+    ) {
         return Ok(());
     }
-    let pr = run.profile("radial_P_r.csv")?;
-    let pp = run.profile("radial_P.csv")?;
-    let (x, v, err) = xs(&pr);
-    let (x2, v2, e2) = xs(&pp);
+    let pr = Xye::of(&run.profile("radial_P_r.csv")?);
+    let pp = Xye::of(&run.profile("radial_P.csv")?);
     LinePlot::new(format!(
         "{title}: radial stress profile over the measurement window"
     ))
     .x_label("r [σ]")
     .y_label("stress [ε/σ²]")
-    .series(Series::new("P_r = −σ_rr", x, v).band(err))
-    .series(
-        Series::new("P = −(σ_rr + σ_θθ)/2", x2, v2)
-            .band(e2)
-            .style(LineStyle::Dashed),
-    )
+    .series(pr.band("P_r = −σ_rr"))
+    .series(pp.band("P = −(σ_rr + σ_θθ)/2").style(LineStyle::Dashed))
     .hline(0.0, None)
     .save_png(e.plot_path(&format!("{tag}_stress.png")))?;
     Ok(())
 }
 
-/// A fit's curve along the span of `x` with its legend label, for `sweep_1d`.
-pub(super) fn fit_line(
-    f: Option<fit::PolyFit>,
-    x: &[f64],
-    label: impl Into<String>,
-) -> Option<(String, Vec<f64>, Vec<f64>)> {
-    f.map(|f| {
-        let (fx, fy) = fit_curve(&f, x);
-        (label.into(), fx, fy)
-    })
+/// Whether `run` wrote the profile `file`; if not, notes "`what`: the run ended (…) before
+/// its measurement window".
+pub(super) fn has_profiles(e: &mut Eval, run: &Run, file: &str, what: &str) -> bool {
+    let there = run.dir.join("analysis").join(file).exists();
+    if !there {
+        e.note(format!(
+            "{what}: {} before its measurement window",
+            how_it_ended(run)
+        ));
+    }
+    there
+}
+
+/// A measured sweep with its polynomial fit, for [`sweep_plot`].
+pub(super) struct Fitted {
+    pub(super) label: String,
+    pub(super) data: Xye,
+    pub(super) fit: Option<fit::PolyFit>,
+    pub(super) fit_label: String,
+}
+
+impl Fitted {
+    /// Fits `degree` to `data`; with `claim` = (id, what), judges that the data follow it.
+    pub(super) fn new(
+        e: &mut Eval,
+        claim: Option<(&str, &str)>,
+        label: impl Into<String>,
+        data: Xye,
+        degree: usize,
+        fit_label: impl Into<String>,
+    ) -> Fitted {
+        let fit = match claim {
+            Some((id, what)) => judge_fit(e, id, what, &data, degree),
+            None => fit::poly(&data.x, &data.y, Some(&data.err), degree),
+        };
+        Fitted {
+            label: label.into(),
+            data,
+            fit,
+            fit_label: fit_label.into(),
+        }
+    }
+    /// The fit's coefficient `k` ± error.
+    pub(super) fn coef(&self, k: usize) -> Option<Est> {
+        self.fit.as_ref().map(|f| (f.coef[k], f.err[k]))
+    }
+}
+
+/// Measured sweeps as points with error bars, each with its fit (dashed) along its span.
+pub(super) fn sweep_plot(title: &str, x_label: &str, y_label: &str, sets: &[Fitted]) -> LinePlot {
+    let data: Vec<_> = sets
+        .iter()
+        .map(|s| {
+            let d = &s.data;
+            (s.label.clone(), d.x.clone(), d.y.clone(), d.err.clone())
+        })
+        .collect();
+    let fits: Vec<_> = sets
+        .iter()
+        .map(|s| {
+            s.fit.as_ref().map(|f| {
+                let (fx, fy) = fit_curve(f, &s.data.x);
+                (s.fit_label.clone(), fx, fy)
+            })
+        })
+        .collect();
+    contour::sweep_1d(title, x_label, y_label, &data, &fits)
+}
+
+/// The title, axis labels and files of a sweep's figure.
+pub(super) struct SweepOut<'a> {
+    pub(super) title: &'a str,
+    pub(super) x_label: &'a str,
+    pub(super) y_label: &'a str,
+    pub(super) png: &'a str,
+    /// The table's file and header (x, y, error).
+    pub(super) csv: (&'a str, &'a str),
+}
+
+/// One fitted sweep drawn over the zero line into `out.png`, and its table (x, y, err).
+pub(super) fn plot_and_table(e: &mut Eval, out: SweepOut, f: Fitted) -> Result<()> {
+    let rows = f.data.rows();
+    sweep_plot(out.title, out.x_label, out.y_label, &[f])
+        .hline(0.0, None)
+        .save_png(e.plot_path(out.png))?;
+    e.table(out.csv.0, out.csv.1, &rows)
 }
 
 /// Values of a polynomial fit along the span of `x`, for a plot.
-pub(super) fn fit_curve(f: &fit::PolyFit, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
+fn fit_curve(f: &fit::PolyFit, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let lo = x.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = x.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let fx: Vec<f64> = (0..=50).map(|i| lo + (hi - lo) * i as f64 / 50.0).collect();
@@ -202,19 +381,17 @@ pub(super) fn fit_curve(f: &fit::PolyFit, x: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (fx, fy)
 }
 
-/// Fits `degree` to (x, y ± e) and judges "the data follow it" by χ²/dof < 2 (error
+/// Fits `degree` to the data and judges "the data follow it" by χ²/dof < 2 (error
 /// √(2/dof)); returns the fit for the plot.
-pub(super) fn judge_fit(
+fn judge_fit(
     e: &mut Eval,
     claim: &str,
     what: &str,
-    x: &[f64],
-    y: &[f64],
-    err: &[f64],
+    d: &Xye,
     degree: usize,
 ) -> Option<fit::PolyFit> {
-    let f = fit::poly(x, y, Some(err), degree);
-    let dof = x.len().saturating_sub(degree + 1);
+    let f = fit::poly(&d.x, &d.y, Some(&d.err), degree);
+    let dof = d.x.len().saturating_sub(degree + 1);
     e.claim(
         claim,
         format!("χ²/dof of a degree-{degree} fit of {what} ({dof} dof)"),
@@ -235,9 +412,14 @@ pub(super) fn judge_fit(
     f
 }
 
-/// Speeds ± errors of the strips of a group, in point order.
-pub(super) fn speeds(e: &Eval, group: &str, pts: &[Pt]) -> Result<Vec<Option<Est>>> {
-    pts.iter()
-        .map(|p| e.run(group, &p.name)?.estimate(&["speed", "value"]))
-        .collect()
+/// The speeds ± errors of the strips `pts` of `group` against `x` of each, leaving out the
+/// strips that measured none.
+pub(super) fn speeds(e: &Eval, group: &str, pts: &[Pt], x: fn(&Pt) -> f64) -> Result<Xye> {
+    let mut d = Xye::default();
+    for p in pts {
+        if let Some(s) = e.run(group, &p.name)?.estimate(&["speed", "value"])? {
+            d.push(x(p), s);
+        }
+    }
+    Ok(d)
 }
