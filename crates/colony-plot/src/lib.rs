@@ -13,6 +13,10 @@
 //! - [`contour`]: marching squares and the figure builders made from the three: superimposed
 //!   snapshots coloured by time, N(t) in log-log with a t² guide, 1-D sweeps with error bars and fits.
 //!
+//! All three share one frame (module `frame`: title, margins, axes with linear or log
+//! ticks, axis labels, the data ↔ pixel map) and one legend (module `legend`: placement off
+//! the data, drawing), so each builder only draws its own marks.
+//!
 //! Design choices, and why:
 //! - The font (DejaVu Sans) is embedded and registered with plotters' `ab_glyph` backend, so
 //!   rendering needs no system fonts (CI machines have none).

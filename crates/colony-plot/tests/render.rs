@@ -305,3 +305,49 @@ fn marker_radius_is_in_data_units() {
     assert!(a > 100, "marker too small: {a} px");
     assert!((ratio - 4.0).abs() < 0.5, "pixel ratio {ratio} ({a}, {b})");
 }
+
+#[test]
+fn categorical_best_legend_takes_a_free_corner() {
+    // Points fill the upper right quarter; the upper left is empty.
+    let dir = tempfile::tempdir().unwrap();
+    let (mut x, mut y) = (vec![0.0], vec![0.0]);
+    for i in 0..=10 {
+        for j in 0..=10 {
+            x.push(5.0 + 0.5 * i as f64);
+            y.push(5.0 + 0.5 * j as f64);
+        }
+    }
+    // The legend's border is nearly all the pure (160, 160, 160) grey: count it per half.
+    let border_halves = |legend: Legend| {
+        let path = dir.path().join(format!("{legend:?}.png"));
+        CategoricalPlot::new("corner")
+            .category("data", x.clone(), y.clone())
+            .curve(colony_plot::Curve {
+                label: "guide".into(),
+                color: BLUE,
+                dashed: true,
+                lines: vec![vec![(5.0, 5.0), (10.0, 10.0)]],
+            })
+            .legend(legend)
+            .size(400, 300)
+            .save_png(&path)
+            .unwrap();
+        let img = decode(&path, 400, 300);
+        let grey = |p: &&image::Rgb<u8>| p.0 == [160, 160, 160];
+        let left = (0..200)
+            .flat_map(|i| (0..300).map(move |j| (i, j)))
+            .filter(|&(i, j)| grey(&img.get_pixel(i, j)))
+            .count();
+        (left, img.pixels().filter(grey).count() - left)
+    };
+    let (left, right) = border_halves(Legend::Best);
+    assert!(
+        left > 50 && right * 20 < left,
+        "Best: border px left {left}, right {right}"
+    );
+    let (left, right) = border_halves(Legend::UpperRight);
+    assert!(
+        right > 50 && left * 20 < right,
+        "UpperRight: border px left {left}, right {right}"
+    );
+}
