@@ -153,29 +153,38 @@ impl Plan {
         let base = self.base_table()?;
         let mut errors = Vec::new();
         for p in &self.points {
-            let pd = self.point_dir(dir, p.index);
-            let f = pd.join(point::CONFIG);
-            let res = (|| -> Result<()> {
-                let expect = spec::point_config(&base, &p.spec())?;
-                let text = std::fs::read_to_string(&f).map_err(|e| SweepError::io(&f, e))?;
-                let have = colony_core::Config::from_toml_str(&text)
-                    .map_err(|e| SweepError::parse(&f, e))?;
-                if have != expect {
-                    return Err(SweepError::dir(
-                        dir,
-                        format!(
-                            "{} differs from the plan (edited by hand, or from another spec); re-plan with the spec or restore it",
-                            f.display()
-                        ),
-                    ));
-                }
-                Ok(())
-            })();
-            if let Err(e) = res {
+            let hint = "; re-plan with the spec or restore it";
+            if let Err(e) = self.check_point_config(dir, &base, p.index, hint) {
                 errors.push(e.to_string());
             }
         }
         many_errors(errors)
+    }
+
+    /// Reads point `index`'s config file and checks that it is the one the plan makes from
+    /// `base` (the plan's [`Plan::base_table`]); `hint` ends the message when it is not.
+    pub fn check_point_config(
+        &self,
+        dir: &Path,
+        base: &toml::Table,
+        index: usize,
+        hint: &str,
+    ) -> Result<()> {
+        let expect = spec::point_config(base, &self.points[index].spec())?;
+        let f = self.point_dir(dir, index).join(point::CONFIG);
+        let text = std::fs::read_to_string(&f).map_err(|e| SweepError::io(&f, e))?;
+        let have =
+            colony_core::Config::from_toml_str(&text).map_err(|e| SweepError::parse(&f, e))?;
+        if have != expect {
+            return Err(SweepError::dir(
+                dir,
+                format!(
+                    "{} differs from the plan (edited by hand, or from another spec){hint}",
+                    f.display()
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 

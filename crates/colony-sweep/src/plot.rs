@@ -292,37 +292,30 @@ pub fn plot(dir: &Path, opts: &PlotOptions) -> Result<PlotReport> {
         ));
     }
     let grid = Grid::new(&pos);
-    let mut ph_line = false;
-    let mut boundary_line = false;
-    if ph_col.is_some() {
-        let segs = grid.contour(&pos, |p| mean(&p.p_h));
-        if segs.is_empty() {
+    let ph_zero = if ph_col.is_some() {
+        let line = grid.zero_line(&pos, |p| mean(&p.p_h), "P_H = 0 (bulk)");
+        if line.is_none() {
             notes.push("P_H does not change sign on the grid: no P_H = 0 line".into());
-        } else {
-            fig = fig.series(
-                segments("P_H = 0 (bulk)", &segs)
-                    .color(Rgb(0, 0, 0))
-                    .style(LineStyle::Dashed)
-                    .width(2),
-            );
-            ph_line = true;
         }
+        line
     } else {
         notes.push("no bulk P_H in the results (run `colony bulk` through the spec's analysis): no P_H = 0 line".into());
-    }
-    if ph_col.is_some() && phc_col.is_some() {
-        let segs = grid.contour(&pos, |p| mean(&p.p_h) - mean(&p.p_h_c));
-        if !segs.is_empty() {
-            fig = fig.series(
-                segments("predicted boundary P_H = P_H^C", &segs)
-                    .color(Rgb(148, 103, 189))
-                    .style(LineStyle::Dotted)
-                    .width(3),
-            );
-            boundary_line = true;
-        }
+        None
+    };
+    let boundary = if ph_col.is_some() && phc_col.is_some() {
+        let label = "predicted boundary P_H = P_H^C";
+        grid.zero_line(&pos, |p| mean(&p.p_h) - mean(&p.p_h_c), label)
     } else {
         notes.push("no P_H^C in the results: no predicted phase boundary".into());
+        None
+    };
+    let (ph_line, boundary_line) = (ph_zero.is_some(), boundary.is_some());
+    if let Some(line) = ph_zero {
+        fig = fig.series(line.color(Rgb(0, 0, 0)).style(LineStyle::Dashed).width(2));
+    }
+    if let Some(line) = boundary {
+        let purple = Rgb(148, 103, 189);
+        fig = fig.series(line.color(purple).style(LineStyle::Dotted).width(3));
     }
     let path = opts.out.clone().unwrap_or_else(|| dir.join(DEFAULT_PNG));
     fig.save_png(&path)
@@ -395,6 +388,12 @@ impl Grid {
             at.insert((i, j), k);
         }
         Grid { xs, ys, at }
+    }
+
+    /// The zero line of `f` as one series, or None where `f` does not change sign.
+    fn zero_line(&self, pos: &[Pos], f: impl Fn(&Pos) -> f64, label: &str) -> Option<Series> {
+        let segs = self.contour(pos, f);
+        (!segs.is_empty()).then(|| segments(label, &segs))
     }
 
     /// Zero line of f by marching squares: the crossings on each grid cell's edges, paired.

@@ -278,14 +278,19 @@ pub fn resolve(dir: &Path, p: &str) -> PathBuf {
     }
 }
 
+/// `prefix.key`, or `key` at the top level.
+fn dotted(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
 /// Flattens nested tables into (dotted path, value) pairs.
 pub fn flatten_set(t: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
     for (k, v) in t {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let path = dotted(prefix, k);
         match v {
             toml::Value::Table(sub) => flatten_set(sub, &path, out),
             _ => out.push((path, v.clone())),
@@ -357,11 +362,7 @@ pub fn get_path<'a>(t: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
 
 fn collect_axes(t: &toml::Table, prefix: &str, out: &mut Vec<Axis>) -> Result<()> {
     for (k, v) in t {
-        let path = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let path = dotted(prefix, k);
         match v {
             toml::Value::Array(a) => out.push(axis_from_list(&path, a)?),
             toml::Value::Table(sub) if sub.keys().any(|k| RANGE_KEYS.contains(&k.as_str())) => {
@@ -564,24 +565,26 @@ pub fn value_text(v: &toml::Value) -> String {
     }
 }
 
+/// `s` with every character but ASCII letters, digits and those in `keep` replaced by `-`,
+/// for file and job names.
+pub fn name_safe(s: &str, keep: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || keep.contains(c) {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
+}
+
 /// `G=16.4_v0=42.1_seed=1`: stable, readable, safe as a file name.
 fn point_name(axes: &[Axis], params: &[(String, toml::Value)]) -> String {
     let name = axes
         .iter()
         .zip(params)
-        .map(|(a, (_, v))| {
-            let text: String = value_text(v)
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || "+-.".contains(c) {
-                        c
-                    } else {
-                        '-'
-                    }
-                })
-                .collect();
-            format!("{}={text}", a.label)
-        })
+        .map(|(a, (_, v))| format!("{}={}", a.label, name_safe(&value_text(v), "+-.")))
         .collect::<Vec<_>>()
         .join("_");
     // File names are limited to 255 bytes; keep long names unique with a hash.
