@@ -133,43 +133,81 @@ pub fn write_point(
     o: &BulkOptions,
     inv: &Invocation,
 ) -> Result<(Vec<PathBuf>, Vec<String>)> {
-    std::fs::create_dir_all(dir).map_err(|e| BulkError::io(dir, e))?;
-    let mut files = Vec::new();
-    let mut notes = Vec::new();
+    let mut out = Outputs::new(dir)?;
     let mut s = format!("{SERIES_HEADER}\n");
     series_csv(&p.homeostatic.blocks, None, &mut s);
-    let path = dir.join(FIXED_AREA_CSV);
-    write(&path, s.as_bytes())?;
-    files.push(path);
+    out.file(FIXED_AREA_CSV, s.as_bytes())?;
     if !p.growth.is_empty() {
         let mut s = format!("run,{SERIES_HEADER}\n");
         for g in &p.growth {
             series_csv(&g.blocks, Some(g.index), &mut s);
         }
-        let path = dir.join(GROWTH_CSV);
-        write(&path, s.as_bytes())?;
-        files.push(path);
+        out.file(GROWTH_CSV, s.as_bytes())?;
     }
-    let path = dir.join(K_PLOT);
-    match k_plot(p, &path) {
-        Ok(true) => files.push(path),
-        // Without growth runs (p_h_only, or skipped) the reason is already in `problems`.
-        Ok(false) if p.growth.is_empty() => {}
-        Ok(false) => notes.push("k(P) plot skipped: no growth run measured k".into()),
-        Err(e) => notes.push(e.to_string()),
-    }
+    // Without growth runs (p_h_only, or skipped) the reason is already in `problems`.
+    let skipped = (!p.growth.is_empty()).then_some("k(P) plot skipped: no growth run measured k");
+    out.plot(K_PLOT, |path| k_plot(p, path), skipped);
     let mut doc = point_json(p, o, inv);
-    let names: Vec<String> = files
-        .iter()
-        .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
-        .chain([BULK_JSON.to_string()])
-        .collect();
+    let names: Vec<String> = out.names().chain([BULK_JSON.to_string()]).collect();
     doc["files"] = serde_json::json!(names);
-    let path = dir.join(BULK_JSON);
-    let text = serde_json::to_vec_pretty(&doc).unwrap_or_default();
-    write(&path, &text)?;
-    files.push(path);
-    Ok((files, notes))
+    out.json(BULK_JSON, &doc)?;
+    Ok(out.done())
+}
+
+/// The files one command writes into a directory, and notes on the plots it skipped.
+struct Outputs<'a> {
+    dir: &'a Path,
+    files: Vec<PathBuf>,
+    notes: Vec<String>,
+}
+
+impl<'a> Outputs<'a> {
+    fn new(dir: &'a Path) -> Result<Self> {
+        std::fs::create_dir_all(dir).map_err(|e| BulkError::io(dir, e))?;
+        Ok(Outputs {
+            dir,
+            files: Vec::new(),
+            notes: Vec::new(),
+        })
+    }
+
+    fn file(&mut self, name: &str, data: &[u8]) -> Result<()> {
+        let path = self.dir.join(name);
+        write(&path, data)?;
+        self.files.push(path);
+        Ok(())
+    }
+
+    fn json(&mut self, name: &str, doc: &serde_json::Value) -> Result<()> {
+        self.file(name, &serde_json::to_vec_pretty(doc).unwrap_or_default())
+    }
+
+    /// Draws a plot with `draw` (false: nothing to draw, noted as `skipped` when given); a
+    /// plot that fails is a note, never an error, so that it costs no table.
+    fn plot(
+        &mut self,
+        name: &str,
+        draw: impl FnOnce(&Path) -> Result<bool>,
+        skipped: Option<&str>,
+    ) {
+        let path = self.dir.join(name);
+        match draw(&path) {
+            Ok(true) => self.files.push(path),
+            Ok(false) => self.notes.extend(skipped.map(String::from)),
+            Err(e) => self.notes.push(e.to_string()),
+        }
+    }
+
+    /// The names of the files written so far.
+    fn names(&self) -> impl Iterator<Item = String> + '_ {
+        self.files
+            .iter()
+            .filter_map(|f| f.file_name().map(|n| n.to_string_lossy().into_owned()))
+    }
+
+    fn done(self) -> (Vec<PathBuf>, Vec<String>) {
+        (self.files, self.notes)
+    }
 }
 
 fn fmt_q(q: &Quantity) -> String {
@@ -451,20 +489,13 @@ pub fn write_summary(
     o: &BulkOptions,
     inv: &Invocation,
 ) -> Result<(Vec<PathBuf>, Vec<String>)> {
-    std::fs::create_dir_all(dir).map_err(|e| BulkError::io(dir, e))?;
-    let mut files = Vec::new();
-    let mut notes = Vec::new();
-    let path = dir.join(TABLE_CSV);
-    write(&path, table_csv(points).as_bytes())?;
-    files.push(path);
-    let path = dir.join(P_H_PLOT);
-    match p_h_plot(points, &path) {
-        Ok(true) => files.push(path),
-        Ok(false) => {
-            notes.push("P_H plot skipped: fewer than two measured P_H along G or v0".into())
-        }
-        Err(e) => notes.push(e.to_string()),
-    }
+    let mut out = Outputs::new(dir)?;
+    out.file(TABLE_CSV, table_csv(points).as_bytes())?;
+    out.plot(
+        P_H_PLOT,
+        |path| p_h_plot(points, path),
+        Some("P_H plot skipped: fewer than two measured P_H along G or v0"),
+    );
     let mut total = Cost::default();
     for p in points {
         total.add(&p.cost);
@@ -493,10 +524,8 @@ pub fn write_summary(
         "cost_summary": cost_line(&total),
         "files": [TABLE_CSV, P_H_PLOT, SUMMARY_JSON],
     });
-    let path = dir.join(SUMMARY_JSON);
-    write(&path, &serde_json::to_vec_pretty(&doc).unwrap_or_default())?;
-    files.push(path);
-    Ok((files, notes))
+    out.json(SUMMARY_JSON, &doc)?;
+    Ok(out.done())
 }
 
 /// P_H against G (one curve per ε and v0), or against v0 when only v0 varies.
