@@ -41,6 +41,11 @@ pub fn box_pressure(s: &Sample, virial: &[[f64; 4]], area: f64, mass: f64) -> f6
     tr / (2.0 * area)
 }
 
+/// By x, then y (an order independent of storage and hashing).
+fn sort_points(v: &mut [[f64; 2]]) {
+    v.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+}
+
 /// Divisions and apoptoses between `prev` and `s`: a cell born since `prev` marks one
 /// division of its parent (one per distinct parent, so a daughter that divided again
 /// counts too); a cell of `prev` that is gone and left no newborn child died.
@@ -68,14 +73,14 @@ pub(super) fn events_since(prev: &PrevCells, s: &Sample, dt: f64) -> Option<Even
         .values()
         .map(|(r, d, n)| bx.wrap([r[0] + d[0] / n, r[1] + d[1] / n]))
         .collect();
-    divisions.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    sort_points(&mut divisions);
     let mut apoptoses: Vec<[f64; 2]> = prev
         .centre
         .iter()
         .filter(|(id, _)| !present.contains(id) && !groups.contains_key(id))
         .map(|(_, p)| *p)
         .collect();
-    apoptoses.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    sort_points(&mut apoptoses);
     Some(Events {
         dt: (s.step - prev.step) as f64 * dt,
         divisions,

@@ -51,6 +51,23 @@ pub fn classify(
     ph
 }
 
+/// A decided phase: its number ("I" to "IV"), name and why.
+fn decided(
+    phase: &str,
+    name: &str,
+    reason: String,
+    uncertain: bool,
+    numbers: serde_json::Value,
+) -> Phase {
+    Phase {
+        phase: Some(phase.into()),
+        name: name.into(),
+        reason,
+        uncertain,
+        numbers,
+    }
+}
+
 fn classify_at_face_value(
     ctx: &Context,
     fits: &Fits,
@@ -83,13 +100,7 @@ fn classify_at_face_value(
         );
     }
     if series.last().is_some_and(|r| r.cells == 0) {
-        return Phase {
-            phase: Some("I".into()),
-            name: "finite".into(),
-            reason: "the colony died out".into(),
-            uncertain: false,
-            numbers,
-        };
+        return decided("I", "finite", "the colony died out".into(), false, numbers);
     }
     let (Some(fmean), Some(growth), Some(nmean)) = (
         fits.largest_cluster_fraction_mean,
@@ -105,17 +116,13 @@ fn classify_at_face_value(
         );
     };
     if fmean < o.scattered_fraction {
-        return Phase {
-            phase: Some("IV".into()),
-            name: "scattered".into(),
-            reason: format!(
-                "the largest cluster holds on average {:.1}% of the cells, below {:.0}%",
-                100.0 * fmean,
-                100.0 * o.scattered_fraction
-            ),
-            uncertain: (fmean - o.scattered_fraction).abs() < 0.02,
-            numbers,
-        };
+        let reason = format!(
+            "the largest cluster holds on average {:.1}% of the cells, below {:.0}%",
+            100.0 * fmean,
+            100.0 * o.scattered_fraction
+        );
+        let uncertain = (fmean - o.scattered_fraction).abs() < 0.02;
+        return decided("IV", "scattered", reason, uncertain, numbers);
     }
     let rel = growth.value / nmean;
     // `finite_growth` is per t·k_a; the fit's rate is per the output time unit (τ in
@@ -149,15 +156,10 @@ fn classify_at_face_value(
                 growth.error.unwrap_or(0.0)
             )
         };
-        return Phase {
-            phase: Some("I".into()),
-            name: "finite".into(),
-            reason,
-            uncertain: growth
-                .error
-                .is_some_and(|e| (growth.value - threshold * nmean).abs() < 2.0 * e),
-            numbers,
-        };
+        let uncertain = growth
+            .error
+            .is_some_and(|e| (growth.value - threshold * nmean).abs() < 2.0 * e);
+        return decided("I", "finite", reason, uncertain, numbers);
     }
     let Some(b) = bulk else {
         return undecided(
@@ -171,40 +173,63 @@ fn classify_at_face_value(
     } else {
         ("III", "growing under pressure")
     };
-    Phase {
-        phase: Some(ph.into()),
-        name: name.into(),
-        reason: format!(
-            "N grows (dN/dt / N = {rel:.4} per {}) and the bulk pressure is {:.4} ± {:.4} {} ({}){}",
-            ctx.units.time_label,
-            b.value,
-            b.error,
-            ctx.units.stress_label,
-            b.region,
-            if uncertain {
-                "; uncertain: the sign is within 2 errors of zero"
-            } else {
-                ""
-            }
-        ),
-        uncertain,
-        numbers,
-    }
+    let reason = format!(
+        "N grows (dN/dt / N = {rel:.4} per {}) and the bulk pressure is {:.4} ± {:.4} {} ({}){}",
+        ctx.units.time_label,
+        b.value,
+        b.error,
+        ctx.units.stress_label,
+        b.region,
+        if uncertain {
+            "; uncertain: the sign is within 2 errors of zero"
+        } else {
+            ""
+        }
+    );
+    decided(ph, name, reason, uncertain, numbers)
 }
 
 #[cfg(test)]
 mod phase_rule_tests {
     use super::*;
 
-    /// A strip growing from 300 cells at 1e5 steps per t·k_a, to `last_step`, ending
-    /// with `end_cells`; a tensile bulk (II at face value).
-    fn phase_of(last_step: u64, end_cells: usize, max_cells: u64) -> Phase {
-        let opts = MeasureOptions {
-            run_max_cells: Some(max_cells),
+    /// The context of a strip analysed with `opts`.
+    fn strip(opts: MeasureOptions) -> Context {
+        let params = colony_core::Config::default().params().unwrap();
+        Context::new(params, opts, &colony_core::geometry::SimBox::strip(15.0)).unwrap()
+    }
+
+    /// The phase of a strip growing by `growth` at N = 600 over `rows`, with a tensile
+    /// bulk (II at face value).
+    fn phase_of_growth(
+        ctx: &Context,
+        growth: Estimate,
+        rows: &[SeriesRow],
+        window: [u64; 2],
+    ) -> Phase {
+        let fits = Fits {
+            growth: Some(growth),
+            n_mean: Some(600.0),
+            largest_cluster_fraction_mean: Some(1.0),
+            largest_cluster_fraction_min: Some(1.0),
+            points: 11,
             ..Default::default()
         };
-        let params = colony_core::Config::default().params().unwrap();
-        let ctx = Context::new(params, opts, &colony_core::geometry::SimBox::strip(15.0)).unwrap();
+        let bulk = BulkPressure {
+            value: -1.0,
+            error: 0.1,
+            region: "test".into(),
+        };
+        classify(ctx, &fits, Some(&bulk), rows, window)
+    }
+
+    /// A strip growing from 300 cells at 1e5 steps per t·k_a, to `last_step`, ending
+    /// with `end_cells`.
+    fn phase_of(last_step: u64, end_cells: usize, max_cells: u64) -> Phase {
+        let ctx = strip(MeasureOptions {
+            run_max_cells: Some(max_cells),
+            ..Default::default()
+        });
         let rows: Vec<SeriesRow> = (0..=10)
             .map(|k| {
                 let step = last_step * k / 10;
@@ -230,45 +255,17 @@ mod phase_rule_tests {
                 }
             })
             .collect();
-        let est = |v: f64| Estimate::new(v, Some(0.01 * v));
-        let fits = Fits {
-            growth: Some(est(500.0)),
-            n_mean: Some(600.0),
-            largest_cluster_fraction_mean: Some(1.0),
-            largest_cluster_fraction_min: Some(1.0),
-            points: 11,
-            ..Default::default()
-        };
-        let bulk = BulkPressure {
-            value: -1.0,
-            error: 0.1,
-            region: "test".into(),
-        };
-        classify(&ctx, &fits, Some(&bulk), &rows, [last_step / 2, last_step])
+        let growth = Estimate::new(500.0, Some(5.0));
+        phase_of_growth(&ctx, growth, &rows, [last_step / 2, last_step])
     }
 
     /// The phase of a long strip with the given dN/dt ± error at N = 600, in `units`.
     fn phase_with_growth(v: f64, e: f64, units: crate::options::OutputUnits) -> Phase {
-        let opts = MeasureOptions {
+        let ctx = strip(MeasureOptions {
             units,
             ..Default::default()
-        };
-        let params = colony_core::Config::default().params().unwrap();
-        let ctx = Context::new(params, opts, &colony_core::geometry::SimBox::strip(15.0)).unwrap();
-        let fits = Fits {
-            growth: Some(Estimate::new(v, Some(e))),
-            n_mean: Some(600.0),
-            largest_cluster_fraction_mean: Some(1.0),
-            largest_cluster_fraction_min: Some(1.0),
-            points: 11,
-            ..Default::default()
-        };
-        let bulk = BulkPressure {
-            value: -1.0,
-            error: 0.1,
-            region: "test".into(),
-        };
-        classify(&ctx, &fits, Some(&bulk), &[], [250_000, 500_000])
+        });
+        phase_of_growth(&ctx, Estimate::new(v, Some(e)), &[], [250_000, 500_000])
     }
 
     #[test]
