@@ -163,10 +163,7 @@ impl State {
     }
 
     fn save(&self, out: &Path) -> Result<()> {
-        let json =
-            serde_json::to_string_pretty(self).map_err(|e| CalError::dir(out, e.to_string()))?;
-        point::write_atomic(&out.join(STATE), json.as_bytes())?;
-        Ok(())
+        crate::report::write_json(out, STATE, self)
     }
 }
 

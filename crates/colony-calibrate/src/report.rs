@@ -4,7 +4,7 @@
 use crate::driver::State;
 use crate::error::{CalError, Result};
 use crate::search::{self, Model, TargetResult};
-use crate::spec::{CalSpec, Goal};
+use crate::spec::{CalSpec, Goal, Observable, Target};
 use colony_plot::{Legend, LinePlot, LineStyle, Rgb, Series};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -208,9 +208,7 @@ fn write_result(
         },
         "points": points,
     });
-    let text =
-        serde_json::to_string_pretty(&json).map_err(|e| CalError::dir(out, e.to_string()))?;
-    colony_sweep::point::write_atomic(&out.join(RESULT), text.as_bytes())?;
+    write_json(out, RESULT, &json)?;
     write_points(spec, st, res, out)
 }
 
@@ -223,7 +221,6 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
         s.push_str(&format!(",{0}.value,{0}.error,{0}.z", t.name));
     }
     s.push_str(",loss,invalid\n");
-    let f = |x: Option<f64>| x.map(|v| format!("{v}")).unwrap_or_default();
     for (c, r) in st.candidates.iter().zip(res) {
         s.push_str(&format!("{},{},{}", c.id, c.round, c.seeds));
         for v in &c.values {
@@ -231,7 +228,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
         }
         for x in r {
             let v = if x.phases.is_empty() {
-                f(x.value)
+                num(x.value)
             } else {
                 x.phases.join("/")
             };
@@ -240,12 +237,12 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
             } else {
                 String::new()
             };
-            s.push_str(&format!(",{v},{},{z}", f(x.error)));
+            s.push_str(&format!(",{v},{},{z}", num(x.error)));
         }
         let why = search::invalid_reason(&spec.targets, r).unwrap_or_default();
         s.push_str(&format!(
             ",{},{}\n",
-            f(search::loss(&spec.targets, r)),
+            num(search::loss(&spec.targets, r)),
             colony_sweep::collect::csv_field(&why)
         ));
     }
@@ -305,7 +302,6 @@ fn plots(
                 continue;
             }
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let short = p.path.rsplit('.').next().unwrap_or(&p.path);
             let mut plot = LinePlot::new(format!(
                 "{}: {} against {}",
                 t.name,
@@ -313,10 +309,7 @@ fn plots(
                 readable(&p.path)
             ))
             .x_label(readable(&p.path))
-            .y_label(match &t.goal {
-                Goal::Phase { .. } => "phase (1 = I ... 4 = IV)".to_string(),
-                _ => readable(&t.observable.describe()),
-            })
+            .y_label(value_label(t))
             .log_x(p.log)
             .legend(Legend::Hidden);
             let (x, y): (Vec<f64>, Vec<f64>) = pts.iter().map(|q| (q.0, q.1)).unzip();
@@ -324,17 +317,9 @@ fn plots(
                 Series::new("evaluated points", x, y)
                     .style(LineStyle::Points)
                     .width(4)
-                    .color(Rgb(31, 119, 180)),
+                    .color(BLUE),
             );
-            for q in &pts {
-                if q.2 > 0.0 {
-                    plot = plot.series(
-                        Series::new("", vec![q.0, q.0], vec![q.1 - q.2, q.1 + q.2])
-                            .color(Rgb(31, 119, 180))
-                            .width(1),
-                    );
-                }
-            }
+            plot = error_bars(plot, pts.iter().map(|q| (q.0, q.1, q.2)), BLUE);
             if let Some(q) = pts.iter().find(|q| q.3) {
                 plot = plot.series(
                     Series::new("best", vec![q.0], vec![q.1])
@@ -371,7 +356,7 @@ fn plots(
                     p
                 }
             };
-            let f = dir.join(format!("{}__{}.png", t.name, short));
+            let f = dir.join(format!("{}__{}.png", t.name, short(&p.path)));
             match plot.save_png(&f) {
                 Ok(_) => files.push(f),
                 Err(e) => errors.push(format!("{}: {e}", f.display())),
@@ -379,6 +364,54 @@ fn plots(
         }
     }
     (files, errors)
+}
+
+/// The points' colour on the plots.
+pub(crate) const BLUE: Rgb = Rgb(31, 119, 180);
+
+/// Vertical error bars at (x, y ± e), one series each; a zero error draws none.
+pub(crate) fn error_bars(
+    mut plot: LinePlot,
+    pts: impl IntoIterator<Item = (f64, f64, f64)>,
+    color: Rgb,
+) -> LinePlot {
+    for (x, y, e) in pts {
+        if e > 0.0 {
+            plot = plot.series(
+                Series::new("", vec![x, x], vec![y - e, y + e])
+                    .color(color)
+                    .width(1),
+            );
+        }
+    }
+    plot
+}
+
+/// A parameter's name on a plot and in file names: its last path component.
+pub(crate) fn short(path: &str) -> &str {
+    path.rsplit('.').next().unwrap_or(path)
+}
+
+/// The y-axis label of a target's values (phases as their numbers).
+pub(crate) fn value_label(t: &Target) -> String {
+    if t.observable == Observable::Phase {
+        "phase (1 = I ... 4 = IV)".to_string()
+    } else {
+        readable(&t.observable.describe())
+    }
+}
+
+/// A number as a CSV cell: empty when there is none.
+pub(crate) fn num(x: Option<f64>) -> String {
+    x.map(|v| format!("{v}")).unwrap_or_default()
+}
+
+/// Writes `value` as pretty JSON to `out/name`, atomically.
+pub(crate) fn write_json(out: &Path, name: &str, value: &impl Serialize) -> Result<()> {
+    let text =
+        serde_json::to_string_pretty(value).map_err(|e| CalError::dir(out, e.to_string()))?;
+    colony_sweep::point::write_atomic(&out.join(name), text.as_bytes())?;
+    Ok(())
 }
 
 /// An axis label for a parameter path or a measured quantity: its symbol and unit where

@@ -186,8 +186,9 @@ pub fn t_stat(r: f64, n: usize, controlled: usize) -> Option<f64> {
 
 /// One knob's effect on one target.
 #[derive(Clone, Debug, Serialize, PartialEq)]
-pub struct KnobStat {
-    pub knob: usize,
+pub struct KnobStat<K = usize> {
+    /// The knob: its index among the spec's parameters (its path in the report's rows).
+    pub knob: K,
     pub spearman: Option<f64>,
     pub prcc: Option<f64>,
     /// t of the PRCC, the other knobs counted as controlled.
@@ -205,6 +206,20 @@ pub struct TargetStats {
     pub n: usize,
     /// In knob order.
     pub knobs: Vec<KnobStat>,
+}
+
+impl<K> KnobStat<K> {
+    /// The same statistics with the knob named by `knob`.
+    pub fn with_knob<L>(&self, knob: L) -> KnobStat<L> {
+        KnobStat {
+            knob,
+            spearman: self.spearman,
+            prcc: self.prcc,
+            t: self.t,
+            significant: self.significant,
+            rank: self.rank,
+        }
+    }
 }
 
 impl TargetStats {

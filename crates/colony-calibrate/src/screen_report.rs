@@ -5,11 +5,12 @@
 
 use crate::driver::State;
 use crate::error::{CalError, Result};
-use crate::report::{phase_number, readable};
-use crate::screen::{self, T_SIGNIFICANT, TargetStats};
+use crate::report::{BLUE, error_bars, num, phase_number, readable, short, value_label};
+use crate::screen::{self, KnobStat, T_SIGNIFICANT, TargetStats};
 use crate::search::TargetResult;
 use crate::spec::{CalSpec, Observable, SearchParam, Target};
 use colony_plot::{Legend, LinePlot, LineStyle, Rgb, Series, palette};
+use colony_sweep::collect::csv_field;
 use colony_sweep::point::write_atomic;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -19,16 +20,8 @@ pub const RANKING_CSV: &str = "screen-ranking.csv";
 pub const SCREEN_JSON: &str = "screen.json";
 pub const PRCC_PLOT: &str = "screen-prcc.png";
 
-/// One knob's statistics for one target.
-#[derive(Clone, Debug, Serialize)]
-pub struct KnobRow {
-    pub knob: String,
-    pub spearman: Option<f64>,
-    pub prcc: Option<f64>,
-    pub t: Option<f64>,
-    pub significant: bool,
-    pub rank: usize,
-}
+/// One knob's statistics for one target, the knob named by its path.
+pub type KnobRow = KnobStat<String>;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct TargetRanking {
@@ -106,17 +99,7 @@ pub fn write(
             knobs: s
                 .order()
                 .into_iter()
-                .map(|j| {
-                    let k = &s.knobs[j];
-                    KnobRow {
-                        knob: spec.params[j].path.clone(),
-                        spearman: k.spearman,
-                        prcc: k.prcc,
-                        t: k.t,
-                        significant: k.significant,
-                        rank: k.rank,
-                    }
-                })
+                .map(|j| s.knobs[j].with_knob(spec.params[j].path.clone()))
                 .collect(),
             note: note(&s),
         });
@@ -183,23 +166,10 @@ fn save(p: &LinePlot, f: &Path) -> std::result::Result<(), String> {
     p.save_png(f).map(|_| ()).map_err(|e| e.to_string())
 }
 
-/// A CSV field, quoted when it needs to be.
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-fn num(x: Option<f64>) -> String {
-    x.map(|v| format!("{v}")).unwrap_or_default()
-}
-
 fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
     let mut s = String::from("id");
     for p in &spec.params {
-        s.push_str(&format!(",{}", field(&p.path)));
+        s.push_str(&format!(",{}", csv_field(&p.path)));
     }
     for t in &spec.targets {
         s.push_str(&format!(",{0}.value,{0}.error,{0}.missing", t.name));
@@ -208,7 +178,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
     for (c, r) in st.candidates.iter().zip(res) {
         s.push_str(&c.id.to_string());
         for (p, &v) in spec.params.iter().zip(&c.values) {
-            s.push_str(&format!(",{}", field(&p.label(v))));
+            s.push_str(&format!(",{}", csv_field(&p.label(v))));
         }
         for (t, x) in spec.targets.iter().zip(r) {
             match measured(t, x) {
@@ -220,7 +190,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
                     };
                     s.push_str(&format!(",{v},{},", num(e)));
                 }
-                Err(why) => s.push_str(&format!(",,,{}", field(&why))),
+                Err(why) => s.push_str(&format!(",,,{}", csv_field(&why))),
             }
         }
         s.push('\n');
@@ -235,7 +205,7 @@ fn ranking_csv(rep: &ScreenReport) -> String {
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
                 t.name,
-                field(&k.knob),
+                csv_field(&k.knob),
                 num(k.spearman),
                 num(k.prcc),
                 num(k.t),
@@ -302,10 +272,7 @@ fn write_json(
             "missing": "why a point has no value for a target; such points are left out of that target's statistics",
         },
     });
-    let text =
-        serde_json::to_string_pretty(&json).map_err(|e| CalError::dir(out, e.to_string()))?;
-    write_atomic(&out.join(SCREEN_JSON), text.as_bytes())?;
-    Ok(())
+    crate::report::write_json(out, SCREEN_JSON, &json)
 }
 
 fn json_value(p: &SearchParam, v: f64) -> serde_json::Value {
@@ -314,11 +281,6 @@ fn json_value(p: &SearchParam, v: f64) -> serde_json::Value {
         toml::Value::Boolean(b) => serde_json::Value::Bool(b),
         _ => serde_json::json!(v),
     }
-}
-
-/// A knob's name on a plot: its last path component.
-fn short(path: &str) -> &str {
-    path.rsplit('.').next().unwrap_or(path)
 }
 
 /// Twenty distinguishable colours (the palette's ten, then lighter twins), so that up to
@@ -439,7 +401,6 @@ fn target_plot(
     } else {
         readable(&p.path)
     };
-    let phase = matches!(t.observable, Observable::Phase);
     let mut plot = LinePlot::new(format!(
         "{}: {} against {} {} (PRCC {}, Spearman {}, n = {}{})",
         t.name,
@@ -460,32 +421,23 @@ fn target_plot(
         }
     ))
     .x_label(x_label)
-    .y_label(if phase {
-        "phase (1 = I ... 4 = IV)".to_string()
-    } else {
-        readable(&t.observable.describe())
-    })
+    .y_label(value_label(t))
     .log_x(p.log)
     .legend(Legend::Hidden);
     if p.is_categorical() {
         plot = plot.x_range(-0.5, p.max + 0.5);
     }
-    let blue = Rgb(31, 119, 180);
-    if !phase {
-        for ((x, y), e) in xs.iter().zip(&ys).zip(&es) {
-            if *e > 0.0 {
-                plot = plot.series(
-                    Series::new("", vec![*x, *x], vec![y - e, y + e])
-                        .color(blue)
-                        .width(1),
-                );
-            }
-        }
+    if t.observable != Observable::Phase {
+        plot = error_bars(
+            plot,
+            xs.iter().zip(&ys).zip(&es).map(|((&x, &y), &e)| (x, y, e)),
+            BLUE,
+        );
     }
     Ok(plot.series(
         Series::new("design points", xs, ys)
             .style(LineStyle::Points)
             .width(4)
-            .color(blue),
+            .color(BLUE),
     ))
 }
