@@ -7,27 +7,7 @@ use colony_core::run::{self, NoObserver, TRAJECTORY};
 use colony_core::{Simulation, State};
 
 /// A small motile colony with division and (fast) apoptosis, so events happen often.
-const COLONY: &str = r#"
-[run]
-steps = 600
-seed = 42
-[model]
-units = "simulation"
-G = 16.4
-epsilon = 2.0
-v0 = 0.3
-k_a = 0.5
-gamma_b = 1.0
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 6.0
-density = 0.5
-[output]
-trajectory_every = 300
-timeseries_every = 100
-"#;
+const COLONY: &str = include_str!("configs/motile_colony.toml");
 
 fn bits(st: &State) -> Vec<u64> {
     let p = &st.particles;
@@ -71,23 +51,7 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(bits(&a), bits(&b));
 }
 
-const BULK: &str = r#"
-[run]
-steps = 300
-seed = 9
-[model]
-units = "simulation"
-k_a = 0.5
-[geometry]
-kind = "bulk"
-Lx = 24.0
-Ly = 20.0
-[init]
-kind = "fill"
-density = 0.5
-[barostat]
-P0 = 0.5
-"#;
+const BULK: &str = include_str!("configs/bulk_barostat.toml");
 
 #[test]
 fn bulk_with_barostat_is_bit_identical_across_threads() {
@@ -105,21 +69,7 @@ fn bulk_with_barostat_is_bit_identical_across_threads() {
 /// and a periodic strip.
 #[test]
 fn every_pair_kernel_gives_the_reference_bits() {
-    let strip = r#"
-[run]
-steps = 200
-seed = 3
-[model]
-units = "simulation"
-k_a = 2.0
-[geometry]
-kind = "strip"
-Ly = 14.0
-[init]
-kind = "band"
-width = 10.0
-density = 0.55
-"#;
+    let strip = include_str!("configs/strip.toml");
     let kernels = Isa::available();
     assert!(kernels.len() >= 2, "{kernels:?}");
     for (toml, steps) in [(COLONY, 300), (BULK, 200), (strip, 200)] {
@@ -134,25 +84,16 @@ density = 0.55
 }
 
 /// Fast turnover so that events fall on the restart steps themselves.
-const BUSY: &str = r#"
-[run]
-steps = 400
-seed = 5
-[model]
-units = "simulation"
-v0 = 0.3
-k_a = 10.0
-gamma_b = 1.0
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 8.0
-density = 0.5
-[output]
-trajectory_every = 20
-timeseries_every = 1
-"#;
+const BUSY: &str = include_str!("configs/busy_colony.toml");
+
+/// Column `k` (an integer one: step, cells, ...) of a run's timeseries.
+fn timeseries_column(run_dir: &std::path::Path, k: usize) -> Vec<u64> {
+    let ts = std::fs::read_to_string(run_dir.join(run::TIMESERIES)).unwrap();
+    ts.lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
+}
 
 #[test]
 fn restart_from_a_frame_is_bit_identical() {
@@ -165,14 +106,11 @@ fn restart_from_a_frame_is_bit_identical() {
     let fa = a.read(-1).unwrap();
     assert!(fa.n_divisions > 0 && fa.n_apoptoses > 0);
     // Restart at frames where the events of that very step are still to be applied.
-    let ts = std::fs::read_to_string(one.join(run::TIMESERIES)).unwrap();
-    let events: Vec<u64> = ts
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<u64> = l.split(',').map(|x| x.parse().unwrap_or(0)).collect();
-            v[5] + v[6]
-        })
+    let (divisions, apoptoses) = (timeseries_column(&one, 5), timeseries_column(&one, 6));
+    let events: Vec<u64> = divisions
+        .iter()
+        .zip(&apoptoses)
+        .map(|(d, a)| d + a)
         .collect();
     let splits: Vec<u64> = (1..20)
         .map(|k| k * 20)
@@ -199,12 +137,7 @@ fn restart_from_a_frame_is_bit_identical() {
             "restart at step {split}"
         );
         // The timeseries of the restarted run has each step once.
-        let ts = std::fs::read_to_string(two.join(run::TIMESERIES)).unwrap();
-        let steps: Vec<u64> = ts
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').next().unwrap().parse().unwrap())
-            .collect();
+        let steps = timeseries_column(&two, 0);
         assert_eq!(steps, (0..=400).collect::<Vec<u64>>());
     }
 }

@@ -322,16 +322,17 @@ fn the_state_changes_only_through_checked_methods() {
     assert_eq!(sim.state().cells.a[0], 0);
     // Adding a whole cell is fine.
     sim.edit_state(|st| {
-        st.add_cell(NewCell {
+        let at_rest = [0.0; 2];
+        let cell = NewCell {
             pos_a: [5.0, 0.0],
             pos_b: [5.9, 0.0],
-            vel_a: [0.0; 2],
-            vel_b: [0.0; 2],
+            vel_a: at_rest,
+            vel_b: at_rest,
             theta: 0.0,
             parent: NO_PARENT,
             generation: 0,
-        })
-        .map(|_| ())
+        };
+        st.add_cell(cell).map(|_| ())
     })
     .unwrap()
     .unwrap();

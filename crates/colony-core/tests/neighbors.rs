@@ -8,29 +8,7 @@ use std::collections::HashSet;
 #[test]
 fn nve_conserves_energy() {
     // ELJ only between cells and growth within (V = −G r); no thermostat, no noise.
-    let toml = r#"
-[run]
-steps = 1
-seed = 2
-[model]
-units = "simulation"
-kBT = 0.0
-G = 2.0
-epsilon = 1.0
-gamma_t = 0.0
-gamma_c = 0.0
-gamma_b = 0.0
-division = false
-apoptosis = false
-[geometry]
-kind = "bulk"
-Lx = 30.0
-Ly = 30.0
-[init]
-kind = "fill"
-density = 0.45
-jitter = 0.1
-"#;
+    let toml = include_str!("configs/nve_bulk.toml");
     let cfg = common::config(toml);
     let mut s = common::sim(&cfg);
     let energy = |s: &colony_core::Simulation| -> f64 {
@@ -87,20 +65,7 @@ jitter = 0.1
 /// within R_PP exactly once, and never two partners.
 #[test]
 fn list_patched_by_events_stays_complete() {
-    let toml = r#"
-[run]
-steps = 1
-seed = 4
-[model]
-units = "simulation"
-k_a = 2.0
-[geometry]
-kind = "strip"
-Ly = 15.0
-[init]
-kind = "band"
-width = 10.0
-"#;
+    let toml = include_str!("configs/events_strip.toml");
     let mut s = common::sim(&common::config(toml));
     let (mut events, mut checked) = (0, 0);
     for _ in 0..400 {
@@ -149,21 +114,7 @@ width = 10.0
 /// everything from scratch (to rounding: the summation order differs).
 #[test]
 fn forces_after_events_match_a_full_recompute() {
-    let toml = r#"
-[run]
-steps = 1
-seed = 8
-[model]
-units = "simulation"
-k_a = 2.0
-v0 = 0.2
-[geometry]
-kind = "bulk"
-Lx = 30.0
-Ly = 24.0
-[init]
-kind = "fill"
-"#;
+    let toml = include_str!("configs/events_bulk.toml");
     let cfg = common::config(toml);
     let mut s = common::sim(&cfg);
     let mut checked = 0;

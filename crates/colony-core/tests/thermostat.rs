@@ -68,50 +68,34 @@ fn mean_temperature(toml: &str, density: f64) -> f64 {
     acc / n as f64
 }
 
+/// The tissue `toml` (at density 0.3) holds k_BT = 0.1 to 2%.
+fn assert_holds_kbt(toml: &str) {
+    let t = mean_temperature(toml, 0.3);
+    assert!((t / 0.1 - 1.0).abs() < 0.02, "k_BT = {t}, want 0.1 ± 2%");
+}
+
 #[test]
 fn pair_dpd_alone_holds_kbt() {
-    let t = mean_temperature(&tissue(50.0, 100.0, 0.0, 0.3), 0.3);
-    assert!((t / 0.1 - 1.0).abs() < 0.02, "k_BT = {t}, want 0.1 ± 2%");
+    assert_holds_kbt(&tissue(50.0, 100.0, 0.0, 0.3));
 }
 
 #[test]
 fn substrate_alone_holds_kbt() {
     // The ELJ cut at its minimum (σ̄ = 0, R_PP = 1.13σ) is the purely repulsive WCA
     // fluid, which stays stationary even when cell partners overlap.
-    let wca = tissue(0.0, 0.0, 1.0, 0.3).replace(ADHESIVE, WCA);
-    let t = mean_temperature(&wca, 0.3);
-    assert!((t / 0.1 - 1.0).abs() < 0.02, "k_BT = {t}, want 0.1 ± 2%");
+    assert_holds_kbt(&tissue(0.0, 0.0, 1.0, 0.3).replace(ADHESIVE, WCA));
 }
 
 #[test]
 fn pair_dpd_and_substrate_hold_kbt() {
-    let t = mean_temperature(&tissue(50.0, 100.0, 1.0, 0.3), 0.3);
-    assert!((t / 0.1 - 1.0).abs() < 0.02, "k_BT = {t}, want 0.1 ± 2%");
+    assert_holds_kbt(&tissue(50.0, 100.0, 1.0, 0.3));
 }
 
 #[test]
 fn pair_forces_conserve_momentum() {
     // Growth, ELJ, pair and within-cell DPD on; substrate, noise on the substrate,
     // motility and events off. Division would copy velocities, so it is off too.
-    let toml = r#"
-[run]
-steps = 1
-seed = 3
-[model]
-units = "simulation"
-G = 16.4
-epsilon = 2.0
-gamma_b = 0.0
-v0 = 0.0
-division = false
-apoptosis = false
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 8.0
-density = 0.6
-"#;
+    let toml = include_str!("configs/growing_colony.toml");
     let cfg = common::config(toml);
     let mut s = common::sim(&cfg);
     let p0 = common::momentum(&s);
