@@ -3,13 +3,17 @@
 //! A spec with `[screen]` instead runs a Latin hypercube and ranks every searched knob by
 //! its partial rank correlation with each target.
 
+use crate::slurm_args::{self, SlurmArgs};
 use anyhow::{Context, Result, bail};
 use colony_calibrate::screen_report::ScreenReport;
 use colony_calibrate::{CalSpec, Outcome, Progress, Runner, calibrate};
-use colony_sweep::slurm::SlurmOptions;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
+#[command(
+    mut_args(slurm_args::requires_slurm),
+    mut_arg("dry_run", |a| a.help("Only write the SLURM scripts (with --slurm)")),
+)]
 pub struct CalibrateArgs {
     /// Calibration spec (TOML): [search], [set], [refine] or [screen], [[target]] (see the README).
     pub spec: PathBuf,
@@ -22,16 +26,8 @@ pub struct CalibrateArgs {
     /// Submit each stage's runs as SLURM job arrays and return; call again when they finish.
     #[arg(long)]
     pub slurm: bool,
-    /// SLURM time limit per run (sbatch --time).
-    #[arg(long, requires = "slurm")]
-    pub time: Option<String>,
-    #[arg(long, requires = "slurm")]
-    pub partition: Option<String>,
-    #[arg(long, requires = "slurm")]
-    pub account: Option<String>,
-    /// Only write the SLURM scripts (with --slurm).
-    #[arg(long, requires = "slurm")]
-    pub dry_run: bool,
+    #[command(flatten)]
+    pub slurm_options: SlurmArgs,
     /// No per-run progress lines.
     #[arg(long)]
     pub quiet: bool,
@@ -50,14 +46,7 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
     let spec = CalSpec::from_file(&a.spec)?;
     let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
     let runner = if a.slurm {
-        Runner::Slurm(Box::new(SlurmOptions {
-            time: a.time.clone(),
-            partition: a.partition.clone(),
-            account: a.account.clone(),
-            dry_run: a.dry_run,
-            exe,
-            ..Default::default()
-        }))
+        Runner::Slurm(Box::new(a.slurm_options.options(exe)))
     } else {
         Runner::Local { jobs: a.jobs, exe }
     };

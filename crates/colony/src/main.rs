@@ -8,6 +8,7 @@ mod movie;
 mod paper;
 mod progress;
 mod runcmd;
+mod slurm_args;
 mod sweep;
 mod theory;
 

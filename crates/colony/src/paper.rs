@@ -1,6 +1,7 @@
 //! `colony paper`: the paper's figures, one command each, with their claims checked. Every
 //! run is a `colony sweep` point (resumable, run once), locally or through SLURM.
 
+use crate::slurm_args::{self, SlurmArgs};
 use anyhow::{Context, Result, bail};
 use colony_paper::figure::{self, EST_RATE};
 use colony_paper::{Scale, report};
@@ -11,6 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 #[derive(clap::Args)]
+#[command(mut_args(slurm_args::requires_slurm))]
 pub struct PaperArgs {
     /// `list`, `report DIR`, or figure ids (1ab 2a 2b 3 6 ...; `all` for every implemented one).
     #[arg(required = true)]
@@ -34,16 +36,8 @@ pub struct PaperArgs {
     /// again when they are done to evaluate.
     #[arg(long)]
     pub slurm: bool,
-    /// SLURM time limit per run (sbatch --time).
-    #[arg(long, requires = "slurm")]
-    pub time: Option<String>,
-    #[arg(long, requires = "slurm")]
-    pub partition: Option<String>,
-    #[arg(long, requires = "slurm")]
-    pub account: Option<String>,
-    /// Only write the SLURM scripts.
-    #[arg(long, requires = "slurm")]
-    pub dry_run: bool,
+    #[command(flatten)]
+    pub slurm_options: SlurmArgs,
     /// With `report`: exit with an error when a figure started in DIR is not in the
     /// report (its runs or its evaluation were interrupted, or its figure.json is damaged).
     #[arg(long)]
@@ -248,11 +242,6 @@ pub fn run(a: PaperArgs) -> Result<()> {
             let r = submit(
                 d,
                 &SlurmOptions {
-                    time: a.time.clone(),
-                    partition: a.partition.clone(),
-                    account: a.account.clone(),
-                    dry_run: a.dry_run,
-                    exe: exe.clone(),
                     // Only what a figure needs (not points no figure asks for any more).
                     only: Some(
                         todo.iter()
@@ -260,7 +249,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
                             .map(|n| n.index)
                             .collect(),
                     ),
-                    ..Default::default()
+                    ..a.slurm_options.options(exe.clone())
                 },
             )?;
             for s in &r.submissions {

@@ -1,5 +1,6 @@
 //! `colony sweep`: plan, run (locally or through SLURM), watch, collect and plot parameter sweeps.
 
+use crate::slurm_args::SlurmArgs;
 use anyhow::{Context, Result, bail};
 use colony_sweep::local::{Event, LocalOptions};
 use colony_sweep::point::{PointOptions, PointOutcome};
@@ -48,7 +49,7 @@ enum SweepCmd {
         retry_failed: bool,
     },
     /// Write an sbatch job array for the pending points and submit it.
-    Slurm(SlurmArgs),
+    Slurm(SweepSlurmArgs),
     /// Show pending, queued, running, done and failed points.
     Status {
         dir: PathBuf,
@@ -98,22 +99,23 @@ enum SweepCmd {
     },
 }
 
+/// `colony sweep slurm`: the options it shares with `calibrate --slurm` and `paper --slurm`
+/// (worded for sweep points), and those only it has.
 #[derive(clap::Args)]
-struct SlurmArgs {
+#[command(
+    mut_arg("time", |a| a.help("Time limit per point (sbatch --time, e.g. 02:00:00)")),
+    mut_arg("dry_run", |a| a.help("Only write the script(s) and print the sbatch command")),
+)]
+struct SweepSlurmArgs {
     dir: PathBuf,
-    #[arg(long)]
-    partition: Option<String>,
-    /// Time limit per point (sbatch --time, e.g. 02:00:00).
-    #[arg(long)]
-    time: Option<String>,
+    #[command(flatten)]
+    shared: SlurmArgs,
     /// CPUs per array task (default: the spec's threads per point).
     #[arg(long)]
     cpus_per_task: Option<usize>,
     /// Memory per array task (sbatch --mem, e.g. 4G).
     #[arg(long)]
     mem: Option<String>,
-    #[arg(long)]
-    account: Option<String>,
     #[arg(long)]
     qos: Option<String>,
     /// At most this many array tasks at once.
@@ -135,9 +137,6 @@ struct SlurmArgs {
     /// Submit with sbatch (the default).
     #[arg(long, conflicts_with = "dry_run")]
     submit: bool,
-    /// Only write the script(s) and print the sbatch command.
-    #[arg(long)]
-    dry_run: bool,
 }
 
 fn exe() -> Result<PathBuf> {
@@ -260,24 +259,20 @@ pub fn run(a: SweepArgs) -> Result<()> {
             Ok(())
         }
         SweepCmd::Slurm(s) => {
+            let exe = match s.colony {
+                Some(p) => p,
+                None => exe()?,
+            };
             let opts = SlurmOptions {
-                partition: s.partition,
-                time: s.time,
                 cpus_per_task: s.cpus_per_task,
                 mem: s.mem,
-                account: s.account,
                 qos: s.qos,
                 max_running: s.max_running,
                 job_name: s.job_name,
                 extra: s.sbatch_arg,
                 threads: s.threads,
                 retry_failed: s.retry_failed,
-                dry_run: s.dry_run,
-                exe: match s.colony {
-                    Some(p) => p,
-                    None => exe()?,
-                },
-                only: None,
+                ..s.shared.options(exe)
             };
             let _ = s.submit;
             let _lock = s

@@ -1,0 +1,51 @@
+//! The SLURM options that `colony sweep slurm`, `colony calibrate --slurm` and `colony paper
+//! --slurm` share, written once and flattened into each command.
+//!
+//! The help texts are those of `calibrate` and `paper`; a command that words one otherwise
+//! overrides it with `mut_arg` (its users' `--help` stays as it was). `calibrate` and
+//! `paper` also make each of these options require their `--slurm` ([`requires_slurm`]).
+
+use clap::Arg;
+use colony_sweep::slurm::SlurmOptions;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct SlurmArgs {
+    /// SLURM time limit per run (sbatch --time).
+    #[arg(long)]
+    pub time: Option<String>,
+    #[arg(long)]
+    pub partition: Option<String>,
+    #[arg(long)]
+    pub account: Option<String>,
+    /// Only write the SLURM scripts.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// The ids of the [`SlurmArgs`] options.
+const IDS: [&str; 4] = ["time", "partition", "account", "dry_run"];
+
+/// For `Command::mut_args`: the shared options require the command's `--slurm` flag.
+pub fn requires_slurm(a: Arg) -> Arg {
+    if IDS.contains(&a.get_id().as_str()) {
+        a.requires("slurm")
+    } else {
+        a
+    }
+}
+
+impl SlurmArgs {
+    /// The sweep's SLURM options with these set and the rest at their defaults; `exe` is
+    /// the colony binary the tasks run.
+    pub fn options(&self, exe: PathBuf) -> SlurmOptions {
+        SlurmOptions {
+            time: self.time.clone(),
+            partition: self.partition.clone(),
+            account: self.account.clone(),
+            dry_run: self.dry_run,
+            exe,
+            ..Default::default()
+        }
+    }
+}
