@@ -6,6 +6,11 @@
 //! Strips start from a band at 0.45 cells/σ², below ρ_H ≈ 0.6 (a band at 0.6 starts at
 //! P ≈ 100 ε/σ² with a hot tissue), and their profiles and fits leave out the start-up
 //! transient: the first half of a test run, the first 1 (quick) or 2 (full) t·k_a.
+//!
+//! Each figure has its file (`fig3.rs`: its points at every scale and its evaluation);
+//! [`all`] lists them with their claims; this module builds the groups of runs they share
+//! (strips, colonies, bulk runs and their sizes), and `pipeline` the steps after the runs
+//! (reading them, sweep → fit → plot → table, claims).
 
 mod fig1ab;
 mod fig1cd;
