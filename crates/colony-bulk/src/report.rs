@@ -623,3 +623,43 @@ pub fn headline(p: &PointResult) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn outputs_keep_drawn_plots_and_note_skipped_and_failed_ones() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("point");
+        let mut out = Outputs::new(&dir).unwrap();
+        out.file("a.csv", b"x\n1\n").unwrap();
+        out.plot(
+            "drawn.png",
+            |p| {
+                std::fs::write(p, b"png")
+                    .map(|_| true)
+                    .map_err(|e| BulkError::io(p, e))
+            },
+            None,
+        );
+        out.plot("empty.png", |_| Ok(false), Some("empty plot skipped"));
+        out.plot("quiet.png", |_| Ok(false), None);
+        out.plot(
+            "broken.png",
+            |p| Err(BulkError::io(p, std::io::ErrorKind::Other.into())),
+            None,
+        );
+        out.json("doc.json", &serde_json::json!({"k": 1})).unwrap();
+        let names: Vec<String> = out.names().collect();
+        assert_eq!(names, ["a.csv", "drawn.png", "doc.json"]);
+        let (files, notes) = out.done();
+        assert!(files.iter().all(|f| f.starts_with(&dir) && f.is_file()));
+        assert_eq!(notes.len(), 2, "{notes:?}");
+        assert_eq!(notes[0], "empty plot skipped");
+        assert!(notes[1].contains("broken.png"), "{}", notes[1]);
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("doc.json")).unwrap()).unwrap();
+        assert_eq!(doc["k"], 1);
+    }
+}

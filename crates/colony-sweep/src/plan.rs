@@ -385,3 +385,37 @@ pub fn plan(spec: &Spec, out: &Path) -> Result<PlanReport> {
     report.points = plan.points.len();
     Ok(report)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_hand_edited_point_config_is_named_and_ends_with_the_hint() {
+        let tmp = tempfile::tempdir().unwrap();
+        let text = "name = \"t\"\n[base]\n[axes]\n\"model.G\" = [14.0, 16.0]\n";
+        let spec = Spec::parse(text, tmp.path(), "t.toml", "t").unwrap();
+        let dir = tmp.path().join("sweep");
+        plan(&spec, &dir).unwrap();
+        let plan = Plan::load(&dir).unwrap();
+        let base = plan.base_table().unwrap();
+        plan.validate_points(&dir).unwrap();
+        let cfg = plan.point_dir(&dir, 1).join(point::CONFIG);
+        let edited = std::fs::read_to_string(&cfg)
+            .unwrap()
+            .replace("G = 16.0", "G = 15.0");
+        std::fs::write(&cfg, edited).unwrap();
+        plan.check_point_config(&dir, &base, 0, "; hint").unwrap();
+        let e = plan
+            .check_point_config(&dir, &base, 1, "; hint")
+            .unwrap_err()
+            .to_string();
+        let want = format!(
+            "{} differs from the plan (edited by hand, or from another spec); hint",
+            cfg.display()
+        );
+        assert!(e.ends_with(&want), "{e}");
+        let e = plan.validate_points(&dir).unwrap_err().to_string();
+        assert!(e.ends_with("; re-plan with the spec or restore it"), "{e}");
+    }
+}
