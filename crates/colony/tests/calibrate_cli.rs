@@ -3,7 +3,7 @@
 //! search must recover the γ_b that gives the target D from runs alone.
 
 mod common;
-use common::{colony_in as colony, free_cells};
+use common::{colony_in as colony, free_cells, stdout_ok, write};
 
 const SPEC: &str = r#"
 name = "free-diffusion"
@@ -24,21 +24,11 @@ factor = 1.1
 #[test]
 fn recovers_the_friction_of_a_known_diffusion_constant() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(
-        d.path().join("free.toml"),
-        free_cells(20000, 25.0, 500, 1000),
-    )
-    .unwrap();
+    write(d.path(), "free.toml", &free_cells(20000, 25.0, 500, 1000));
     std::fs::write(d.path().join("spec.toml"), SPEC).unwrap();
-    let o = colony(
+    let out = stdout_ok(
         &["calibrate", "spec.toml", "--out", "cal", "--quiet"],
         d.path(),
-    );
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
     );
     assert!(out.contains("every target met"), "{out}");
 
@@ -117,11 +107,7 @@ fn recovers_the_friction_of_a_known_diffusion_constant() {
 #[test]
 fn bad_specs_name_the_key_and_what_is_allowed() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(
-        d.path().join("free.toml"),
-        free_cells(20000, 25.0, 500, 1000),
-    )
-    .unwrap();
+    write(d.path(), "free.toml", &free_cells(20000, 25.0, 500, 1000));
     let cases = [
         ("stray = 1\n", "unknown key `stray`"),
         (

@@ -3,7 +3,7 @@
 //! knob, and a target no run can measure (its points are missing, with the reason).
 
 mod common;
-use common::{colony_in as colony, free_cells};
+use common::{colony_in as colony, free_cells, stdout_ok};
 use std::path::Path;
 
 const SPEC: &str = r#"
@@ -54,23 +54,15 @@ fn screening_ranks_knobs_and_resumes_with_the_same_design() {
     let cal = d.path().join("cal");
 
     // Submitting without running (a SLURM dry run) writes the design and stops.
-    let o = colony(
-        &[
-            "calibrate",
-            "spec.toml",
-            "--out",
-            "cal",
-            "--slurm",
-            "--dry-run",
-        ],
-        d.path(),
-    );
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let dry_run = [
+        "calibrate",
+        "spec.toml",
+        "--out",
+        "cal",
+        "--slurm",
+        "--dry-run",
+    ];
+    let out = stdout_ok(&dry_run, d.path());
     assert!(out.contains("not finished yet"), "{out}");
     let planned = candidates(&cal.join("state.json"));
     assert_eq!(planned.as_array().unwrap().len(), 5);

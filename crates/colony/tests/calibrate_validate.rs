@@ -21,13 +21,17 @@ fn setup(target: &str) -> tempfile::TempDir {
     d
 }
 
-fn calibrate(d: &Path) -> (Option<i32>, String, String) {
+/// A target every finished run meets.
+const FINAL_N: &str = "observable = \"final_N\"\nrange = [0, 1e6]";
+
+/// Calibrates in `d`, asserts the exit code `code` (`case` names the case in the
+/// message) and returns stdout and stderr.
+fn calibrate(d: &Path, code: i32, case: &str) -> (String, String) {
     let o = colony(&["calibrate", "spec.toml", "--out", "cal", "--quiet"], d);
-    (
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(code), "{case}: {out}\n{err}");
+    (out, err)
 }
 
 #[test]
@@ -52,8 +56,7 @@ fn bad_specs_are_refused_before_any_run() {
     ];
     for (target, want) in cases {
         let d = setup(target);
-        let (code, _, err) = calibrate(d.path());
-        assert_eq!(code, Some(1), "{target}: {err}");
+        let (_, err) = calibrate(d.path(), 1, target);
         let first = err.lines().next().unwrap_or("");
         assert!(first.contains(want), "`{first}` lacks `{want}`");
         assert!(!d.path().join("cal").exists(), "{target}: something ran");
@@ -74,11 +77,10 @@ fn bad_specs_are_refused_before_any_run() {
             "search `run.max_cells`: an integer key",
         ),
     ] {
-        let d = setup("observable = \"final_N\"\nrange = [0, 1e6]");
-        let text = spec("observable = \"final_N\"\nrange = [0, 1e6]").replace(from, to);
+        let d = setup(FINAL_N);
+        let text = spec(FINAL_N).replace(from, to);
         std::fs::write(d.path().join("spec.toml"), text).unwrap();
-        let (code, _, err) = calibrate(d.path());
-        assert_eq!(code, Some(1), "{to}: {err}");
+        let (_, err) = calibrate(d.path(), 1, to);
         assert!(err.lines().next().unwrap_or("").contains(want), "{err}");
         assert!(!d.path().join("cal").exists());
     }
@@ -87,8 +89,7 @@ fn bad_specs_are_refused_before_any_run() {
         "observable = \"profile\"\nprofile = \"front_P_x\"\nreference = \"ref.csv\"\nrange = [0, 1]",
     );
     std::fs::write(d.path().join("ref.csv"), "x,y,err\n1,0.5,0.1\n2,0.7,nan\n").unwrap();
-    let (code, _, err) = calibrate(d.path());
-    assert_eq!(code, Some(1), "{err}");
+    let (_, err) = calibrate(d.path(), 1, "");
     assert!(
         err.contains("ref.csv: line 3: error `nan` is not a finite number"),
         "{err}"
@@ -99,8 +100,7 @@ fn bad_specs_are_refused_before_any_run() {
 fn a_target_without_a_value_makes_its_points_invalid_not_z_3() {
     // summary.message is empty for a completed run: no point has a value.
     let d = setup("observable = \"summary.message\"\nrange = [0, 1]");
-    let (code, out, err) = calibrate(d.path());
-    assert_eq!(code, Some(1), "{out}\n{err}");
+    let (out, err) = calibrate(d.path(), 1, "");
     let last = err.lines().last().unwrap_or("");
     assert!(
         last.contains("none of the 2 point(s) has a value for every target, so there is no best point; e.g. c000: target t: 1 of 1 run(s) gave no value: c000-s0: column `summary.message` is empty for this run"),
@@ -126,8 +126,7 @@ fn a_target_without_a_value_makes_its_points_invalid_not_z_3() {
 
     // A column that no run has stops the calibration with the closest ones.
     let d = setup("observable = \"summary.cels\"\nrange = [0, 1e6]");
-    let (code, _, err) = calibrate(d.path());
-    assert_eq!(code, Some(1), "{err}");
+    let (_, err) = calibrate(d.path(), 1, "");
     let last = err.lines().last().unwrap_or("");
     assert!(
         last.contains("target `t`: observable `summary.cels`: no finished run has this results column; the closest are summary.cells"),
@@ -137,9 +136,8 @@ fn a_target_without_a_value_makes_its_points_invalid_not_z_3() {
 
 #[test]
 fn results_are_written_before_the_plots_and_survive_a_plot_failure() {
-    let d = setup("observable = \"final_N\"\nrange = [0, 1e6]");
-    let (code, out, err) = calibrate(d.path());
-    assert_eq!(code, Some(0), "{out}\n{err}");
+    let d = setup(FINAL_N);
+    let (out, _) = calibrate(d.path(), 0, "");
     assert!(out.contains("every target met"), "{out}");
     let cal = d.path().join("cal");
     assert!(cal.join("plots/t__gamma_b.png").exists());
@@ -147,8 +145,7 @@ fn results_are_written_before_the_plots_and_survive_a_plot_failure() {
     std::fs::remove_dir_all(cal.join("plots")).unwrap();
     std::fs::remove_file(cal.join("calibration.json")).unwrap();
     std::fs::write(cal.join("plots"), "not a directory").unwrap();
-    let (code, out, err) = calibrate(d.path());
-    assert_eq!(code, Some(0), "{out}\n{err}");
+    let (_, err) = calibrate(d.path(), 0, "");
     assert!(err.contains("warning: plot not drawn"), "{err}");
     let j = common::json(&cal.join("calibration.json"));
     assert_eq!(j["result"]["all_met"], true);
@@ -158,7 +155,7 @@ fn results_are_written_before_the_plots_and_survive_a_plot_failure() {
 
 #[test]
 fn out_naming_a_file_is_said_so() {
-    let d = setup("observable = \"final_N\"\nrange = [0, 1e6]");
+    let d = setup(FINAL_N);
     std::fs::write(d.path().join("cal.txt"), "x").unwrap();
     let o = colony(&["calibrate", "spec.toml", "--out", "cal.txt"], d.path());
     let err = String::from_utf8_lossy(&o.stderr);

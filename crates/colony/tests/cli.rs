@@ -4,6 +4,9 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+use common::{summary, write};
+
 fn colony() -> Command {
     Command::new(env!("CARGO_BIN_EXE_colony"))
 }
@@ -74,8 +77,7 @@ fn default_colony_grows_from_one_cell() {
     let out = tempfile::tempdir().unwrap();
     let o = run_into(&["run", "--steps", "40000"], out.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value =
-        serde_json::from_str(&read(&out.path().join("summary.json"))).unwrap();
+    let s = summary(out.path());
     assert_eq!(s["status"], "completed");
     assert_eq!(s["config"]["init"]["kind"], "single");
     assert!(s["cells"].as_u64().unwrap() >= 4, "cells: {}", s["cells"]);
@@ -90,21 +92,12 @@ fn default_colony_grows_from_one_cell() {
 #[test]
 fn blow_up_stops_with_a_message_and_keeps_the_last_good_frame() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("boom.toml");
     // A growth force far beyond what Δt resolves: partners fly apart in one step.
-    std::fs::write(
-        &cfg,
-        "[run]\nsteps = 100\n[model]\nunits = \"simulation\"\nG = 1e7\n[init]\nkind = \"disk\"\n",
-    )
-    .unwrap();
+    let boom =
+        "[run]\nsteps = 100\n[model]\nunits = \"simulation\"\nG = 1e7\n[init]\nkind = \"disk\"\n";
+    let cfg = write(dir.path(), "boom.toml", boom);
     let out = dir.path().join("out");
-    let o = colony()
-        .arg("run")
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = run_into(&["run", cfg.to_str().unwrap()], &out);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
@@ -113,7 +106,7 @@ fn blow_up_stops_with_a_message_and_keeps_the_last_good_frame() {
             && err.contains("last good frame (step 0: finite"),
         "{err}"
     );
-    let s: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    let s = summary(&out);
     assert_eq!(s["status"], "blew_up");
     let t = colony_core::gsd_io::Trajectory::open(&out.join("trajectory.gsd")).unwrap();
     assert_eq!(t.n_frames(), 1);
@@ -131,8 +124,7 @@ fn restart_continues_a_run_directory() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value =
-        serde_json::from_str(&read(&out.path().join("summary.json"))).unwrap();
+    let s = summary(out.path());
     assert_eq!(s["final_step"], 6000);
     assert_eq!(s["start_step"], 3000);
 }

@@ -4,12 +4,16 @@
 //! and prints each case's verdict (clear / panic / silently accepted / misleading)
 //! instead of failing, to compare builds.
 
+use hoomd_gsd::file_layer::{GsdFile, Type};
 use serde::Deserialize;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::sync::OnceLock;
 use std::time::{Duration, Instant};
+
+mod common;
+use common::{g_sweep, small_disk, spawn_in, stdout_ok, write};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -49,18 +53,9 @@ fn bin() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_colony")))
 }
 
-const FIXTURE_CFG: &str = r#"
-[run]
-steps = 1500
-[init]
-kind = "disk"
-radius = 3.0
-[output]
-trajectory_every = 150
-timeseries_every = 250
-[measure]
-every = 50
-"#;
+fn fixture_cfg(steps: u64) -> String {
+    small_disk(steps, 150, 250, Some(50))
+}
 
 /// One small run shared by the cases (copied per case, so none sees another's changes).
 fn fixture() -> &'static Path {
@@ -69,13 +64,8 @@ fn fixture() -> &'static Path {
         let d = std::env::temp_dir().join(format!("colony-corpus-fixture-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
-        std::fs::write(d.join("f.toml"), FIXTURE_CFG).unwrap();
-        let o = Command::new(env!("CARGO_BIN_EXE_colony"))
-            .args(["run", "f.toml", "--out", "run", "--threads", "1"])
-            .current_dir(&d)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        write(&d, "f.toml", &fixture_cfg(1500));
+        stdout_ok(&["run", "f.toml", "--out", "run", "--threads", "1"], &d);
         d.join("run")
     })
 }
@@ -88,21 +78,7 @@ fn fixture_sweep() -> &'static Path {
         let d = std::env::temp_dir().join(format!("colony-corpus-sweep-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         std::fs::create_dir_all(&d).unwrap();
-        std::fs::write(d.join("f.toml"), FIXTURE_CFG.replace("1500", "300")).unwrap();
-        std::fs::write(
-            d.join("s.toml"),
-            "base = \"f.toml\"\nthreads = 1\n[axes]\n\"model.G\" = [10.0, 12.0]\n",
-        )
-        .unwrap();
-        let spec = colony_sweep::Spec::from_file(&d.join("s.toml")).unwrap();
-        colony_sweep::plan(&spec, &d.join("sw")).unwrap();
-        let o = Command::new(env!("CARGO_BIN_EXE_colony"))
-            .args(["sweep", "run", "sw", "--jobs", "2"])
-            .current_dir(&d)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        d.join("sw")
+        g_sweep(&d, &fixture_cfg(300))
     })
 }
 
@@ -122,7 +98,6 @@ fn copy_dir(from: &Path, to: &Path) {
 /// A HOOMD-schema file as another program writes it: positions (and optionally bodies
 /// and a step) for `n` particles in a 20x20 box, `frames` frames.
 fn foreign(path: &Path, n: usize, body: Option<Vec<i32>>, step: bool, frames: usize) {
-    use hoomd_gsd::file_layer::GsdFile;
     let mut f = GsdFile::create(path, "other", "hoomd", (1, 4)).unwrap();
     for fr in 0..frames {
         if step {
@@ -215,11 +190,23 @@ fn prep(dir: &Path, op: &str) {
     }
 }
 
+/// Copies chunk `name` of `frame` unchanged (one column).
+fn copy_scalars<T: Type>(src: &GsdFile, out: &mut GsdFile, frame: u64, name: &str) {
+    out.write_scalars(name, src.iter_scalars::<T>(frame, name).unwrap())
+        .unwrap();
+}
+
+/// Copies chunk `name` of `frame` unchanged (`M` columns).
+fn copy_arrays<T: Type, const M: usize>(src: &GsdFile, out: &mut GsdFile, frame: u64, name: &str) {
+    out.write_arrays(name, src.iter_arrays::<T, M>(frame, name).unwrap())
+        .unwrap();
+}
+
 /// Copies the last frame of a colony trajectory into a one-frame file with `what`
 /// damaged: nan (a NaN position), counters (zeroed id counters), dupcell (a cell id
 /// twice), dupparticle (a particle id twice).
 fn rewrite_state(path: &Path, what: &str) {
-    use hoomd_gsd::file_layer::{GsdFile, Mode};
+    use hoomd_gsd::file_layer::Mode;
     let src = GsdFile::open(path, Mode::Read).unwrap();
     let last = src.n_frames() - 1;
     let names: Vec<String> = src.name_id().keys().cloned().collect();
@@ -243,18 +230,9 @@ fn rewrite_state(path: &Path, what: &str) {
                 }
                 out.write_arrays(&name, v).unwrap();
             }
-            (Some(T::F64), 1) => {
-                let v: Vec<f64> = src.iter_scalars(last, &name).unwrap().collect();
-                out.write_scalars(&name, v).unwrap();
-            }
-            (Some(T::F32), 3) => {
-                let v: Vec<[f32; 3]> = src.iter_arrays(last, &name).unwrap().collect();
-                out.write_arrays(&name, v).unwrap();
-            }
-            (Some(T::F32), 1) => {
-                let v: Vec<f32> = src.iter_scalars(last, &name).unwrap().collect();
-                out.write_scalars(&name, v).unwrap();
-            }
+            (Some(T::F64), 1) => copy_scalars::<f64>(&src, &mut out, last, &name),
+            (Some(T::F32), 3) => copy_arrays::<f32, 3>(&src, &mut out, last, &name),
+            (Some(T::F32), 1) => copy_scalars::<f32>(&src, &mut out, last, &name),
             (Some(T::U64), 1) => {
                 let mut v: Vec<u64> = src.iter_scalars(last, &name).unwrap().collect();
                 match (what, name.as_str()) {
@@ -268,18 +246,9 @@ fn rewrite_state(path: &Path, what: &str) {
                 }
                 out.write_scalars(&name, v).unwrap();
             }
-            (Some(T::U32), 1) => {
-                let v: Vec<u32> = src.iter_scalars(last, &name).unwrap().collect();
-                out.write_scalars(&name, v).unwrap();
-            }
-            (Some(T::U8), 1) => {
-                let v: Vec<u8> = src.iter_scalars(last, &name).unwrap().collect();
-                out.write_scalars(&name, v).unwrap();
-            }
-            (Some(T::I8), 2) => {
-                let v: Vec<[i8; 2]> = src.iter_arrays(last, &name).unwrap().collect();
-                out.write_arrays(&name, v).unwrap();
-            }
+            (Some(T::U32), 1) => copy_scalars::<u32>(&src, &mut out, last, &name),
+            (Some(T::U8), 1) => copy_scalars::<u8>(&src, &mut out, last, &name),
+            (Some(T::I8), 2) => copy_arrays::<i8, 2>(&src, &mut out, last, &name),
             other => panic!("{name}: unexpected chunk type {other:?}"),
         }
     }
@@ -309,15 +278,8 @@ fn cases() -> Vec<(String, Case)> {
 
 /// Runs with a deadline, so a case that should fail fast cannot hang the suite.
 fn run_case(dir: &Path, args: &[String]) -> (i32, String) {
-    let mut child = Command::new(bin())
-        .args(args)
-        .current_dir(dir)
-        .env("RUST_LOG", "warn")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let mut child = spawn_in(&bin(), &args, dir, Stdio::piped());
     let mut err = child.stderr.take().unwrap();
     let reader = std::thread::spawn(move || {
         let mut s = String::new();

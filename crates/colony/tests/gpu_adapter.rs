@@ -4,6 +4,9 @@
 
 use std::process::Command;
 
+mod common;
+use common::{summary, write};
+
 #[test]
 fn the_gpu_run_names_its_adapter_and_is_quiet_without_xdg_runtime_dir() {
     let d = tempfile::tempdir().unwrap();
@@ -27,9 +30,7 @@ fn the_gpu_run_names_its_adapter_and_is_quiet_without_xdg_runtime_dir() {
         .lines()
         .find(|l| l.starts_with("backend: gpu on "))
         .unwrap_or_else(|| panic!("no adapter line:\n{err}"));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.path().join("g/summary.json")).unwrap())
-            .unwrap();
+    let s = summary(&d.path().join("g"));
     let dev = &s["device"];
     let name = dev["name"].as_str().unwrap();
     assert!(!name.is_empty() && line.contains(name), "{line} / {dev}");
@@ -56,19 +57,17 @@ fn the_gpu_run_names_its_adapter_and_is_quiet_without_xdg_runtime_dir() {
 #[test]
 fn a_cpu_run_records_no_device() {
     let d = tempfile::tempdir().unwrap();
-    std::fs::write(
-        d.path().join("c.toml"),
+    write(
+        d.path(),
+        "c.toml",
         "[run]\nsteps = 50\n[init]\nkind = \"disk\"\nradius = 3.0\n",
-    )
-    .unwrap();
+    );
     let o = Command::new(env!("CARGO_BIN_EXE_colony"))
         .args(["run", "c.toml", "--out", "c"])
         .current_dir(d.path())
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.path().join("c/summary.json")).unwrap())
-            .unwrap();
+    let s = summary(&d.path().join("c"));
     assert!(s.get("device").is_none(), "{s}");
 }

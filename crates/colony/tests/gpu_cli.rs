@@ -2,12 +2,8 @@
 //! measurement and the benchmark (skipped without a Vulkan device unless
 //! COLONY_REQUIRE_GPU=1; Mesa's lavapipe is one).
 
-use std::path::Path;
-use std::process::Command;
-
-fn colony() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_colony"))
-}
+mod common;
+use common::{colony, ok, summary, write};
 
 fn device() -> bool {
     let o = colony()
@@ -40,23 +36,23 @@ fn device() -> bool {
     false
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+/// A temporary directory for the outputs; None (the test is skipped) without a device.
+fn on_device() -> Option<tempfile::TempDir> {
+    device().then(|| tempfile::tempdir().unwrap())
 }
+
+/// A bulk measurement short enough to run in seconds.
+const BULK: &str = "[run]\nseed = 3\n[model]\nunits = \"simulation\"\nG = 16.4\nepsilon = 2.0\nk_a = 0.1\ngamma_c = 10.0\ngamma_t = 5.0\ngamma_b = 1.0\n[bulk]\nbox = [14.0, 14.0]\ninit_density = 0.45\nrelax_max = 1.0\nmeasure = 0.4\noffsets = [-0.6, 0.6]\nbaro_relax = 0.05\nbaro_measure = 0.16\n";
 
 #[test]
 fn the_default_run_and_a_strip_run_on_the_gpu() {
-    if !device() {
+    let Some(out) = on_device() else {
         return;
-    }
-    let out = tempfile::tempdir().unwrap();
+    };
     let d = out.path().join("default");
-    let o = colony()
+    ok(colony()
         .args(["run", "--backend", "gpu", "--steps", "20000", "--out"])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        .arg(&d));
     let s = summary(&d);
     assert_eq!(s["status"], "completed");
     assert_eq!(s["config"]["run"]["backend"], "gpu");
@@ -68,14 +64,11 @@ fn the_default_run_and_a_strip_run_on_the_gpu() {
         String::from_utf8(colony().args(["example", "strip"]).output().unwrap().stdout).unwrap();
     std::fs::write(&cfg, text.replace("duration = 1.0", "duration = 0.05")).unwrap();
     let d = out.path().join("strip");
-    let o = colony()
+    ok(colony()
         .arg("run")
         .arg(&cfg)
         .args(["--backend", "gpu", "--out"])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        .arg(&d));
     assert_eq!(summary(&d)["status"], "completed");
     assert!(d.join("analysis/phases.json").exists());
     assert!(d.join("analysis/lab_P_x.csv").exists());
@@ -83,16 +76,10 @@ fn the_default_run_and_a_strip_run_on_the_gpu() {
 
 #[test]
 fn a_bulk_measurement_on_the_gpu() {
-    if !device() {
+    let Some(out) = on_device() else {
         return;
-    }
-    let out = tempfile::tempdir().unwrap();
-    let cfg = out.path().join("bulk.toml");
-    std::fs::write(
-        &cfg,
-        "[run]\nseed = 3\n[model]\nunits = \"simulation\"\nG = 16.4\nepsilon = 2.0\nk_a = 0.1\ngamma_c = 10.0\ngamma_t = 5.0\ngamma_b = 1.0\n[bulk]\nbox = [14.0, 14.0]\ninit_density = 0.45\nrelax_max = 1.0\nmeasure = 0.4\noffsets = [-0.6, 0.6]\nbaro_relax = 0.05\nbaro_measure = 0.16\n",
-    )
-    .unwrap();
+    };
+    let cfg = write(out.path(), "bulk.toml", BULK);
     let d = out.path().join("bulk");
     let o = colony()
         .arg("bulk")

@@ -2,8 +2,12 @@
 //! from a run killed mid-way. Skipped with a message when Python or gsd is missing,
 //! unless COLONY_REQUIRE_PYTHON_GSD=1 (CI sets it).
 
+use std::path::PathBuf;
 use std::process::{Command, Stdio};
 use std::time::Duration;
+
+mod common;
+use common::{colony, ok, write};
 
 fn have_gsd() -> bool {
     let ok = Command::new("python3")
@@ -20,6 +24,23 @@ fn have_gsd() -> bool {
     }
     ok
 }
+
+/// A temporary directory with the run config `c.toml` = `cfg`; None (the test is
+/// skipped) without python's gsd.
+fn with_config(cfg: &str) -> Option<(tempfile::TempDir, PathBuf)> {
+    if !have_gsd() {
+        return None;
+    }
+    let out = tempfile::tempdir().unwrap();
+    let cfg = write(out.path(), "c.toml", cfg);
+    Some((out, cfg))
+}
+
+/// A strip of 2000 steps with a frame every 500.
+const STRIP: &str = "[run]\nsteps = 2000\n[geometry]\nkind = \"strip\"\n[init]\nkind = \"band\"\n[output]\ntrajectory_every = 500\n";
+
+/// A bulk run that does not end by itself, writing a frame every 20 steps.
+const ENDLESS_BULK: &str = "[run]\nsteps = 100000000\n[geometry]\nkind = \"bulk\"\nLx = 40.0\nLy = 40.0\n[init]\nkind = \"fill\"\n[output]\ntrajectory_every = 20\n";
 
 fn python(script: &str, arg: &std::path::Path) -> String {
     let o = Command::new("python3")
@@ -59,24 +80,10 @@ with gsd.hoomd.open(sys.argv[1]) as t:
 
 #[test]
 fn python_gsd_reads_our_trajectory() {
-    if !have_gsd() {
+    let Some((out, cfg)) = with_config(STRIP) else {
         return;
-    }
-    let out = tempfile::tempdir().unwrap();
-    let cfg = out.path().join("c.toml");
-    std::fs::write(
-        &cfg,
-        "[run]\nsteps = 2000\n[geometry]\nkind = \"strip\"\n[init]\nkind = \"band\"\n[output]\ntrajectory_every = 500\n",
-    )
-    .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_colony"))
-        .arg("run")
-        .arg(&cfg)
-        .arg("--out")
-        .arg(out.path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    ok(colony().arg("run").arg(&cfg).arg("--out").arg(out.path()));
     let r = python(CHECK, &out.path().join("trajectory.gsd"));
     let v: Vec<&str> = r.split_whitespace().collect();
     assert_eq!(v[0], "5", "frames at 0, 500, ..., 2000");
@@ -85,16 +92,9 @@ fn python_gsd_reads_our_trajectory() {
 
 #[test]
 fn a_killed_run_leaves_a_readable_trajectory() {
-    if !have_gsd() {
+    let Some((out, cfg)) = with_config(ENDLESS_BULK) else {
         return;
-    }
-    let out = tempfile::tempdir().unwrap();
-    let cfg = out.path().join("c.toml");
-    std::fs::write(
-        &cfg,
-        "[run]\nsteps = 100000000\n[geometry]\nkind = \"bulk\"\nLx = 40.0\nLy = 40.0\n[init]\nkind = \"fill\"\n[output]\ntrajectory_every = 20\n",
-    )
-    .unwrap();
+    };
     let mut child = Command::new(env!("CARGO_BIN_EXE_colony"))
         .arg("run")
         .arg(&cfg)

@@ -8,19 +8,8 @@ use colony_core::gsd_io::Trajectory;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-const CFG: &str = r#"
-[run]
-steps = 1200
-[init]
-kind = "disk"
-radius = 3.0
-[output]
-trajectory_every = 100
-timeseries_every = 50
-"#;
-
 mod common;
-use common::{colony, ok};
+use common::{colony, ok, small_disk};
 
 /// A small deterministic generator for the kill points (fixed, so failures repeat).
 struct Lcg(u64);
@@ -132,7 +121,7 @@ fn continue_and_compare(
 fn killed_runs_restart_bit_identically() {
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path();
-    std::fs::write(root.join("c.toml"), CFG).unwrap();
+    std::fs::write(root.join("c.toml"), small_disk(1200, 100, 50, None)).unwrap();
     let reference = root.join("ref");
     ok(colony()
         .args(["run", "--threads", "1", "--out"])

@@ -4,13 +4,15 @@
 //! lock of a killed process is taken over with a warning.
 
 mod common;
-use common::colony_in;
+use common::{colony_in, small_disk, spawn_in};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// A run long enough to be still running while the tests poke at it.
-const LONG: &str = "[run]\nsteps = 2000000\n[init]\nkind = \"disk\"\nradius = 3.0\n[output]\ntrajectory_every = 200\ntimeseries_every = 100\n";
+/// A disk run of `steps` steps (2,000,000: still running while the tests poke at it).
+fn long(steps: u64) -> String {
+    small_disk(steps, 200, 100, None)
+}
 
 /// A `colony` process in `dir`, killed when dropped.
 struct Bg(Child);
@@ -22,15 +24,8 @@ impl Drop for Bg {
 }
 
 fn spawn(args: &[&str], dir: &Path) -> Bg {
-    Bg(Command::new(env!("CARGO_BIN_EXE_colony"))
-        .args(args)
-        .current_dir(dir)
-        .env("RUST_LOG", "warn")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap())
+    let bin = Path::new(env!("CARGO_BIN_EXE_colony"));
+    Bg(spawn_in(bin, args, dir, Stdio::null()))
 }
 
 /// Waits until `cond` holds (at most 60 s).
@@ -66,7 +61,7 @@ fn refused(args: &[&str], dir: &Path, pid: u32) -> String {
 fn a_running_run_has_one_writer() {
     let t = tempfile::tempdir().unwrap();
     let d = t.path();
-    std::fs::write(d.join("long.toml"), LONG).unwrap();
+    std::fs::write(d.join("long.toml"), long(2_000_000)).unwrap();
     let first = spawn(&["run", "long.toml", "--out", "r", "--threads", "1"], d);
     let pid = first.0.id();
     wait_locked(&d.join("r"), pid);
@@ -107,7 +102,7 @@ fn a_running_run_has_one_writer() {
 fn two_runs_into_one_new_out_do_not_race() {
     let t = tempfile::tempdir().unwrap();
     let d = t.path();
-    std::fs::write(d.join("c.toml"), LONG.replace("2000000", "30000")).unwrap();
+    std::fs::write(d.join("c.toml"), long(30000)).unwrap();
     let spawn_run = || {
         Command::new(env!("CARGO_BIN_EXE_colony"))
             .args(["run", "c.toml", "--out", "o", "--threads", "1"])
@@ -146,7 +141,7 @@ fn two_runs_into_one_new_out_do_not_race() {
 fn sweep_calibrate_and_paper_refuse_a_held_directory() {
     let t = tempfile::tempdir().unwrap();
     let d = t.path();
-    std::fs::write(d.join("long.toml"), LONG).unwrap();
+    std::fs::write(d.join("long.toml"), long(2_000_000)).unwrap();
     std::fs::write(d.join("free.toml"), common::free_cells(2000, 5.0, 500, 500)).unwrap();
     std::fs::write(
         d.join("cal.toml"),

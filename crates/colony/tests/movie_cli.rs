@@ -5,6 +5,9 @@ use colony_core::gsd_io::Trajectory;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+use common::all_text_ok;
+
 fn colony() -> &'static str {
     env!("CARGO_BIN_EXE_colony")
 }
@@ -19,18 +22,7 @@ fn run_with_path(args: &[&str], path: Option<&Path>) -> Output {
 }
 
 fn ok(args: &[&str], path: Option<&Path>) -> String {
-    let o = run_with_path(args, path);
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        o.status.success(),
-        "colony {} failed:\n{text}",
-        args.join(" ")
-    );
-    text
+    all_text_ok(&run_with_path(args, path), args)
 }
 
 /// A short strip: 1500 steps, a frame every 100 (16 frames), about 90 cells.

@@ -2,7 +2,7 @@
 //! plots, tables, claims and runs, the report gathers them, and a rerun runs nothing again.
 
 mod common;
-use common::{colony, json, ok};
+use common::{colony, fails, json, ok};
 
 #[test]
 fn every_figure_at_test_scale_then_rerun_skips() {
@@ -88,20 +88,18 @@ fn every_figure_at_test_scale_then_rerun_skips() {
     ok(colony().args(["paper", "report"]).arg(&out));
 
     // Another scale in the same directory is refused.
-    let o = colony()
-        .args(["paper", "2a", "--scale", "quick", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("scale"));
+    let err = fails(
+        colony()
+            .args(["paper", "2a", "--scale", "quick", "--out"])
+            .arg(&out),
+    );
+    assert!(err.contains("scale"), "{err}");
 
     // A figure the paper does not have is refused with the way to list them.
-    let o = colony()
-        .args(["paper", "7", "--scale", "test", "--out"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("paper list"));
+    let err = fails(
+        colony()
+            .args(["paper", "7", "--scale", "test", "--out"])
+            .arg(&out),
+    );
+    assert!(err.contains("paper list"), "{err}");
 }

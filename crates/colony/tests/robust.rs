@@ -4,23 +4,15 @@
 use std::path::Path;
 
 mod common;
-use common::{colony, json, ok};
+use common::{colony, json, ok, small_disk};
 
-const SMALL: &str = r#"
-[run]
-steps = 600
-[init]
-kind = "disk"
-radius = 3.0
-[output]
-trajectory_every = 100
-timeseries_every = 100
-[measure]
-every = 50
-"#;
+/// A small disk run of `steps` steps, measured in the run.
+fn small(steps: u64) -> String {
+    small_disk(steps, 100, 100, Some(50))
+}
 
 fn small_run(root: &Path) -> std::path::PathBuf {
-    std::fs::write(root.join("c.toml"), SMALL).unwrap();
+    std::fs::write(root.join("c.toml"), small(600)).unwrap();
     let out = root.join("run");
     ok(colony()
         .args(["run", "--threads", "1", "--out"])
@@ -137,7 +129,7 @@ fn analyze_never_overwrites_the_in_run_measurement() {
 #[test]
 fn a_run_stopped_by_max_cells_keeps_its_measurements() {
     let tmp = tempfile::tempdir().unwrap();
-    let cfg = SMALL.replace("steps = 600", "steps = 4000\nmax_cells = 18");
+    let cfg = small(4000).replace("steps = 4000", "steps = 4000\nmax_cells = 18");
     std::fs::write(tmp.path().join("m.toml"), cfg).unwrap();
     let out = tmp.path().join("m");
     let err = ok(colony()

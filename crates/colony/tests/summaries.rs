@@ -3,52 +3,31 @@
 //! instead of taking another file's, and `paper report` names a figure whose runs stopped.
 
 mod common;
-use common::colony_in as colony;
+use common::{colony_in as colony, g_sweep, small_disk, stdout_ok as run_ok};
 use std::path::Path;
-
-const CFG: &str = "[run]\nsteps = 300\n[init]\nkind = \"disk\"\nradius = 3.0\n[output]\n\
-                   trajectory_every = 100\ntimeseries_every = 100\n[measure]\nevery = 50\n";
-
-fn run_ok(args: &[&str], d: &Path) -> String {
-    let o = colony(args, d);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 fn table(d: &Path) -> colony_sweep::Table {
     colony_sweep::Table::from_csv(&std::fs::read_to_string(d.join("sw/results.csv")).unwrap())
+}
+
+/// The first point's phase came from (or was left open because of) `source`.
+fn assert_phase_source(t: &colony_sweep::Table, source: &str) {
+    let got = t.get(0, "phase_source");
+    assert!(got.is_some_and(|s| s.starts_with(source)), "{got:?}");
 }
 
 #[test]
 fn damaged_points_are_named_and_rerun() {
     let d = tempfile::tempdir().unwrap();
     let d = d.path();
-    std::fs::write(d.join("f.toml"), CFG).unwrap();
-    std::fs::write(
-        d.join("s.toml"),
-        "base = \"f.toml\"\nthreads = 1\n[axes]\n\"model.G\" = [10.0, 12.0]\n",
-    )
-    .unwrap();
-    let spec = colony_sweep::Spec::from_file(&d.join("s.toml")).unwrap();
-    colony_sweep::plan(&spec, &d.join("sw")).unwrap();
-    run_ok(&["sweep", "run", "sw", "--jobs", "2"], d);
+    g_sweep(d, &small_disk(300, 100, 100, Some(50)));
     run_ok(&["sweep", "status", "sw", "--complete"], d);
     let p10 = d.join("sw/points/G=10/run");
     // A point also analysed from its frames: two phases.json, the in-run one first.
     run_ok(&["analyze", p10.to_str().unwrap()], d);
     run_ok(&["sweep", "collect", "sw"], d);
     let t = table(d);
-    assert!(
-        t.get(0, "phase_source")
-            .unwrap()
-            .starts_with("analysis (run/analysis/phases.json)"),
-        "{:?}",
-        t.get(0, "phase_source")
-    );
+    assert_phase_source(&t, "analysis (run/analysis/phases.json)");
 
     // Truncated in-run phases.json: damaged, the phase stays open (not the frames').
     let ph = p10.join("analysis/phases.json");
@@ -66,13 +45,7 @@ fn damaged_points_are_named_and_rerun() {
     let t = table(d);
     assert_eq!(t.get(0, "state"), Some("damaged"));
     assert_eq!(t.get(0, "phase"), None);
-    assert!(
-        t.get(0, "phase_source")
-            .unwrap()
-            .starts_with("run/analysis/phases.json is damaged"),
-        "{:?}",
-        t.get(0, "phase_source")
-    );
+    assert_phase_source(&t, "run/analysis/phases.json is damaged");
     assert_eq!(t.get(1, "state"), Some("done"));
 
     // A truncated summary.json: damaged in status too (never "pending").

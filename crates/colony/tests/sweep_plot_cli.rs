@@ -4,7 +4,7 @@
 mod sweep_common;
 
 use colony_sweep::{Plan, Plot1dOptions, plot_1d};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use sweep_common::*;
 
 /// Writes the results `colony analyze` would: a speed that rises with G (value ± error,
@@ -34,6 +34,14 @@ fn fake_results(dir: &Path) {
     ok(&["sweep", "collect", s(dir)]);
 }
 
+/// The sweep `name` over `axes`, 500 steps a point, planned in `tmp/sweep`.
+fn planned(tmp: &Path, name: &str, axes: &str) -> PathBuf {
+    let spec = write_spec(tmp, name, 500, axes, "");
+    let dir = tmp.join("sweep");
+    ok(&["sweep", "plan", s(&spec), "--out", s(&dir)]);
+    dir
+}
+
 fn png_size(path: &Path) -> (u32, u32) {
     let b = std::fs::read(path).unwrap();
     assert_eq!(&b[1..4], b"PNG", "{} is not a PNG", path.display());
@@ -44,15 +52,8 @@ fn png_size(path: &Path) -> (u32, u32) {
 #[test]
 fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
     let tmp = tempfile::tempdir().unwrap();
-    let spec = write_spec(
-        tmp.path(),
-        "g1",
-        500,
-        "\"model.G\" = [14.0, 15.0, 16.4]\n\"run.seed\" = { replicas = 2 }",
-        "",
-    );
-    let dir = tmp.path().join("sweep");
-    ok(&["sweep", "plan", s(&spec), "--out", s(&dir)]);
+    let axes = "\"model.G\" = [14.0, 15.0, 16.4]\n\"run.seed\" = { replicas = 2 }";
+    let dir = planned(tmp.path(), "g1", axes);
     // Before any run there is nothing to draw, and it says so.
     let err = fails(&["sweep", "plot", s(&dir)]);
     assert!(
@@ -144,15 +145,11 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
 #[test]
 fn a_second_axis_gives_one_curve_per_value_unless_pinned() {
     let tmp = tempfile::tempdir().unwrap();
-    let spec = write_spec(
+    let dir = planned(
         tmp.path(),
         "g2",
-        500,
         "\"model.G\" = [14.0, 16.4]\n\"model.v0\" = [0.0, 10.0]",
-        "",
     );
-    let dir = tmp.path().join("sweep");
-    ok(&["sweep", "plan", s(&spec), "--out", s(&dir)]);
     ok(&["sweep", "run", s(&dir), "--jobs", "2"]);
     fake_results(&dir);
     // Two axes vary: without --column it is a phase diagram, as before.

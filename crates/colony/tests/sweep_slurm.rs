@@ -95,17 +95,7 @@ fn colony_in(conf: &Path, args: &[&str]) -> String {
         .env("SLURM_CONF", conf)
         .output()
         .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        o.status.success(),
-        "colony {} failed:\n{text}",
-        args.join(" ")
-    );
-    text
+    all_text_ok(&o, args)
 }
 
 /// Columns that depend only on the parameters (the simulation is deterministic).
@@ -146,13 +136,8 @@ fn slurm_job_array_runs_the_sweep_and_collects_the_same_table_as_a_local_run() {
     // `colony_sweep::status` asks squeue, which needs the cluster's config.
     unsafe { std::env::set_var("SLURM_CONF", &conf) };
     let tmp = tempfile::tempdir().unwrap();
-    let spec = write_spec(
-        tmp.path(),
-        "slurm",
-        2000,
-        "\"model.G\" = [14.0, 16.4]\n\"run.seed\" = { replicas = 2 }",
-        "",
-    );
+    let axes = "\"model.G\" = [14.0, 16.4]\n\"run.seed\" = { replicas = 2 }";
+    let spec = write_spec(tmp.path(), "slurm", 2000, axes, "");
     let on_slurm = tmp.path().join("on-slurm");
     let local = tmp.path().join("local");
     ok(&["sweep", "plan", s(&spec), "--out", s(&on_slurm)]);

@@ -47,6 +47,38 @@ fn s() -> f64 {
     (KAPPA / (4.0 * RHO)).sqrt() / K_A
 }
 
+fn lambda() -> f64 {
+    (RHO * KAPPA).sqrt().recip()
+}
+
+/// Writes the phases.json of a strip analysis in `an` (reduced units, measured speed
+/// 2.5 ± 0.2, final half-width 150), with the keys of `extra` added.
+fn strip_analysis(an: &Path, extra: Value) {
+    let mut phases = json!({
+        "geometry": "strip",
+        "units": {"system": "reduced", "v_scale": 1.0 / K_A},
+        "speed": {"value": {"value": 2.5, "error": 0.2, "points": 40, "blocks": 8}},
+        "final": {"x0_left": -150.0, "x0_right": 150.0},
+    });
+    if let (Some(p), Value::Object(extra)) = (phases.as_object_mut(), extra) {
+        p.extend(extra);
+    }
+    std::fs::create_dir_all(an).unwrap();
+    std::fs::write(an.join("phases.json"), phases.to_string()).unwrap();
+}
+
+/// `colony theory b --analysis an`, which must succeed; its stdout.
+fn theory_on(b: &Path, an: &Path) -> String {
+    let (ok, stdout, stderr) = run(&[
+        "theory",
+        b.to_str().unwrap(),
+        "--analysis",
+        an.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stdout}\n{stderr}");
+    stdout
+}
+
 #[test]
 fn predictions_from_a_measured_speed() {
     let d = tempfile::tempdir().unwrap();
@@ -81,7 +113,7 @@ fn predictions_from_a_measured_speed() {
     assert!((j["speeds"]["bulk_part"]["value"].as_f64().unwrap() - P_H * s()).abs() < 1e-9);
     // The piecewise layer is fitted to the same speed.
     assert!((j["speeds"]["piecewise"]["value"].as_f64().unwrap() - 3.0).abs() < 1e-6);
-    let lambda = (RHO * KAPPA).sqrt().recip();
+    let lambda = lambda();
     assert!((j["lambda"]["value"].as_f64().unwrap() - lambda).abs() < 1e-9);
     // Physical units: σ = 20 µm, ε/σ² = 5 mN/m, a 5 µm monolayer turns 1 mN/m into 200 Pa.
     let ph = &j["physical"];
@@ -122,15 +154,8 @@ fn overlay_on_an_analysis_directory() {
     let d = tempfile::tempdir().unwrap();
     let b = bulk_json(d.path(), KAPPA);
     let an = d.path().join("run/analysis");
-    std::fs::create_dir_all(&an).unwrap();
-    let phases = json!({
-        "geometry": "strip",
-        "units": {"system": "reduced", "v_scale": 1.0 / K_A},
-        "speed": {"value": {"value": 2.5, "error": 0.2, "points": 40, "blocks": 8}},
-        "final": {"x0_left": -150.0, "x0_right": 150.0},
-    });
-    std::fs::write(an.join("phases.json"), phases.to_string()).unwrap();
-    let lambda = (RHO * KAPPA).sqrt().recip();
+    strip_analysis(&an, json!({}));
+    let lambda = lambda();
     let mut p = String::from("bin_centre,value,error,samples\n");
     let mut v = p.clone();
     for i in 0..60 {
@@ -141,13 +166,7 @@ fn overlay_on_an_analysis_directory() {
     }
     std::fs::write(an.join("front_P_x.csv"), p).unwrap();
     std::fs::write(an.join("front_v_out.csv"), v).unwrap();
-    let (ok, stdout, stderr) = run(&[
-        "theory",
-        b.to_str().unwrap(),
-        "--analysis",
-        an.to_str().unwrap(),
-    ]);
-    assert!(ok, "{stdout}\n{stderr}");
+    let stdout = theory_on(&b, &an);
     let out = an.join("theory");
     let j = json_at(&out.join("theory.json"));
     assert!((j["speeds"]["measured"]["value"].as_f64().unwrap() - 2.5).abs() < 1e-9);
@@ -178,34 +197,24 @@ fn x0_is_the_window_mean_and_depth_the_measured_extent() {
     let d = tempfile::tempdir().unwrap();
     let b = bulk_json(d.path(), KAPPA);
     let an = d.path().join("analysis");
-    std::fs::create_dir_all(&an).unwrap();
-    let phases = json!({
-        "geometry": "strip",
-        "units": {"system": "reduced", "v_scale": 1.0 / K_A},
-        "speed": {"value": {"value": 2.5, "error": 0.2, "points": 40, "blocks": 8}},
-        "final": {"x0_left": -150.0, "x0_right": 150.0},
-        "window": {"t": [1.0, 2.0], "front_mean": {"half_width": 90.0, "rows": 11}},
-        "fit_window": {"t": [1.0, 2.0], "front_mean": {"half_width": 100.0, "rows": 11}},
-    });
-    std::fs::write(an.join("phases.json"), phases.to_string()).unwrap();
+    strip_analysis(
+        &an,
+        json!({
+            "window": {"t": [1.0, 2.0], "front_mean": {"half_width": 90.0, "rows": 11}},
+            "fit_window": {"t": [1.0, 2.0], "front_mean": {"half_width": 100.0, "rows": 11}},
+        }),
+    );
     let mut p = String::from("bin_centre,value,error,samples\n");
     for i in 0..30 {
         p.push_str(&format!("{},{},0.02,100\n", 0.5 + i as f64, P_H));
     }
     std::fs::write(an.join("front_P_x.csv"), p).unwrap();
-    let (ok, stdout, stderr) = run(&[
-        "theory",
-        b.to_str().unwrap(),
-        "--analysis",
-        an.to_str().unwrap(),
-    ]);
-    assert!(ok, "{stdout}\n{stderr}");
+    theory_on(&b, &an);
     let j = json_at(&an.join("theory/theory.json"));
     assert_eq!(j["x0"]["value"], 100.0);
     let how = j["x0"]["how"].as_str().unwrap();
     assert!(how.contains("fit window") && how.contains("150"), "{how}");
-    let lambda = (RHO * KAPPA).sqrt().recip();
-    let dkdx = 2.5 - P_H * s() * (100.0 / lambda).tanh();
+    let dkdx = 2.5 - P_H * s() * (100.0 / lambda()).tanh();
     assert!((j["dk_dx"]["value"].as_f64().unwrap() - dkdx).abs() < 1e-9);
     let csv = std::fs::read_to_string(an.join("theory/theory_profile.csv")).unwrap();
     let first: f64 = csv

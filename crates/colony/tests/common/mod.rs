@@ -1,8 +1,8 @@
 //! Helpers shared by the command-line tests that run the `colony` binary.
 #![allow(dead_code)]
 
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
 
 /// The binary under test, with plain warnings only.
 pub fn colony() -> Command {
@@ -42,4 +42,93 @@ pub fn free_cells(steps: u64, radius: f64, trajectory_every: u64, timeseries_eve
          kind = \"disk\"\nradius = {radius:.1}\ndensity = 0.08\n[output]\n\
          trajectory_every = {trajectory_every}\ntimeseries_every = {timeseries_every}\n"
     )
+}
+
+/// Writes `text` to `dir/name` and returns the path.
+pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    p
+}
+
+/// The `summary.json` of a run directory.
+pub fn summary(run: &Path) -> serde_json::Value {
+    json(&run.join("summary.json"))
+}
+
+/// Asserts that `colony args` (which gave `o`) succeeded; returns its stdout then stderr.
+pub fn all_text_ok(o: &Output, args: &[&str]) -> String {
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        o.status.success(),
+        "colony {} failed:\n{text}",
+        args.join(" ")
+    );
+    text
+}
+
+/// Runs the binary with `args` in `dir`, asserts success and returns its stdout.
+pub fn stdout_ok(args: &[&str], dir: &Path) -> String {
+    let o = colony_in(args, dir);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{args:?}: {out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
+/// Starts `program args` in `dir` with no input or output but `stderr`.
+pub fn spawn_in(program: &Path, args: &[&str], dir: &Path, stderr: Stdio) -> Child {
+    Command::new(program)
+        .args(args)
+        .current_dir(dir)
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(stderr)
+        .spawn()
+        .unwrap()
+}
+
+/// A small disk colony of `steps` steps, with a measurement every `measure_every` if given.
+pub fn small_disk(
+    steps: u64,
+    trajectory_every: u64,
+    timeseries_every: u64,
+    measure_every: Option<u64>,
+) -> String {
+    let measure = measure_every.map_or(String::new(), |m| format!("[measure]\nevery = {m}\n"));
+    format!(
+        "[run]\nsteps = {steps}\n[init]\nkind = \"disk\"\nradius = 3.0\n[output]\n\
+         trajectory_every = {trajectory_every}\ntimeseries_every = {timeseries_every}\n{measure}"
+    )
+}
+
+/// A two-point sweep over model.G of the config `base`, planned in `dir/sw` and run.
+pub fn g_sweep(dir: &Path, base: &str) -> PathBuf {
+    write(dir, "f.toml", base);
+    let spec = write(
+        dir,
+        "s.toml",
+        "base = \"f.toml\"\nthreads = 1\n[axes]\n\"model.G\" = [10.0, 12.0]\n",
+    );
+    let spec = colony_sweep::Spec::from_file(&spec).unwrap();
+    let sw = dir.join("sw");
+    colony_sweep::plan(&spec, &sw).unwrap();
+    stdout_ok(&["sweep", "run", "sw", "--jobs", "2"], dir);
+    sw
+}
+
+/// Runs `c`, asserts failure and returns its stderr.
+pub fn fails(c: &mut Command) -> String {
+    let o = c.output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{c:?} should fail:\n{err}");
+    err
 }

@@ -4,6 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+// The helpers of the other command-line tests, for the few the sweep tests share.
+#[path = "../common/mod.rs"]
+mod shared;
+pub use shared::all_text_ok;
+
 pub fn colony() -> &'static str {
     env!("CARGO_BIN_EXE_colony")
 }
@@ -29,18 +34,7 @@ pub fn run(args: &[&str]) -> Output {
 
 /// Runs and asserts success, returning stdout + stderr.
 pub fn ok(args: &[&str]) -> String {
-    let o = run(args);
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(
-        o.status.success(),
-        "colony {} failed:\n{text}",
-        args.join(" ")
-    );
-    text
+    all_text_ok(&run(args), args)
 }
 
 /// Runs and asserts failure, returning stderr.
