@@ -42,6 +42,22 @@ bin_width = 1.0
 """
 
 
+def bulk_config(measure):
+    """A small bulk measurement of P_H alone, `measure` long (in 1/k_a)."""
+    return f"""
+[run]
+seed = 4
+[model]
+G = 18.0
+epsilon = 1.0
+[bulk]
+box = [12.0, 12.0]
+relax_max = 0.5
+measure = {measure}
+p_h_only = true
+"""
+
+
 def _binary():
     env = os.environ.get("COLONY_BIN")
     if env:

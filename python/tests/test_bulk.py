@@ -4,19 +4,9 @@ import json
 import subprocess
 
 import colony
+from conftest import bulk_config
 
-BULK = """
-[run]
-seed = 4
-[model]
-G = 18.0
-epsilon = 1.0
-[bulk]
-box = [12.0, 12.0]
-relax_max = 0.5
-measure = 0.16
-p_h_only = true
-"""
+BULK = bulk_config(0.16)
 
 
 def test_bulk_measure_equals_the_cli(tmp_path, colony_bin):

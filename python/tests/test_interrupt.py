@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import STRIP
+from conftest import STRIP, bulk_config
 
 HERE = Path(__file__).resolve().parent
 
@@ -128,18 +128,7 @@ def test_sigint_stops_a_run_with_operations(tmp_path):
     assert lag < 0.5, f"stopped {lag:.2f} s after SIGINT"
 
 
-BULK = """
-[run]
-seed = 4
-[model]
-G = 18.0
-epsilon = 1.0
-[bulk]
-box = [12.0, 12.0]
-relax_max = 0.5
-measure = 400.0
-p_h_only = true
-"""
+BULK = bulk_config(400.0)
 
 
 def test_sigint_stops_bulk(tmp_path):
