@@ -54,7 +54,7 @@ pub fn find(pd: &Path) -> Option<Resumable> {
             Some((k, e.path()))
         })
         .collect();
-    work.sort_by(|a, b| b.0.cmp(&a.0));
+    work.sort_by_key(|w| std::cmp::Reverse(w.0));
     work.into_iter()
         .find_map(|(k, dir)| candidate(pd, k, &dir, &config))
 }
