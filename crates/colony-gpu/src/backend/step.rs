@@ -129,9 +129,15 @@ impl GpuBackend {
         self.needs_build = false;
     }
 
-    pub(super) fn status_init(&self) -> [u32; buffers::STATUS_WORDS] {
-        // The list's length carries over: a step without a rebuild keeps its list.
-        [0, u32::MAX, u32::MAX, 0, 0, 0, 0, self.nl_len, 0, 0]
+    /// Resets the status words the next submission fills. The list's length carries
+    /// over: a step without a rebuild keeps its list.
+    fn reset_status(&self) {
+        let init: [u32; buffers::STATUS_WORDS] =
+            [0, u32::MAX, u32::MAX, 0, 0, 0, 0, self.nl_len, 0, 0];
+        let b = self.bufs();
+        self.ctx
+            .queue
+            .write_buffer(&b.status, 0, bytemuck::cast_slice(&init));
     }
 
     pub(super) fn read_status(&mut self) -> Result<[u32; buffers::STATUS_WORDS]> {
@@ -166,10 +172,7 @@ impl GpuBackend {
             return Ok((die, div));
         }
         self.write_uniform(self.step, None);
-        let b = self.bufs();
-        self.ctx
-            .queue
-            .write_buffer(&b.status, 0, bytemuck::cast_slice(&self.status_init()));
+        self.reset_status();
         let mut enc = self.encoder();
         self.dispatch(&mut enc, "fate", self.n_cells);
         self.submit(enc);
@@ -249,12 +252,7 @@ impl GpuBackend {
         self.reserve(self.n(), nbins)?;
         self.u.force_build = u32::from(self.needs_build);
         self.write_uniform(self.step, Some((gi, gf)));
-        {
-            let b = self.bufs();
-            self.ctx
-                .queue
-                .write_buffer(&b.status, 0, bytemuck::cast_slice(&self.status_init()));
-        }
+        self.reset_status();
         let mut enc = self.encoder();
         self.record_refresh(&mut enc, nbins);
         self.submit(enc);
@@ -272,12 +270,7 @@ impl GpuBackend {
         lap(&mut t, &mut self.timers.events);
         let (nbins, gi, gf) = self.geometry(self.n());
         self.reserve(self.n(), nbins)?;
-        {
-            let b = self.bufs();
-            self.ctx
-                .queue
-                .write_buffer(&b.status, 0, bytemuck::cast_slice(&self.status_init()));
-        }
+        self.reset_status();
         // After events or a new state: the list and all forces (key: the completed step).
         if !self.forces_current {
             self.u.force_build = u32::from(self.needs_build);
