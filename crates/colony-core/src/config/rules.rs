@@ -34,6 +34,23 @@ impl Names {
     }
 }
 
+/// The parameters that are >= 0 after `k_a` and `mass`, in [`Model::check`]'s order: the
+/// config's key, the field of [`Params`], the allowed range.
+const NONNEGATIVE: [(&str, &str, &str); 8] = [
+    ("model.kBT", "params.kbt", "k_BT >= 0"),
+    ("model.epsilon", "params.epsilon", "ε >= 0"),
+    ("model.G", "params.g", "G >= 0"),
+    ("model.v0", "params.v0", "v0 >= 0"),
+    ("model.gamma_c", "params.gamma_c", "friction >= 0"),
+    ("model.gamma_t", "params.gamma_t", "friction >= 0"),
+    ("model.gamma_b", "params.gamma_b", "friction >= 0"),
+    (
+        "model.sigma_bar",
+        "params.sigma_bar",
+        "plateau width σ̄ >= 0",
+    ),
+];
+
 /// The values the model's rules look at (as configured, or in simulation units).
 pub(super) struct Model {
     pub dt: f64,
@@ -79,37 +96,18 @@ impl Model {
             m.mass > 0.0,
             "m > 0",
         )?;
-        for (f, v, allowed) in [
-            (n.pick("model.kBT", "params.kbt"), m.kbt, "k_BT >= 0"),
-            (
-                n.pick("model.epsilon", "params.epsilon"),
-                m.epsilon,
-                "ε >= 0",
-            ),
-            (n.pick("model.G", "params.g"), m.g, "G >= 0"),
-            (n.pick("model.v0", "params.v0"), m.v0, "v0 >= 0"),
-            (
-                n.pick("model.gamma_c", "params.gamma_c"),
-                m.gamma_c,
-                "friction >= 0",
-            ),
-            (
-                n.pick("model.gamma_t", "params.gamma_t"),
-                m.gamma_t,
-                "friction >= 0",
-            ),
-            (
-                n.pick("model.gamma_b", "params.gamma_b"),
-                m.gamma_b,
-                "friction >= 0",
-            ),
-            (
-                n.pick("model.sigma_bar", "params.sigma_bar"),
-                m.sigma_bar,
-                "plateau width σ̄ >= 0",
-            ),
-        ] {
-            check(f, v, v >= 0.0, allowed)?;
+        let nonnegative = [
+            m.kbt,
+            m.epsilon,
+            m.g,
+            m.v0,
+            m.gamma_c,
+            m.gamma_t,
+            m.gamma_b,
+            m.sigma_bar,
+        ];
+        for (v, (config, params, allowed)) in nonnegative.into_iter().zip(NONNEGATIVE) {
+            check(n.pick(config, params), v, v >= 0.0, allowed)?;
         }
         let r_m = elj::R_M;
         let plateau_end = r_m + m.sigma_bar;
