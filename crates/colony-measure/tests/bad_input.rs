@@ -10,21 +10,7 @@ use colony_measure::{
 use common::*;
 use std::path::Path;
 
-const SHORT: &str = r#"
-[run]
-steps = 1200
-[model]
-units = "reduced"
-[geometry]
-kind = "strip"
-Ly = 10.0
-[init]
-kind = "band"
-width = 6.0
-[output]
-trajectory_every = 200
-timeseries_every = 200
-"#;
+const SHORT: &str = include_str!("configs/short_strip.toml");
 
 fn short_run(out: &Path) {
     let cfg = config(SHORT);
@@ -101,25 +87,24 @@ fn bad_inputs_are_named_errors() {
     let e = err(&plain, &with(MeasureOptions::default()));
     assert!(e.contains("holds no colony state"), "{e}");
 
-    // A window longer than the run.
-    let e = err(
-        &run_dir,
-        &with(MeasureOptions {
-            window: Some([0.0, 5.0]),
-            ..Default::default()
-        }),
-    );
-    assert!(e.contains("longer than the run"), "{e}");
-
-    // A window holding a single frame.
-    let e = err(
-        &run_dir,
-        &with(MeasureOptions {
-            window: Some([0.009, 0.011]),
-            ..Default::default()
-        }),
-    );
-    assert!(e.contains("too few samples"), "{e}");
+    // Options that do not fit this run: a window longer than it, a window holding a
+    // single frame, a profile of another geometry.
+    let window = |w| MeasureOptions {
+        window: Some(w),
+        ..Default::default()
+    };
+    let radial = MeasureOptions {
+        profiles: Some(vec![colony_measure::ProfileKind::Radial]),
+        ..Default::default()
+    };
+    for (options, want) in [
+        (window([0.0, 5.0]), "longer than the run"),
+        (window([0.009, 0.011]), "too few samples"),
+        (radial, "does not apply"),
+    ] {
+        let e = err(&run_dir, &with(options));
+        assert!(e.contains(want), "{e}");
+    }
 
     // A bin width that leaves empty bins inside the tissue.
     let r = analyze_trajectory(
@@ -134,16 +119,6 @@ fn bad_inputs_are_named_errors() {
         "{:?}",
         r.err()
     );
-
-    // A profile that does not apply.
-    let e = err(
-        &run_dir,
-        &with(MeasureOptions {
-            profiles: Some(vec![colony_measure::ProfileKind::Radial]),
-            ..Default::default()
-        }),
-    );
-    assert!(e.contains("does not apply"), "{e}");
 
     // Frame range errors.
     let req = TrajectoryRequest {

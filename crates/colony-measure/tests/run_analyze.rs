@@ -12,32 +12,7 @@ use std::path::Path;
 
 /// Frames, timeseries rows, profile and series samples all every 100 steps, so the run and
 /// the trajectory analysis see the same states.
-pub const RUN: &str = r#"
-[run]
-steps = 3000
-seed = 3
-[model]
-units = "reduced"
-G = 16.4
-epsilon = 2.0
-v0 = 60.0
-[geometry]
-kind = "strip"
-Ly = 12.0
-[init]
-kind = "band"
-width = 8.0
-density = 0.55
-[output]
-trajectory_every = 100
-timeseries_every = 100
-[measure]
-every = 100
-series_every = 100
-window = [0.01, 0.03]
-blocks = 5
-stress_assignment = "bond"
-"#;
+pub const RUN: &str = include_str!("configs/measured_strip.toml");
 
 pub fn run_with_measure(text: &str, out: &Path) {
     let cfg = config(text);
@@ -175,25 +150,7 @@ fn run_and_trajectory_analysis_agree() {
 /// A colony writes its outer edge, holes and the all-contour count beside each other.
 #[test]
 fn a_colony_run_writes_its_edge() {
-    let text = r#"
-[run]
-steps = 1000
-seed = 2
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 6.0
-density = 0.5
-[output]
-trajectory_every = 500
-timeseries_every = 100
-[measure]
-every = 100
-series_every = 100
-window = [0.0, 0.01]
-blocks = 5
-"#;
+    let text = include_str!("configs/measured_colony.toml");
     let dir = tempfile::tempdir().unwrap();
     run_with_measure(text, dir.path());
     let a = dir.path().join(ANALYSIS_DIR);

@@ -10,24 +10,7 @@ use colony_measure::sample::{Needs, Sample};
 use common::*;
 
 /// The paper's motile strip point (ε* = 2, G* = 17.8, v0* = 238.5).
-const MOTILE_STRIP: &str = r#"
-[run]
-steps = 10
-seed = 7
-[model]
-units = "reduced"
-G = 17.8
-epsilon = 2.0
-v0 = 238.5
-kBT = 0.03
-[geometry]
-kind = "strip"
-Ly = 20.0
-[init]
-kind = "band"
-width = 10.0
-density = 0.5
-"#;
+const MOTILE_STRIP: &str = include_str!("configs/motile_strip.toml");
 
 fn options(asg: StressAssignment) -> MeasureOptions {
     MeasureOptions {
@@ -96,25 +79,7 @@ fn parts(a: &Analysis) -> &colony_measure::traction::Balance {
 
 /// Every cell polarized outward, without rotational diffusion (inherited at division):
 /// large motility and friction parts of known sign, so the check cannot pass by accident.
-const POLARIZED_STRIP: &str = r#"
-[run]
-steps = 10
-seed = 5
-[model]
-units = "reduced"
-G = 16.4
-epsilon = 2.0
-v0 = 20.0
-kBT = 0.03
-D_R = 0.0
-[geometry]
-kind = "strip"
-Ly = 20.0
-[init]
-kind = "band"
-width = 12.0
-density = 0.5
-"#;
+const POLARIZED_STRIP: &str = include_str!("configs/polarized_strip.toml");
 
 fn outward(st: &mut colony_core::State) {
     for c in 0..st.cells.len() {

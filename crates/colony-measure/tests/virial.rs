@@ -13,26 +13,7 @@ use colony_measure::sample::{Needs, Sample, pair_terms, virial_of};
 use colony_measure::shape;
 use common::*;
 
-const STATIC: &str = r#"
-[run]
-steps = 10
-[model]
-units = "simulation"
-G = 0.0
-epsilon = 1.0
-v0 = 0.0
-kBT = 0.0
-gamma_c = 100.0
-gamma_t = 50.0
-gamma_b = 1.0
-growth = false
-division = false
-apoptosis = false
-[geometry]
-kind = "bulk"
-Lx = 12.0
-Ly = 12.0
-"#;
+const STATIC: &str = include_str!("configs/static_bulk.toml");
 
 /// ELJ force magnitude written out independently of the engine (MODEL.md section 3).
 fn elj_force(r: f64, eps: f64, sbar: f64) -> f64 {
@@ -168,28 +149,7 @@ fn one_sample_acc(
 fn kinetic_part_is_kbt_times_density_for_an_ideal_gas() {
     // No pair forces at all (ε = 0, no pair friction, no growth): an ideal gas held at
     // k_BT by the substrate thermostat. P = ρ_particles · k_BT in 2D.
-    let text = r#"
-[run]
-steps = 10
-[model]
-units = "simulation"
-G = 0.0
-epsilon = 0.0
-kBT = 0.1
-gamma_c = 0.0
-gamma_t = 0.0
-gamma_b = 1.0
-growth = false
-division = false
-apoptosis = false
-[geometry]
-kind = "bulk"
-Lx = 26.0
-Ly = 26.0
-[init]
-kind = "fill"
-density = 1.0
-"#;
+    let text = include_str!("configs/ideal_gas.toml");
     let cfg = config(text);
     let p = cfg.params().unwrap();
     let st = init::initial_state(&cfg, &p).unwrap();
@@ -221,22 +181,7 @@ density = 1.0
     );
 }
 
-const STRIP: &str = r#"
-[run]
-steps = 10
-[model]
-units = "reduced"
-G = 16.4
-epsilon = 2.0
-v0 = 50.0
-[geometry]
-kind = "strip"
-Ly = 12.0
-[init]
-kind = "band"
-width = 8.0
-density = 0.6
-"#;
+const STRIP: &str = include_str!("configs/growing_strip.toml");
 
 fn evolved(text: &str, steps: usize) -> Simulation {
     let cfg = config(text);
@@ -352,18 +297,7 @@ fn binned_stresses_sum_to_the_total_virial() {
         }
     }
     // A 2D colony: annuli about the centre of mass carry the trace of the total.
-    let colony = r#"
-[run]
-steps = 10
-[model]
-units = "reduced"
-v0 = 50.0
-[geometry]
-kind = "colony"
-[init]
-kind = "disk"
-radius = 6.0
-"#;
+    let colony = include_str!("configs/motile_colony.toml");
     let sim = evolved(colony, 300);
     let s = Sample::from_sim(&sim, all_needs(true));
     let tot = sim.compute_virial();
