@@ -9,26 +9,7 @@ use colony_bulk::{BulkInput, report, stats};
 use colony_core::config::{BarostatConfig, GeometryKind, InitKind};
 use colony_core::{Config, Simulation, init};
 
-const FAST: &str = r#"
-[run]
-seed = 3
-[model]
-units = "simulation"
-G = 16.4
-epsilon = 2.0
-k_a = 0.1
-gamma_c = 10.0
-gamma_t = 5.0
-gamma_b = 1.0
-[bulk]
-box = [14.0, 14.0]
-init_density = 0.45
-relax_max = 3.0
-measure = 1.5
-offsets = [-0.6, 0.0, 0.6]
-baro_relax = 0.3
-baro_measure = 1.5
-"#;
+const FAST: &str = include_str!("configs/fast_bulk.toml");
 
 fn fast() -> BulkInput {
     BulkInput::from_toml_str(FAST).unwrap()
