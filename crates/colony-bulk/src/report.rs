@@ -630,26 +630,21 @@ mod tests {
 
     #[test]
     fn outputs_keep_drawn_plots_and_note_skipped_and_failed_ones() {
+        // Stand-ins for a plot function: one draws, one fails.
+        let draws = |p: &Path| {
+            std::fs::write(p, b"png")
+                .map(|_| true)
+                .map_err(|e| BulkError::io(p, e))
+        };
+        let fails = |p: &Path| Err(BulkError::io(p, std::io::ErrorKind::Other.into()));
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().join("point");
         let mut out = Outputs::new(&dir).unwrap();
         out.file("a.csv", b"x\n1\n").unwrap();
-        out.plot(
-            "drawn.png",
-            |p| {
-                std::fs::write(p, b"png")
-                    .map(|_| true)
-                    .map_err(|e| BulkError::io(p, e))
-            },
-            None,
-        );
+        out.plot("drawn.png", draws, None);
         out.plot("empty.png", |_| Ok(false), Some("empty plot skipped"));
         out.plot("quiet.png", |_| Ok(false), None);
-        out.plot(
-            "broken.png",
-            |p| Err(BulkError::io(p, std::io::ErrorKind::Other.into())),
-            None,
-        );
+        out.plot("broken.png", fails, None);
         out.json("doc.json", &serde_json::json!({"k": 1})).unwrap();
         let names: Vec<String> = out.names().collect();
         assert_eq!(names, ["a.csv", "drawn.png", "doc.json"]);
