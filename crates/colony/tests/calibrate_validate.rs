@@ -34,6 +34,12 @@ fn calibrate(d: &Path, code: i32, case: &str) -> (String, String) {
     (out, err)
 }
 
+/// The last line of stderr `err` holds `want`.
+fn assert_last_line(err: &str, want: &str) {
+    let last = err.lines().last().unwrap_or("");
+    assert!(last.contains(want), "{err}");
+}
+
 #[test]
 fn bad_specs_are_refused_before_any_run() {
     let cases = [
@@ -101,10 +107,9 @@ fn a_target_without_a_value_makes_its_points_invalid_not_z_3() {
     // summary.message is empty for a completed run: no point has a value.
     let d = setup("observable = \"summary.message\"\nrange = [0, 1]");
     let (out, err) = calibrate(d.path(), 1, "");
-    let last = err.lines().last().unwrap_or("");
-    assert!(
-        last.contains("none of the 2 point(s) has a value for every target, so there is no best point; e.g. c000: target t: 1 of 1 run(s) gave no value: c000-s0: column `summary.message` is empty for this run"),
-        "{err}"
+    assert_last_line(
+        &err,
+        "none of the 2 point(s) has a value for every target, so there is no best point; e.g. c000: target t: 1 of 1 run(s) gave no value: c000-s0: column `summary.message` is empty for this run",
     );
     assert!(!out.contains("best point"), "{out}");
     assert!(!d.path().join("cal/calibration.json").exists());
@@ -127,10 +132,9 @@ fn a_target_without_a_value_makes_its_points_invalid_not_z_3() {
     // A column that no run has stops the calibration with the closest ones.
     let d = setup("observable = \"summary.cels\"\nrange = [0, 1e6]");
     let (_, err) = calibrate(d.path(), 1, "");
-    let last = err.lines().last().unwrap_or("");
-    assert!(
-        last.contains("target `t`: observable `summary.cels`: no finished run has this results column; the closest are summary.cells"),
-        "{err}"
+    assert_last_line(
+        &err,
+        "target `t`: observable `summary.cels`: no finished run has this results column; the closest are summary.cells",
     );
 }
 

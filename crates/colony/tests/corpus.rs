@@ -57,16 +57,24 @@ fn fixture_cfg(steps: u64) -> String {
     small_disk(steps, 150, 250, Some(50))
 }
 
+/// An empty directory `colony-corpus-{what}-PID` in the temp dir, which `make` fills;
+/// what `make` returns.
+fn fresh(what: &str, make: impl FnOnce(&Path) -> PathBuf) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("colony-corpus-{what}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    make(&d)
+}
+
 /// One small run shared by the cases (copied per case, so none sees another's changes).
 fn fixture() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let d = std::env::temp_dir().join(format!("colony-corpus-fixture-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        write(&d, "f.toml", &fixture_cfg(1500));
-        stdout_ok(&["run", "f.toml", "--out", "run", "--threads", "1"], &d);
-        d.join("run")
+        fresh("fixture", |d| {
+            write(d, "f.toml", &fixture_cfg(1500));
+            stdout_ok(&["run", "f.toml", "--out", "run", "--threads", "1"], d);
+            d.join("run")
+        })
     })
 }
 
@@ -74,12 +82,7 @@ fn fixture() -> &'static Path {
 /// (copied per case like the run).
 fn fixture_sweep() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
-    DIR.get_or_init(|| {
-        let d = std::env::temp_dir().join(format!("colony-corpus-sweep-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        g_sweep(&d, &fixture_cfg(300))
-    })
+    DIR.get_or_init(|| fresh("sweep", |d| g_sweep(d, &fixture_cfg(300))))
 }
 
 fn copy_dir(from: &Path, to: &Path) {
