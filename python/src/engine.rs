@@ -77,6 +77,18 @@ impl Engine {
         self.next_op
     }
 
+    /// Attaches the op `make` builds from its id and `trigger`; returns the id.
+    fn attach(
+        &mut self,
+        trigger: (String, u64, u64),
+        make: impl FnOnce(u64, ops::Trigger) -> Result<ops::Op, ColonyError>,
+    ) -> PyResult<u64> {
+        let t = ops::Trigger::new(&trigger.0, trigger.1, trigger.2).map_err(to_py)?;
+        let id = self.take_id();
+        self.ops.push(make(id, t).map_err(to_py)?);
+        Ok(id)
+    }
+
     fn new(
         cfg: Config,
         state: Option<colony_core::State>,
@@ -230,11 +242,8 @@ impl Engine {
         trigger: (String, u64, u64),
         mode: &str,
     ) -> PyResult<u64> {
-        let t = ops::Trigger::new(&trigger.0, trigger.1, trigger.2).map_err(to_py)?;
-        let id = self.take_id();
-        self.ops
-            .push(ops::Op::gsd(id, path, t, mode, &self.cfg).map_err(to_py)?);
-        Ok(id)
+        let cfg = self.cfg.clone();
+        self.attach(trigger, |id, t| ops::Op::gsd(id, path, t, mode, &cfg))
     }
 
     /// Attaches a time-series table (the columns of timeseries.csv) at the steps
@@ -245,11 +254,7 @@ impl Engine {
         trigger: (String, u64, u64),
         mode: &str,
     ) -> PyResult<u64> {
-        let t = ops::Trigger::new(&trigger.0, trigger.1, trigger.2).map_err(to_py)?;
-        let id = self.take_id();
-        self.ops
-            .push(ops::Op::table(id, path, t, mode).map_err(to_py)?);
-        Ok(id)
+        self.attach(trigger, |id, t| ops::Op::table(id, path, t, mode))
     }
 
     /// Attaches the in-run measurements from now to step `stop`, with `measure` (TOML
