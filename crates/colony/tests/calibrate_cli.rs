@@ -3,7 +3,10 @@
 //! search must recover the γ_b that gives the target D from runs alone.
 
 mod common;
-use common::{colony_in as colony, free_cells, stdout_ok, write};
+use common::{
+    assert_other_spec_refused, assert_spec_refused, colony_in as colony, free_cells, stdout_ok,
+    write,
+};
 
 const SPEC: &str = r#"
 name = "free-diffusion"
@@ -93,15 +96,7 @@ fn recovers_the_friction_of_a_known_diffusion_constant() {
     assert_eq!(j2["result"]["parameters"], j["result"]["parameters"]);
 
     // Another spec into the same directory is refused, naming the reason.
-    std::fs::write(
-        d.path().join("other.toml"),
-        SPEC.replace("factor = 1.1", "factor = 1.2"),
-    )
-    .unwrap();
-    let o3 = colony(&["calibrate", "other.toml", "--out", "cal"], d.path());
-    assert!(!o3.status.success());
-    let err = String::from_utf8_lossy(&o3.stderr);
-    assert!(err.contains("another spec"), "{err}");
+    assert_other_spec_refused(d.path(), &SPEC.replace("factor = 1.1", "factor = 1.2"));
 }
 
 #[test]
@@ -152,16 +147,6 @@ fn bad_specs_name_the_key_and_what_is_allowed() {
         ),
     ];
     for (i, (spec, want)) in cases.iter().enumerate() {
-        let f = format!("bad{i}.toml");
-        std::fs::write(d.path().join(&f), spec).unwrap();
-        let o = colony(&["calibrate", &f, "--out", &format!("o{i}")], d.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "case {i}: {err}");
-        let first = err.lines().next().unwrap_or("");
-        assert!(first.contains(want), "case {i}: `{first}` lacks `{want}`");
-        assert!(
-            !d.path().join(format!("o{i}")).exists(),
-            "case {i} wrote output"
-        );
+        assert_spec_refused(d.path(), i, spec, want);
     }
 }

@@ -3,7 +3,9 @@
 //! knob, and a target no run can measure (its points are missing, with the reason).
 
 mod common;
-use common::{colony_in as colony, free_cells, stdout_ok};
+use common::{
+    assert_other_spec_refused, assert_spec_refused, colony_in as colony, free_cells, stdout_ok,
+};
 use std::path::Path;
 
 const SPEC: &str = r#"
@@ -173,14 +175,7 @@ fn screening_ranks_knobs_and_resumes_with_the_same_design() {
     );
 
     // Another seed is another spec: refused in the same directory.
-    std::fs::write(
-        d.path().join("other.toml"),
-        SPEC.replace("seed = 7", "seed = 8"),
-    )
-    .unwrap();
-    let o = colony(&["calibrate", "other.toml", "--out", "cal"], d.path());
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("another spec"));
+    assert_other_spec_refused(d.path(), &SPEC.replace("seed = 7", "seed = 8"));
 }
 
 #[test]
@@ -211,16 +206,6 @@ fn bad_screen_tables_are_refused_before_any_run() {
         ),
     ];
     for (i, (from, to, want)) in cases.iter().enumerate() {
-        let f = format!("bad{i}.toml");
-        std::fs::write(d.path().join(&f), SPEC.replace(from, to)).unwrap();
-        let o = colony(&["calibrate", &f, "--out", &format!("o{i}")], d.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "case {i}: {err}");
-        let first = err.lines().next().unwrap_or("");
-        assert!(first.contains(want), "case {i}: `{first}` lacks `{want}`");
-        assert!(
-            !d.path().join(format!("o{i}")).exists(),
-            "case {i} wrote output"
-        );
+        assert_spec_refused(d.path(), i, &SPEC.replace(from, to), want);
     }
 }

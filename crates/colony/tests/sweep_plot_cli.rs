@@ -34,12 +34,19 @@ fn fake_results(dir: &Path) {
     ok(&["sweep", "collect", s(dir)]);
 }
 
-/// The sweep `name` over `axes`, 500 steps a point, planned in `tmp/sweep`.
-fn planned(tmp: &Path, name: &str, axes: &str) -> PathBuf {
-    let spec = write_spec(tmp, name, 500, axes, "");
-    let dir = tmp.join("sweep");
+/// The sweep `name` over `axes`, 500 steps a point, planned in `sweep` of a new
+/// temporary directory.
+fn planned(name: &str, axes: &str) -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), name, 500, axes, "");
+    let dir = tmp.path().join("sweep");
     ok(&["sweep", "plan", s(&spec), "--out", s(&dir)]);
-    dir
+    (tmp, dir)
+}
+
+/// `colony sweep plot DIR ARGS`, which must succeed; its output.
+fn plot(dir: &Path, args: &[&str]) -> String {
+    ok(&[&["sweep", "plot", s(dir)], args].concat())
 }
 
 fn png_size(path: &Path) -> (u32, u32) {
@@ -51,9 +58,8 @@ fn png_size(path: &Path) -> (u32, u32) {
 
 #[test]
 fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
-    let tmp = tempfile::tempdir().unwrap();
     let axes = "\"model.G\" = [14.0, 15.0, 16.4]\n\"run.seed\" = { replicas = 2 }";
-    let dir = planned(tmp.path(), "g1", axes);
+    let (tmp, dir) = planned("g1", axes);
     // Before any run there is nothing to draw, and it says so.
     let err = fails(&["sweep", "plot", s(&dir)]);
     assert!(
@@ -73,18 +79,11 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
 
     fake_results(&dir);
     let path = tmp.path().join("speed.png");
-    let out = ok(&[
-        "sweep",
-        "plot",
-        s(&dir),
-        "--column",
-        "speed",
-        "--column",
-        "bulk.P_H",
-        "--log-x",
-        "--out",
-        s(&path),
-    ]);
+    let columns = ["--column", "speed", "--column", "bulk.P_H"];
+    let out = plot(
+        &dir,
+        &[&columns[..], &["--log-x", "--out", s(&path)]].concat(),
+    );
     assert!(
         out.contains("phases.speed.value against model.G")
             && out.contains("error bars from phases.speed.error"),
@@ -144,9 +143,7 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
 
 #[test]
 fn a_second_axis_gives_one_curve_per_value_unless_pinned() {
-    let tmp = tempfile::tempdir().unwrap();
-    let dir = planned(
-        tmp.path(),
+    let (_tmp, dir) = planned(
         "g2",
         "\"model.G\" = [14.0, 16.4]\n\"model.v0\" = [0.0, 10.0]",
     );
@@ -158,15 +155,7 @@ fn a_second_axis_gives_one_curve_per_value_unless_pinned() {
     // With --column, --x picks the axis; the other gives a curve per value.
     let err = fails(&["sweep", "plot", s(&dir), "--column", "speed"]);
     assert!(err.contains("give --x"), "{err}");
-    let out = ok(&[
-        "sweep",
-        "plot",
-        s(&dir),
-        "--column",
-        "speed",
-        "--x",
-        "model.G",
-    ]);
+    let out = plot(&dir, &["--column", "speed", "--x", "model.G"]);
     assert!(out.contains("2 curve(s), 4 positions"), "{out}");
     let r = plot_1d(
         &dir,

@@ -132,3 +132,28 @@ pub fn fails(c: &mut Command) -> String {
     assert!(!o.status.success(), "{c:?} should fail:\n{err}");
     err
 }
+
+/// Case `i` of the bad calibration specs: `spec` (written to `dir/bad{i}.toml`) is refused
+/// with exit status 1, a first line of stderr holding `want`, and no output directory.
+pub fn assert_spec_refused(dir: &Path, i: usize, spec: &str, want: &str) {
+    let f = format!("bad{i}.toml");
+    write(dir, &f, spec);
+    let o = colony_in(&["calibrate", &f, "--out", &format!("o{i}")], dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "case {i}: {err}");
+    let first = err.lines().next().unwrap_or("");
+    assert!(first.contains(want), "case {i}: `{first}` lacks `{want}`");
+    assert!(!dir.join(format!("o{i}")).exists(), "case {i} wrote output");
+}
+
+/// `other` (another spec) calibrated into `dir/cal`, which holds a calibration of
+/// another spec, is refused and says so.
+pub fn assert_other_spec_refused(dir: &Path, other: &str) {
+    write(dir, "other.toml", other);
+    let err = fails(
+        Command::new(env!("CARGO_BIN_EXE_colony"))
+            .args(["calibrate", "other.toml", "--out", "cal"])
+            .current_dir(dir),
+    );
+    assert!(err.contains("another spec"), "{err}");
+}
