@@ -91,6 +91,11 @@ fn pair_dpd_and_substrate_hold_kbt() {
     assert_holds_kbt(&tissue(50.0, 100.0, 1.0, 0.3));
 }
 
+/// Σ |x| + |y| over the vectors `v`.
+fn abs_sum(v: &[[f64; 2]]) -> f64 {
+    v.iter().map(|c| c[0].abs() + c[1].abs()).sum()
+}
+
 #[test]
 fn pair_forces_conserve_momentum() {
     // Growth, ELJ, pair and within-cell DPD on; substrate, noise on the substrate,
@@ -99,13 +104,7 @@ fn pair_forces_conserve_momentum() {
     let cfg = common::config(toml);
     let mut s = common::sim(&cfg);
     let p0 = common::momentum(&s);
-    let scale: f64 = s
-        .state()
-        .particles
-        .vel
-        .iter()
-        .map(|v| v[0].abs() + v[1].abs())
-        .sum();
+    let scale = abs_sum(&s.state().particles.vel);
     for _ in 0..500 {
         s.step().expect("step");
     }
@@ -126,13 +125,7 @@ fn pair_forces_conserve_momentum() {
         .fold([0.0; 2], |a, (c, d)| {
             [a[0] + c[0] + d[0], a[1] + c[1] + d[1]]
         });
-    let fs: f64 = s
-        .state()
-        .particles
-        .f_cr
-        .iter()
-        .map(|c| c[0].abs() + c[1].abs())
-        .sum();
+    let fs = abs_sum(&s.state().particles.f_cr);
     assert!(
         f[0].abs() + f[1].abs() < 1e-10 * fs,
         "net force {f:?} of total {fs}"
