@@ -21,7 +21,12 @@ fn spec(extra: &str) -> Result<Spec, SweepError> {
         BASE.replace("[run]", "[base.run]")
             .replace("[model]", "[base.model]")
     );
-    Spec::parse(&text, Path::new("."), "test.toml", "test")
+    parse(&text, "test")
+}
+
+/// The spec `text` as read from `./{name}.toml`.
+fn parse(text: &str, name: &str) -> Result<Spec, SweepError> {
+    Spec::parse(text, Path::new("."), &format!("{name}.toml"), name)
 }
 
 fn names(s: &Spec) -> Vec<String> {
@@ -47,29 +52,33 @@ fn axes_keep_the_spec_order_and_name_points_stably() {
     assert_eq!(names(&t), ["G=15_seed=3", "G=16.4_seed=3"]);
 }
 
+/// The values of the single axis `axis` (a line of [axes]), each read by `get`.
+fn axis_values<T>(axis: &str, get: impl Fn(&toml::Value) -> Option<T>) -> Vec<T> {
+    let s = spec(&format!("[axes]\n{axis}\n")).unwrap();
+    s.axes[0].values.iter().map(|v| get(v).unwrap()).collect()
+}
+
 #[test]
 fn ranges_linear_stepped_log_and_replicas() {
-    let s = spec("[axes]\n\"model.v0\" = { start = 0, stop = 0.3, num = 4 }\n").unwrap();
-    let v: Vec<f64> = s.axes[0]
-        .values
-        .iter()
-        .map(|v| v.as_float().unwrap())
-        .collect();
-    assert_eq!(v, [0.0, 0.1, 0.2, 0.3]);
-    let s = spec("[axes]\n\"run.seed\" = { start = 1, stop = 7, step = 3 }\n").unwrap();
-    let v: Vec<i64> = s.axes[0]
-        .values
-        .iter()
-        .map(|v| v.as_integer().unwrap())
-        .collect();
-    assert_eq!(v, [1, 4, 7]);
-    let s = spec("[axes]\n\"model.G\" = { start = 1, stop = 100, num = 3, log = true }\n").unwrap();
-    let v: Vec<f64> = s.axes[0]
-        .values
-        .iter()
-        .map(|v| v.as_float().unwrap())
-        .collect();
-    assert_eq!(v, [1.0, 10.0, 100.0]);
+    let float = toml::Value::as_float;
+    assert_eq!(
+        axis_values("\"model.v0\" = { start = 0, stop = 0.3, num = 4 }", float),
+        [0.0, 0.1, 0.2, 0.3]
+    );
+    assert_eq!(
+        axis_values(
+            "\"run.seed\" = { start = 1, stop = 7, step = 3 }",
+            toml::Value::as_integer
+        ),
+        [1, 4, 7]
+    );
+    assert_eq!(
+        axis_values(
+            "\"model.G\" = { start = 1, stop = 100, num = 3, log = true }",
+            float
+        ),
+        [1.0, 10.0, 100.0]
+    );
     let s = spec("[axes]\n\"run.seed\" = { replicas = 3 }\n").unwrap();
     assert_eq!(names(&s), ["seed=1", "seed=2", "seed=3"]);
 }
@@ -123,13 +132,7 @@ fn bad_specs_name_the_axis_or_key() {
     assert!(
         msg(spec("analysis = [\"run\"]\n[axes]\n\"model.G\" = [1.0]\n")).contains("analysis `run`")
     );
-    let e = Spec::parse(
-        "[axes]\n\"model.G\" = [1.0]\n",
-        Path::new("."),
-        "x.toml",
-        "x",
-    )
-    .unwrap_err();
+    let e = parse("[axes]\n\"model.G\" = [1.0]\n", "x").unwrap_err();
     assert!(e.to_string().contains("no `base`"), "{e}");
     // Out of range is caught per point, naming the point and the field.
     let s = spec("[axes]\n\"model.G\" = [16.4, -2.0]\n").unwrap();
@@ -158,13 +161,8 @@ fn replanning_adds_points_keeps_indices_and_refuses_another_spec() {
     assert_eq!(order, ["G=15", "G=16.4", "G=14"]);
     plan.validate_points(&dir).unwrap();
 
-    let other = Spec::parse(
-        "[base.model]\nG = 16.4\nepsilon = 1.0\n[base.run]\nsteps = 1000\nseed = 1\n[axes]\n\"model.G\" = [15.0]\n",
-        Path::new("."),
-        "o.toml",
-        "o",
-    )
-    .unwrap();
+    let other = "[base.model]\nG = 16.4\nepsilon = 1.0\n[base.run]\nsteps = 1000\nseed = 1\n[axes]\n\"model.G\" = [15.0]\n";
+    let other = parse(other, "o").unwrap();
     let e = colony_sweep::plan(&other, &dir).unwrap_err().to_string();
     assert!(
         e.contains("another spec") && e.contains("model.epsilon"),
