@@ -403,6 +403,22 @@ pub fn run_point(dir: &Path, index: usize, opts: &PointOptions) -> Result<PointO
     let run_dir = pd.join(RUN_DIR);
     let threads = opts.threads.unwrap_or(plan.threads).max(1);
     let mut simulated = false;
+    if summary_ok(&run_dir).is_none()
+        && let Some(r) = resume.as_ref().filter(|r| summary_ok(&r.dir).is_some())
+    {
+        // Killed after its simulation finished but before publishing it.
+        remove_dir(&run_dir)?;
+        remove_file(&pd.join(ANALYSES))?;
+        std::fs::rename(&r.dir, &run_dir).map_err(|e| SweepError::io(&r.dir, e))?;
+        log_attempt(
+            &pd,
+            &format!(
+                "attempt={attempt} publishes the finished run of attempt={}",
+                r.attempt
+            ),
+        )?;
+        simulated = true;
+    }
     if summary_ok(&run_dir).is_none() {
         remove_dir(&run_dir)?;
         remove_file(&pd.join(ANALYSES))?;

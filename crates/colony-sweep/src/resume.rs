@@ -64,8 +64,10 @@ fn candidate(pd: &Path, attempt: u32, dir: &Path, config: &str) -> Option<Resuma
         return None;
     }
     let t = colony_core::gsd_io::Trajectory::open(&dir.join(TRAJECTORY)).ok()?;
-    let n = t.n_frames();
-    let step = (0..n).rev().find_map(|f| t.step(f).ok())?;
+    // The frame `colony run --restart` will take: the last one that reads whole.
+    let step = (0..t.n_frames())
+        .rev()
+        .find_map(|f| t.read(f as i64).ok().map(|s| s.step))?;
     let mut segments: Vec<Segment> = read_json(&dir.join(RESUMED)).unwrap_or_default();
     let from_step = segments.last().map_or(0, |s| s.kept_step);
     if step <= from_step {

@@ -404,6 +404,101 @@ fn killing_sweep_run_and_rerunning_completes_each_point_once() {
 }
 
 #[test]
+fn a_killed_point_continues_from_its_last_frame_bit_identical_to_an_unbroken_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write_spec(tmp.path(), "resume", 200_000, "\"model.G\" = [16.4]", "");
+    let dir = tmp.path().join("sweep");
+    ok(&["sweep", "plan", s(&spec), "--out", s(&dir)]);
+    let p = point_dirs(&dir).remove(0);
+    let traj = p.join("work-1").join("trajectory.gsd");
+    let mut child = std::process::Command::new(colony())
+        .args(["sweep", "run-point", s(&dir), "0", "--threads", "1"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Killed once a few frames past the start are written (the simulation dies with it).
+    let t0 = Instant::now();
+    while colony_core::gsd_io::Trajectory::open(&traj).map_or(0, |t| t.n_frames()) < 4 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the point ended before the kill"
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no frames in 120 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let t1 = Instant::now();
+    while colony_sweep::point::is_locked(&p) {
+        assert!(
+            t1.elapsed() < Duration::from_secs(10),
+            "lock held 10 s after the kill"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let st = colony_sweep::status(&dir).unwrap();
+    assert_eq!(st.count(colony_sweep::status::Kind::Interrupted), 1);
+
+    ok(&["sweep", "run-point", s(&dir), "0", "--threads", "1"]);
+    let run = p.join("run");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    let start = summary["start_step"].as_u64().unwrap();
+    assert!(start >= 3000, "continued from step {start}");
+    let seg = colony_sweep::resume::segments(&run);
+    assert_eq!(seg.len(), 1);
+    assert_eq!(
+        (seg[0].attempt, seg[0].from_step, seg[0].kept_step),
+        (1, 0, start)
+    );
+    assert!(seg[0].last_step >= start && seg[0].wall_s > 0.0 && seg[0].particle_steps > 0.0);
+    let log = std::fs::read_to_string(p.join("attempts.log")).unwrap();
+    assert!(
+        log.contains(&format!("attempt=2 resumes attempt=1 from step={start}")),
+        "{log}"
+    );
+    // The whole series is there once: rows up to the restart from the first attempt.
+    let series = std::fs::read_to_string(run.join("timeseries.csv")).unwrap();
+    let steps: Vec<u64> = series
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        steps.windows(2).all(|w| w[1] > w[0]),
+        "steps repeat or go back"
+    );
+    assert_eq!((steps[0], *steps.last().unwrap()), (0, 200_000));
+
+    let reference = tmp.path().join("reference");
+    ok(&[
+        "run",
+        s(&p.join("config.toml")),
+        "--out",
+        s(&reference),
+        "--threads",
+        "2",
+    ]);
+    let a = colony_core::gsd_io::read_state(&run.join("trajectory.gsd"), -1).unwrap();
+    let b = colony_core::gsd_io::read_state(&reference.join("trajectory.gsd"), -1).unwrap();
+    assert_eq!(a.step, b.step);
+    assert!(a.particles.id == b.particles.id && a.particles.pos == b.particles.pos);
+    assert!(
+        a.particles.vel == b.particles.vel,
+        "the continued run differs from an unbroken one"
+    );
+    let ra = std::fs::read_to_string(reference.join("timeseries.csv")).unwrap();
+    assert_eq!(
+        series, ra,
+        "the continued time series differs from an unbroken one"
+    );
+}
+
+#[test]
 fn analysis_results_are_collected_and_a_failed_analysis_keeps_the_run() {
     let tmp = tempfile::tempdir().unwrap();
     let spec = write_spec(
