@@ -49,6 +49,11 @@ fn plot(dir: &Path, args: &[&str]) -> String {
     ok(&[&["sweep", "plot", s(dir)], args].concat())
 }
 
+/// `colony sweep plot DIR ARGS`, which must fail; its stderr.
+fn plot_fails(dir: &Path, args: &[&str]) -> String {
+    fails(&[&["sweep", "plot", s(dir)], args].concat())
+}
+
 fn png_size(path: &Path) -> (u32, u32) {
     let b = std::fs::read(path).unwrap();
     assert_eq!(&b[1..4], b"PNG", "{} is not a PNG", path.display());
@@ -61,7 +66,7 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
     let axes = "\"model.G\" = [14.0, 15.0, 16.4]\n\"run.seed\" = { replicas = 2 }";
     let (tmp, dir) = planned("g1", axes);
     // Before any run there is nothing to draw, and it says so.
-    let err = fails(&["sweep", "plot", s(&dir)]);
+    let err = plot_fails(&dir, &[]);
     assert!(
         err.contains("final_N") && err.contains("sweep run"),
         "{err}"
@@ -69,7 +74,7 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
     ok(&["sweep", "run", s(&dir), "--jobs", "2"]);
 
     // One varying axis: no --x or --column needed; the default column is final_N.
-    let out = ok(&["sweep", "plot", s(&dir)]);
+    let out = plot(&dir, &[]);
     assert!(
         out.contains("final_N against model.G: 1 curve(s), 3 positions"),
         "{out}"
@@ -123,21 +128,12 @@ fn one_axis_sweep_plots_columns_with_error_bars_and_replicas_averaged() {
     }
 
     // Unknown columns name what there is; a phase diagram needs two axes.
-    let err = fails(&["sweep", "plot", s(&dir), "--column", "nope"]);
+    let err = plot_fails(&dir, &["--column", "nope"]);
     assert!(
         err.contains("nope") && err.contains("phases.speed"),
         "{err}"
     );
-    let err = fails(&[
-        "sweep",
-        "plot",
-        s(&dir),
-        "--x",
-        "model.G",
-        "--y",
-        "run.seed",
-        "--log-y",
-    ]);
+    let err = plot_fails(&dir, &["--x", "model.G", "--y", "run.seed", "--log-y"]);
     assert!(err.contains("--log-y"), "{err}");
 }
 
@@ -150,10 +146,10 @@ fn a_second_axis_gives_one_curve_per_value_unless_pinned() {
     ok(&["sweep", "run", s(&dir), "--jobs", "2"]);
     fake_results(&dir);
     // Two axes vary: without --column it is a phase diagram, as before.
-    let out = ok(&["sweep", "plot", s(&dir)]);
+    let out = plot(&dir, &[]);
     assert!(out.contains("phase diagram"), "{out}");
     // With --column, --x picks the axis; the other gives a curve per value.
-    let err = fails(&["sweep", "plot", s(&dir), "--column", "speed"]);
+    let err = plot_fails(&dir, &["--column", "speed"]);
     assert!(err.contains("give --x"), "{err}");
     let out = plot(&dir, &["--column", "speed", "--x", "model.G"]);
     assert!(out.contains("2 curve(s), 4 positions"), "{out}");
