@@ -12,6 +12,40 @@ fn table(dir: &Path) -> Table {
     Table::from_csv(&std::fs::read_to_string(dir.join("results.csv")).unwrap())
 }
 
+/// Starts `colony ARGS` quietly, kills it once `ready()` holds, and waits until none of
+/// `points` is locked any more (its children die with it: PDEATHSIG).
+fn kill_when(args: &[&str], points: &[std::path::PathBuf], mut ready: impl FnMut() -> bool) {
+    let mut child = std::process::Command::new(colony())
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !ready() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "colony {} ended before it could be killed; make the points longer",
+            args.join(" ")
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "not ready in 120 s"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let t1 = Instant::now();
+    while points.iter().any(|p| colony_sweep::point::is_locked(p)) {
+        assert!(
+            t1.elapsed() < Duration::from_secs(10),
+            "point locks still held 10 s after the kill"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
 #[test]
 fn plan_run_collect_gives_one_row_per_point_with_its_parameters() {
     let tmp = tempfile::tempdir().unwrap();
@@ -260,46 +294,21 @@ fn killing_sweep_run_and_rerunning_completes_each_point_once() {
     let points = point_dirs(&dir);
     assert_eq!(points.len(), 6);
 
-    let mut child = std::process::Command::new(colony())
-        .args(["sweep", "run", s(&dir), "--jobs", "2", "--threads", "1"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    // Kill it once some point is done and another is in the middle of its run.
-    let t0 = Instant::now();
-    loop {
-        let done = points
-            .iter()
-            .filter(|p| p.join("done.json").exists())
-            .count();
-        let busy = points
-            .iter()
-            .any(|p| p.join("running.json").exists() && !p.join("done.json").exists());
-        if done >= 1 && busy {
-            break;
-        }
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "sweep run ended before it could be killed; make the points longer"
-        );
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "no point finished in 120 s"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    // The run-point children and their simulations die with it (PDEATHSIG): the locks go free.
-    let t1 = Instant::now();
-    while points.iter().any(|p| colony_sweep::point::is_locked(p)) {
-        assert!(
-            t1.elapsed() < Duration::from_secs(10),
-            "point locks still held 10 s after the kill"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    // Killed once some point is done and another is in the middle of its run.
+    kill_when(
+        &["sweep", "run", s(&dir), "--jobs", "2", "--threads", "1"],
+        &points,
+        || {
+            let done = points
+                .iter()
+                .filter(|p| p.join("done.json").exists())
+                .count();
+            let busy = points
+                .iter()
+                .any(|p| p.join("running.json").exists() && !p.join("done.json").exists());
+            done >= 1 && busy
+        },
+    );
     let done_before: Vec<bool> = points
         .iter()
         .map(|p| colony_sweep::point::is_done(p, &[]))
@@ -411,35 +420,12 @@ fn a_killed_point_continues_from_its_last_frame_bit_identical_to_an_unbroken_run
     ok(&["sweep", "plan", s(&spec), "--out", s(&dir)]);
     let p = point_dirs(&dir).remove(0);
     let traj = p.join("work-1").join("trajectory.gsd");
-    let mut child = std::process::Command::new(colony())
-        .args(["sweep", "run-point", s(&dir), "0", "--threads", "1"])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
     // Killed once a few frames past the start are written (the simulation dies with it).
-    let t0 = Instant::now();
-    while colony_core::gsd_io::Trajectory::open(&traj).map_or(0, |t| t.n_frames()) < 4 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the point ended before the kill"
-        );
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "no frames in 120 s"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    child.kill().unwrap();
-    child.wait().unwrap();
-    let t1 = Instant::now();
-    while colony_sweep::point::is_locked(&p) {
-        assert!(
-            t1.elapsed() < Duration::from_secs(10),
-            "lock held 10 s after the kill"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    kill_when(
+        &["sweep", "run-point", s(&dir), "0", "--threads", "1"],
+        std::slice::from_ref(&p),
+        || colony_core::gsd_io::Trajectory::open(&traj).map_or(0, |t| t.n_frames()) >= 4,
+    );
     let st = colony_sweep::status(&dir).unwrap();
     assert_eq!(st.count(colony_sweep::status::Kind::Interrupted), 1);
 
