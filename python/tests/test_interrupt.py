@@ -60,8 +60,8 @@ def interrupt(body, tmp_path, delay=0.4, timeout=60):
 def test_sigint_stops_a_plain_run(tmp_path):
     r, lag = interrupt("""
         sim = colony.Simulation.from_toml(STRIP)
-        ready()
         try:
+            ready()  # inside: a signal that lands early is still caught
             sim.run(10**7)
         except KeyboardInterrupt:
             caught = time.time()
@@ -79,8 +79,8 @@ def test_sigint_stops_a_run_into_a_directory_and_it_restarts(tmp_path):
         sim = colony.Simulation.from_dict({"run": {"steps": 10**6, "dt": 1e-3, "seed": 7},
             "geometry": {"kind": "strip", "Ly": 15.0}, "init": {"kind": "band", "width": 10.0},
             "output": {"trajectory_every": 5000}})
-        ready()
         try:
+            ready()  # inside: a signal that lands early is still caught
             sim.run(out="run")
         except KeyboardInterrupt as e:
             caught = time.time()
@@ -110,8 +110,8 @@ def test_sigint_stops_a_run_with_operations(tmp_path):
         sim.operations += colony.measure.Measure("m", stop=10**7)
         seen = []
         sim.operations += colony.Callback(lambda s: seen.append(s.step), trigger=1000)
-        ready()
         try:
+            ready()  # inside: a signal that lands early is still caught
             sim.run(10**7, check_every=10**6)  # one long engine call
         except KeyboardInterrupt:
             caught = time.time()
@@ -133,9 +133,9 @@ BULK = bulk_config(400.0)
 
 def test_sigint_stops_bulk(tmp_path):
     r, lag = interrupt(f"""
-        ready()
         t0 = time.time()
         try:
+            ready()  # inside: a signal that lands early is still caught
             colony.bulk.measure({BULK!r}, out="bulk")
             done = True
         except KeyboardInterrupt:
@@ -159,9 +159,9 @@ def test_sigint_stops_analyze(tmp_path):
         t = time.time()
         colony.analyze("run", "a1")
         full = time.time() - t
-        ready()
         t0 = time.time()
         try:
+            ready()  # inside: a signal that lands early is still caught
             colony.analyze("run", "a2")
         except KeyboardInterrupt:
             caught = time.time()
