@@ -46,6 +46,29 @@ fn kill_when(args: &[&str], points: &[std::path::PathBuf], mut ready: impl FnMut
     }
 }
 
+/// Runs `config` unbroken into `reference` on `threads` threads and asserts that the run in
+/// `run` (continued after a kill) ends at the same step with the same particles, bit for bit.
+fn assert_as_unbroken(run: &Path, config: &Path, reference: &Path, threads: &str) {
+    ok(&[
+        "run",
+        s(config),
+        "--out",
+        s(reference),
+        "--threads",
+        threads,
+    ]);
+    let a = colony_core::gsd_io::read_state(&run.join("trajectory.gsd"), -1).unwrap();
+    let b = colony_core::gsd_io::read_state(&reference.join("trajectory.gsd"), -1).unwrap();
+    assert_eq!(a.step, b.step);
+    assert!(
+        a.particles.id == b.particles.id
+            && a.particles.pos == b.particles.pos
+            && a.particles.vel == b.particles.vel,
+        "{}: the continued run differs from an unbroken one",
+        run.display()
+    );
+}
+
 #[test]
 fn plan_run_collect_gives_one_row_per_point_with_its_parameters() {
     let tmp = tempfile::tempdir().unwrap();
@@ -392,22 +415,7 @@ fn killing_sweep_run_and_rerunning_completes_each_point_once() {
         let reference = tmp
             .path()
             .join(format!("ref-{}", p.file_name().unwrap().display()));
-        ok(&[
-            "run",
-            s(&p.join("config.toml")),
-            "--out",
-            s(&reference),
-            "--threads",
-            "1",
-        ]);
-        let a = colony_core::gsd_io::read_state(&run.join("trajectory.gsd"), -1).unwrap();
-        let b = colony_core::gsd_io::read_state(&reference.join("trajectory.gsd"), -1).unwrap();
-        assert_eq!(a.step, b.step);
-        assert!(
-            a.particles.pos == b.particles.pos && a.particles.vel == b.particles.vel,
-            "{}: the continued run differs from one never stopped",
-            p.display()
-        );
+        assert_as_unbroken(&run, &p.join("config.toml"), &reference, "1");
     }
     eprintln!("{resumed} killed point(s) continued from their last frame");
 }
@@ -461,22 +469,7 @@ fn a_killed_point_continues_from_its_last_frame_bit_identical_to_an_unbroken_run
     assert_eq!((steps[0], *steps.last().unwrap()), (0, 200_000));
 
     let reference = tmp.path().join("reference");
-    ok(&[
-        "run",
-        s(&p.join("config.toml")),
-        "--out",
-        s(&reference),
-        "--threads",
-        "2",
-    ]);
-    let a = colony_core::gsd_io::read_state(&run.join("trajectory.gsd"), -1).unwrap();
-    let b = colony_core::gsd_io::read_state(&reference.join("trajectory.gsd"), -1).unwrap();
-    assert_eq!(a.step, b.step);
-    assert!(a.particles.id == b.particles.id && a.particles.pos == b.particles.pos);
-    assert!(
-        a.particles.vel == b.particles.vel,
-        "the continued run differs from an unbroken one"
-    );
+    assert_as_unbroken(&run, &p.join("config.toml"), &reference, "2");
     let ra = std::fs::read_to_string(reference.join("timeseries.csv")).unwrap();
     assert_eq!(
         series, ra,
