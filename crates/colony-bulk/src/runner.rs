@@ -344,7 +344,7 @@ impl<'a> Runner<'a> {
 mod tests {
     use super::*;
     use colony_core::geometry::SimBox;
-    use colony_core::state::{NO_PARENT, NewCell};
+    use colony_core::state::NewCell;
 
     #[test]
     fn void_detector_sees_a_hole() {
@@ -356,16 +356,7 @@ mod tests {
                 if x > 0.0 {
                     continue;
                 }
-                st.add_cell(NewCell {
-                    pos_a: [x, y],
-                    pos_b: [x, y + 0.3],
-                    vel_a: [0.0; 2],
-                    vel_b: [0.0; 2],
-                    theta: 0.0,
-                    parent: NO_PARENT,
-                    generation: 0,
-                })
-                .unwrap();
+                st.add_cell(NewCell::at_rest([x, y], [x, y + 0.3])).unwrap();
             }
         }
         let f = void_fraction(&st, 2.0);

@@ -2,7 +2,7 @@
 
 use super::NeighborList;
 use crate::geometry::SimBox;
-use crate::state::{NO_PARENT, NewCell, State};
+use crate::state::{NewCell, State};
 use std::collections::HashSet;
 
 fn random_state(bx: SimBox, n_cells: usize, extent: [f64; 2], seed: u64) -> State {
@@ -19,15 +19,10 @@ fn random_state(bx: SimBox, n_cells: usize, extent: [f64; 2], seed: u64) -> Stat
     for _ in 0..n_cells {
         let c = [(u() - 0.5) * extent[0], (u() - 0.5) * extent[1]];
         let d = [(u() - 0.5) * 1.2, (u() - 0.5) * 1.2];
-        st.add_cell(NewCell {
-            pos_a: bx.wrap(c),
-            pos_b: bx.wrap([c[0] + d[0], c[1] + d[1]]),
-            vel_a: [0.0; 2],
-            vel_b: [0.0; 2],
-            theta: 0.0,
-            parent: NO_PARENT,
-            generation: 0,
-        })
+        st.add_cell(NewCell::at_rest(
+            bx.wrap(c),
+            bx.wrap([c[0] + d[0], c[1] + d[1]]),
+        ))
         .unwrap();
     }
     st
@@ -105,16 +100,7 @@ fn far_particles_cost_no_stripes() {
                     far.particles.pos[i][1] + shift[1],
                 ]
             };
-            st.add_cell(NewCell {
-                pos_a: at(a),
-                pos_b: at(b),
-                vel_a: [0.0; 2],
-                vel_b: [0.0; 2],
-                theta: 0.0,
-                parent: NO_PARENT,
-                generation: 0,
-            })
-            .unwrap();
+            st.add_cell(NewCell::at_rest(at(a), at(b))).unwrap();
         }
     }
     let nl = check_state(st);

@@ -116,6 +116,22 @@ pub struct NewCell {
     pub generation: u32,
 }
 
+impl NewCell {
+    /// A founding cell at rest (no parent, generation 0, polarity 0) with its particles at
+    /// `pos_a` and `pos_b`: how tests and lattices lay out a tissue.
+    pub fn at_rest(pos_a: [f64; 2], pos_b: [f64; 2]) -> Self {
+        NewCell {
+            pos_a,
+            pos_b,
+            vel_a: [0.0; 2],
+            vel_b: [0.0; 2],
+            theta: 0.0,
+            parent: NO_PARENT,
+            generation: 0,
+        }
+    }
+}
+
 impl State {
     pub fn new(sim_box: SimBox) -> Self {
         State {

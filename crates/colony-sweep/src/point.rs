@@ -37,7 +37,7 @@ pub const RUNNING: &str = "running.json";
 pub const ATTEMPTS: &str = "attempts.log";
 pub const ANALYSES: &str = "analyses.json";
 pub const LOCK: &str = ".lock";
-const WORK_PREFIX: &str = "work-";
+pub(crate) const WORK_PREFIX: &str = "work-";
 
 /// Run statuses after which a point's simulation counts as finished.
 pub const OK_STATUSES: [&str; 3] = ["completed", "extinct", "max_cells"];
@@ -118,7 +118,7 @@ fn write_json<T: Serialize>(path: &Path, v: &T) -> Result<()> {
     write_atomic(path, s.as_bytes())
 }
 
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
+pub(crate) fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
     let s = std::fs::read_to_string(path).ok()?;
     serde_json::from_str(&s).ok()
 }

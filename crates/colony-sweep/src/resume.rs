@@ -4,13 +4,12 @@
 //! --restart`, which checks the physics against the trajectory and is bit-identical to a run
 //! that was never stopped.
 
-use crate::point::{ATTEMPTS, CONFIG};
+use crate::point::{ATTEMPTS, CONFIG, WORK_PREFIX, read_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Earlier segments of a resumed run (in its run directory, beside summary.json).
 pub const RESUMED: &str = "resumed.json";
-const WORK_PREFIX: &str = "work-";
 const SERIES: &str = "timeseries.csv";
 const TRAJECTORY: &str = "trajectory.gsd";
 const LOG: &str = "run.log";
@@ -92,30 +91,14 @@ fn candidate(pd: &Path, attempt: u32, dir: &Path, config: &str) -> Option<Resuma
 
 /// (last step, Σ particles·Δstep) of the series rows from `from_step` on.
 fn series_work(path: &Path, from_step: u64) -> (u64, f64) {
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return (from_step, 0.0);
-    };
-    let mut lines = text.lines();
-    let Some(header) = lines.next() else {
-        return (from_step, 0.0);
-    };
-    let cols: Vec<&str> = header.split(',').collect();
-    let (Some(is), Some(ip)) = (
-        cols.iter().position(|c| *c == "step"),
-        cols.iter().position(|c| *c == "particles"),
-    ) else {
-        return (from_step, 0.0);
-    };
-    let rows: Vec<(u64, f64)> = lines
-        .filter_map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            Some((f.get(is)?.parse().ok()?, f.get(ip)?.parse().ok()?))
-        })
+    let t = crate::Table::from_csv(&std::fs::read_to_string(path).unwrap_or_default());
+    let rows: Vec<(u64, f64)> = (0..t.rows.len())
+        .filter_map(|r| Some((t.get(r, "step")?.parse().ok()?, t.get_f64(r, "particles")?)))
         .filter(|(s, _)| *s >= from_step)
         .collect();
     let work = rows
         .windows(2)
-        .map(|w| w[0].1 * (w[1].0 - w[0].0.min(w[1].0)) as f64)
+        .map(|w| w[0].1 * w[1].0.saturating_sub(w[0].0) as f64)
         .sum();
     (rows.last().map_or(from_step, |r| r.0), work)
 }
@@ -157,10 +140,6 @@ pub fn earlier_cost(run_dir: &Path) -> (f64, f64) {
             p + s.particle_steps,
         )
     })
-}
-
-fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Option<T> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
 #[cfg(test)]

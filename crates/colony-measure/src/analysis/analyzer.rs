@@ -472,7 +472,7 @@ fn scale_units(p: &mut Profile, u: &Units) {
 mod edge_series_tests {
     use super::*;
     use colony_core::geometry::SimBox;
-    use colony_core::state::{NO_PARENT, NewCell};
+    use colony_core::state::NewCell;
 
     /// The series row of a square lattice of 12 × 12 sites (spacing 1.05, cells along x)
     /// with the 4 × 4 sites 4..8 in x and y left out, in `bx`.
@@ -485,16 +485,8 @@ mod edge_series_tests {
                     continue;
                 }
                 let (x, y) = (i as f64 * a - 6.0, j as f64 * a - 6.0);
-                st.add_cell(NewCell {
-                    pos_a: bx.wrap([x, y]),
-                    pos_b: bx.wrap([x + a, y]),
-                    vel_a: [0.0; 2],
-                    vel_b: [0.0; 2],
-                    theta: 0.0,
-                    parent: NO_PARENT,
-                    generation: 0,
-                })
-                .unwrap();
+                st.add_cell(NewCell::at_rest(bx.wrap([x, y]), bx.wrap([x + a, y])))
+                    .unwrap();
             }
         }
         let params = colony_core::Config::default().params().unwrap();

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use colony_core::geometry::SimBox;
-use colony_core::state::{NO_PARENT, NewCell};
+use colony_core::state::NewCell;
 use colony_core::{Config, Params, Simulation, State};
 
 /// A config from TOML text, simulation units unless the text says otherwise.
@@ -18,16 +18,8 @@ pub fn params(text: &str) -> Params {
 pub fn state_of(bx: SimBox, cells: &[([f64; 2], [f64; 2])]) -> State {
     let mut st = State::new(bx);
     for &(a, b) in cells {
-        st.add_cell(NewCell {
-            pos_a: bx.wrap(a),
-            pos_b: bx.wrap(b),
-            vel_a: [0.0; 2],
-            vel_b: [0.0; 2],
-            theta: 0.0,
-            parent: NO_PARENT,
-            generation: 0,
-        })
-        .expect("cell added");
+        st.add_cell(NewCell::at_rest(bx.wrap(a), bx.wrap(b)))
+            .expect("cell added");
     }
     st
 }
