@@ -16,6 +16,7 @@
 //! - [`radial`]: 2D disk ([`RadialColony`]), numerical BVP and Bessel closed form.
 //! - [`analysis`]: a run's analysis (phases.json, profile CSVs) read into a
 //!   [`predict::MeasuredRun`]: the speed, the x0 that goes with it, the front frame.
+//! - [`physical_spec`]: the `--physical` spec as written (theory and movie).
 //! - [`table`], [`compare`]: profile tables (CSV) and theory-vs-measurement PNGs.
 //! - [`predict()`]: the whole `colony theory` computation from typed inputs ([`input`]:
 //!   the bulk numbers of bulk.json; [`predict::MeasuredRun`]: a run's analysis).
@@ -32,6 +33,7 @@ pub mod motile;
 pub mod ode;
 mod params;
 mod phase;
+pub mod physical_spec;
 pub mod predict;
 pub mod radial;
 pub mod strip;
@@ -46,6 +48,7 @@ pub use input::{BulkFile, RunParams, TheoryInput};
 pub use motile::{Motility, StripFront, dk_dx_from_speed_motile};
 pub use params::{BulkParams, DEFAULT_DX, dk_from_dk_dx};
 pub use phase::{Phase, PhaseDecision, classify};
+pub use physical_spec::{PhysicalScale, PhysicalSpec};
 pub use predict::{
     Geometry, MeasuredRun, MeasuredX0, TheoryReport, TheoryRequest, predict, propagate_bulk_error,
 };

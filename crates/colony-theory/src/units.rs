@@ -108,77 +108,7 @@ impl PhysicalUnits {
     /// or µm, nm; times in s, min, h, d; the energy in J). `what` names the spec in
     /// messages (e.g. the option it came from).
     pub fn parse(spec: &str, what: &str) -> Result<Self> {
-        let err = |m: String| TheoryError::Input(m);
-        let mut sigma = None;
-        let mut inv_ka = None;
-        let mut eps = None;
-        let mut height = None;
-        for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-            let (k, v) = part
-                .split_once('=')
-                .ok_or_else(|| err(format!("{what}: `{part}` is not key=value")))?;
-            let (n, unit) = v.split_at(number_end(v));
-            let x: f64 = n
-                .parse()
-                .map_err(|_| err(format!("{what}: `{n}` in `{part}` is not a number")))?;
-            let len = |u: &str| -> Result<f64> {
-                Ok(match u {
-                    "m" => 1.0,
-                    "mm" => 1e-3,
-                    "um" | "µm" => 1e-6,
-                    "nm" => 1e-9,
-                    _ => {
-                        return Err(err(format!(
-                            "{what} {k}: unknown length unit `{u}` (m, mm, um, nm)"
-                        )));
-                    }
-                })
-            };
-            match k {
-                "sigma" => sigma = Some(x * len(unit)?),
-                "height" => height = Some(x * len(unit)?),
-                "inv_ka" => {
-                    let f = match unit {
-                        "s" => 1.0,
-                        "min" => 60.0,
-                        "h" => HOUR,
-                        "d" => 24.0 * HOUR,
-                        _ => {
-                            return Err(err(format!(
-                                "{what} inv_ka: unknown time unit `{unit}` (s, min, h, d)"
-                            )));
-                        }
-                    };
-                    inv_ka = Some(x * f);
-                }
-                "epsilon" => {
-                    if !(unit == "J" || unit.is_empty()) {
-                        return Err(err(format!(
-                            "{what} epsilon: give the energy in J, e.g. 2e-12J"
-                        )));
-                    }
-                    eps = Some(x);
-                }
-                _ => {
-                    return Err(err(format!(
-                        "{what}: unknown key `{k}` (sigma, inv_ka, epsilon, height)"
-                    )));
-                }
-            }
-        }
-        let need = |o: Option<f64>, k: &str| {
-            o.ok_or_else(|| {
-                err(format!(
-                    "{what} needs {k}= (e.g. sigma=20um,inv_ka=120h,epsilon=2e-12J)"
-                ))
-            })
-        };
-        Self::new(
-            need(sigma, "sigma")?,
-            need(inv_ka, "inv_ka")?,
-            need(eps, "epsilon")?,
-            height,
-        )
+        crate::physical_spec::PhysicalSpec::parse(spec, what)?.units(what)
     }
 
     /// The paper's match to an experiment: σ = 20 µm, 1/k_a = 120 h, ε = 2e-12 J.
@@ -274,23 +204,6 @@ impl PhysicalUnits {
     pub fn density_per_m2(&self, rho_star: f64) -> f64 {
         rho_star / (self.sigma_m * self.sigma_m)
     }
-}
-
-/// Where the number of `2e-12J` ends: at the first character that is neither a digit, a
-/// sign, a point nor an exponent's `e` (one between a digit and a digit or sign).
-fn number_end(v: &str) -> usize {
-    let b = v.as_bytes();
-    (0..b.len())
-        .find(|&i| {
-            let c = b[i];
-            let exponent = (c == b'e' || c == b'E')
-                && i > 0
-                && b[i - 1].is_ascii_digit()
-                && b.get(i + 1)
-                    .is_some_and(|n| n.is_ascii_digit() || *n == b'-' || *n == b'+');
-            !(c.is_ascii_digit() || c == b'.' || c == b'-' || c == b'+' || exponent)
-        })
-        .unwrap_or(v.len())
 }
 
 #[cfg(test)]

@@ -102,62 +102,6 @@ pub fn choose_output(
     }
 }
 
-/// Physical scales given with `--physical`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Physical {
-    /// 1/k_a as (value, unit), e.g. (120, "h").
-    pub inv_ka: Option<(f64, String)>,
-    /// σ as (value, unit), e.g. (20, "µm").
-    pub sigma: Option<(f64, String)>,
-}
-
-/// Parses `inv_ka=120h,sigma=20um` (other `--physical` keys of `colony theory` are ignored).
-pub fn parse_physical(s: &str) -> Result<Physical> {
-    let mut p = Physical::default();
-    let split = |v: &str| -> Option<(f64, String)> {
-        let k = v
-            .find(|c: char| !(c.is_ascii_digit() || ".eE+-".contains(c)))
-            .unwrap_or(v.len());
-        let x: f64 = v[..k].parse().ok()?;
-        (x.is_finite() && x > 0.0).then(|| (x, v[k..].trim().to_string()))
-    };
-    for kv in s.split(',').map(str::trim).filter(|t| !t.is_empty()) {
-        let Some((k, v)) = kv.split_once('=') else {
-            bail!("--physical `{kv}`: write KEY=VALUE, e.g. inv_ka=120h,sigma=20um");
-        };
-        match k.trim() {
-            "inv_ka" => {
-                let (x, u) = split(v.trim()).with_context(|| {
-                    format!("--physical inv_ka=`{v}`: a positive number and a time unit, e.g. 120h")
-                })?;
-                if !["s", "min", "h", "d"].contains(&u.as_str()) {
-                    bail!("--physical inv_ka: unknown time unit `{u}` (s, min, h, d)");
-                }
-                p.inv_ka = Some((x, u));
-            }
-            "sigma" => {
-                let (x, u) = split(v.trim()).with_context(|| {
-                    format!(
-                        "--physical sigma=`{v}`: a positive number and a length unit, e.g. 20um"
-                    )
-                })?;
-                let u = match u.as_str() {
-                    "um" | "µm" => "µm".to_string(),
-                    "nm" | "mm" | "m" => u,
-                    _ => bail!("--physical sigma: unknown length unit `{u}` (nm, um, mm, m)"),
-                };
-                p.sigma = Some((x, u));
-            }
-            "epsilon" | "height" => {}
-            other => bail!("--physical: unknown key `{other}` (inv_ka, sigma)"),
-        }
-    }
-    if p.inv_ka.is_none() && p.sigma.is_none() {
-        bail!("--physical needs inv_ka= or sigma= (e.g. inv_ka=120h,sigma=20um)");
-    }
-    Ok(p)
-}
-
 fn parse_size(s: &str) -> Result<(u32, u32)> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -243,7 +187,11 @@ pub fn run(a: MovieArgs) -> Result<()> {
     if a.stride == 0 {
         bail!("--stride 0: must be at least 1");
     }
-    let physical = a.physical.as_deref().map(parse_physical).transpose()?;
+    let physical = a
+        .physical
+        .as_deref()
+        .map(|s| colony_theory::PhysicalSpec::time_or_length(s, "--physical"))
+        .transpose()?;
     let (dir, traj_path) = colony_measure::trajectory::locate(&a.input)?;
     let ffmpeg = find_ffmpeg();
     let (out, format) = choose_output(a.out.as_deref(), &dir, ffmpeg.as_deref())?;
@@ -358,9 +306,9 @@ pub fn run(a: MovieArgs) -> Result<()> {
         size
     };
     let (x_label, y_label) = match physical.as_ref().and_then(|p| p.sigma.as_ref()) {
-        Some((v, u)) => (
-            format!("x [σ = {} {u}]", fmt_num(*v)),
-            format!("y [σ = {} {u}]", fmt_num(*v)),
+        Some(s) => (
+            format!("x [σ = {} {}]", fmt_num(s.value), s.unit),
+            format!("y [σ = {} {}]", fmt_num(s.value), s.unit),
         ),
         None => ("x [σ]".to_string(), "y [σ]".to_string()),
     };
@@ -387,14 +335,14 @@ pub fn run(a: MovieArgs) -> Result<()> {
     };
     let time_of_frame = |f: &FrameData| -> String {
         let mut time = format!("{} = {:.decimals$}", units.time_label, f.t);
-        if let Some((v, u)) = physical.as_ref().and_then(|p| p.inv_ka.as_ref()) {
+        if let Some(s) = physical.as_ref().and_then(|p| p.inv_ka.as_ref()) {
             // t·k_a × (1/k_a) is the time in the unit of 1/k_a.
             let tk = if units.time_label == "t·k_a" {
                 f.t
             } else {
                 f.t * params.k_a
             };
-            time.push_str(&format!(" ({} {u})", fmt_num(tk * v)));
+            time.push_str(&format!(" ({} {})", fmt_num(tk * s.value), s.unit));
         }
         time
     };
@@ -712,17 +660,6 @@ mod tests {
         assert!(e.to_string().contains("ffmpeg"), "{e}");
         let e = choose_output(Some(Path::new("a.avi")), d, None).unwrap_err();
         assert!(e.to_string().contains(".mp4 or .gif"), "{e}");
-    }
-
-    #[test]
-    fn physical_units_parse() {
-        let p = parse_physical("sigma=20um,inv_ka=120h,epsilon=2e-12J").unwrap();
-        assert_eq!(p.inv_ka, Some((120.0, "h".to_string())));
-        assert_eq!(p.sigma, Some((20.0, "µm".to_string())));
-        assert!(parse_physical("inv_ka=120parsec").is_err());
-        assert!(parse_physical("inv_ka=-1h").is_err());
-        assert!(parse_physical("epsilon=1J").is_err());
-        assert!(parse_physical("speed=1").is_err());
     }
 
     #[test]
