@@ -63,7 +63,8 @@ fn held() -> &'static Mutex<HashMap<PathBuf, (ThreadId, usize)>> {
     HELD.get_or_init(Default::default)
 }
 
-fn hostname() -> String {
+/// This machine's name, to tell a lock held here from one held on another node.
+pub fn hostname() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|s| s.trim().to_string())
         .ok()
