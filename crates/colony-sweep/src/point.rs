@@ -19,7 +19,7 @@
 use crate::error::{Result, SweepError};
 use crate::plan::Plan;
 use crate::resume;
-use crate::spec;
+pub use colony_core::lock::hostname;
 use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::Write;
@@ -204,15 +204,6 @@ pub fn now_unix() -> f64 {
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
-pub fn hostname() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .map(|s| s.trim().to_string())
-        .ok()
-        .filter(|s| !s.is_empty())
-        .or_else(|| std::env::var("HOSTNAME").ok())
-        .unwrap_or_else(|| "unknown".into())
-}
-
 /// Attempts so far, from the `start` lines of the attempt log.
 pub fn attempts(pd: &Path) -> u32 {
     std::fs::read_to_string(pd.join(ATTEMPTS))
@@ -304,22 +295,9 @@ pub fn run_point(dir: &Path, index: usize, opts: &PointOptions) -> Result<PointO
             plan.points.len()
         )));
     }
-    let p = &plan.points[index];
     let pd = plan.point_dir(dir, index);
-    let expect = spec::point_config(&plan.base_table()?, &p.spec())?;
     let cfg_path = pd.join(CONFIG);
-    let text = std::fs::read_to_string(&cfg_path).map_err(|e| SweepError::io(&cfg_path, e))?;
-    let have =
-        colony_core::Config::from_toml_str(&text).map_err(|e| SweepError::parse(&cfg_path, e))?;
-    if have != expect {
-        return Err(SweepError::dir(
-            dir,
-            format!(
-                "{} differs from the plan (edited by hand, or from another spec)",
-                cfg_path.display()
-            ),
-        ));
-    }
+    plan.check_point_config(dir, &plan.base_table()?, index, "")?;
 
     let Some(_lock) = lock(&pd)? else {
         return Ok(PointOutcome::Busy);

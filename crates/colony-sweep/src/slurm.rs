@@ -42,6 +42,19 @@ pub struct SlurmOptions {
     pub only: Option<Vec<usize>>,
 }
 
+impl SlurmOptions {
+    /// The one-word options passed to sbatch as `#SBATCH --FLAG=VALUE`, by flag.
+    fn word_options(&self) -> [(&'static str, &Option<String>); 5] {
+        [
+            ("partition", &self.partition),
+            ("time", &self.time),
+            ("mem", &self.mem),
+            ("account", &self.account),
+            ("qos", &self.qos),
+        ]
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Submission {
     pub seq: usize,
@@ -173,18 +186,17 @@ pub fn submit(dir: &Path, opts: &SlurmOptions) -> Result<SlurmReport> {
     plan.validate_points(dir)?;
     let dir = std::fs::canonicalize(dir).map_err(|e| SweepError::io(dir, e))?;
     let exe = std::fs::canonicalize(&opts.exe).map_err(|e| SweepError::io(&opts.exe, e))?;
-    for (flag, v) in [
-        ("--partition", &opts.partition),
-        ("--time", &opts.time),
-        ("--mem", &opts.mem),
-        ("--account", &opts.account),
-        ("--qos", &opts.qos),
-        ("--job-name", &opts.job_name),
-    ] {
+    for (flag, v) in opts
+        .word_options()
+        .into_iter()
+        .chain([("job-name", &opts.job_name)])
+    {
         if let Some(v) = v
             && (v.trim().is_empty() || v.contains(char::is_whitespace))
         {
-            return Err(SweepError::Usage(format!("{flag} `{v}`: must be one word")));
+            return Err(SweepError::Usage(format!(
+                "--{flag} `{v}`: must be one word"
+            )));
         }
     }
     if opts.cpus_per_task == Some(0) || opts.threads == Some(0) || opts.max_running == Some(0) {
@@ -258,13 +270,7 @@ pub fn submit(dir: &Path, opts: &SlurmOptions) -> Result<SlurmReport> {
         s.push_str(&format!("#SBATCH --output={}/%A_%a.out\n", logs.display()));
         s.push_str("#SBATCH --ntasks=1\n");
         s.push_str(&format!("#SBATCH --cpus-per-task={cpus}\n"));
-        for (flag, v) in [
-            ("partition", &opts.partition),
-            ("time", &opts.time),
-            ("mem", &opts.mem),
-            ("account", &opts.account),
-            ("qos", &opts.qos),
-        ] {
+        for (flag, v) in opts.word_options() {
             if let Some(v) = v {
                 s.push_str(&format!("#SBATCH --{flag}={v}\n"));
             }
