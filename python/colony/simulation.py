@@ -107,6 +107,33 @@ def _readonly(d: Dict[str, Any]) -> Dict[str, Any]:
 
 
 
+def _view_array(key: str, doc: str) -> property:
+    """A read-only property: the engine array ``key`` of the view."""
+
+    def get(self: "StateView") -> np.ndarray:
+        return self._data()[key]
+
+    return property(get, doc=doc)
+
+
+def _force_part(part: str) -> property:
+    """A read-only property: one part of :attr:`StateView.forces`."""
+
+    def get(self: "StateView") -> np.ndarray:
+        return self.forces[part]
+
+    return property(get, doc=f"(N, 2) {part} force per particle (see ``forces``).")
+
+
+def _engine_attr(name: str, doc: str) -> property:
+    """A read-only property: the engine's ``name``."""
+
+    def get(self: "Simulation") -> Any:
+        return getattr(self._e, name)
+
+    return property(get, doc=doc)
+
+
 class StateView:
     """Read-only numpy arrays of the current state, valid until the simulation steps.
 
@@ -154,20 +181,11 @@ class StateView:
         self._cell_id = None
 
     # Particles.
-    @property
-    def position(self) -> np.ndarray:
-        """(N, 2) particle positions in σ, wrapped into periodic axes."""
-        return self._data()["position"]
-
-    @property
-    def velocity(self) -> np.ndarray:
-        """(N, 2) particle velocities in σ/τ."""
-        return self._data()["velocity"]
-
-    @property
-    def particle_id(self) -> np.ndarray:
-        """(N,) stable particle ids."""
-        return self._data()["particle_id"]
+    position = _view_array(
+        "position", "(N, 2) particle positions in σ, wrapped into periodic axes."
+    )
+    velocity = _view_array("velocity", "(N, 2) particle velocities in σ/τ.")
+    particle_id = _view_array("particle_id", "(N,) stable particle ids.")
 
     @property
     def cell_id(self) -> np.ndarray:
@@ -179,21 +197,11 @@ class StateView:
             self._cell_id = c
         return self._cell_id
 
-    @property
-    def cell_index(self) -> np.ndarray:
-        """(N,) row of each particle's cell in the cell arrays."""
-        return self._data()["cell_index"]
+    cell_index = _view_array("cell_index", "(N,) row of each particle's cell in the cell arrays.")
 
     # Cells.
-    @property
-    def cells_id(self) -> np.ndarray:
-        """(C,) stable cell ids."""
-        return self._data()["cells_id"]
-
-    @property
-    def polarity(self) -> np.ndarray:
-        """(C,) polarity angle θ of each cell."""
-        return self._data()["cells_theta"]
+    cells_id = _view_array("cells_id", "(C,) stable cell ids.")
+    polarity = _view_array("cells_theta", "(C,) polarity angle θ of each cell.")
 
     @property
     def polarity_vector(self) -> np.ndarray:
@@ -203,10 +211,7 @@ class StateView:
         v.flags.writeable = False
         return v
 
-    @property
-    def box(self):
-        """(Lx, Ly), None for an open axis."""
-        return self._data()["box"]
+    box = _view_array("box", "(Lx, Ly), None for an open axis.")
 
     # Forces, split by part.
     @property
@@ -219,21 +224,10 @@ class StateView:
             self._forces = _readonly(self._sim._e.forces())
         return self._forces
 
-    @property
-    def force_conservative(self) -> np.ndarray:
-        return self.forces["conservative"]
-
-    @property
-    def force_dissipative(self) -> np.ndarray:
-        return self.forces["dissipative"]
-
-    @property
-    def force_random(self) -> np.ndarray:
-        return self.forces["random"]
-
-    @property
-    def force_motility(self) -> np.ndarray:
-        return self.forces["motility"]
+    force_conservative = _force_part("conservative")
+    force_dissipative = _force_part("dissipative")
+    force_random = _force_part("random")
+    force_motility = _force_part("motility")
 
     def __repr__(self) -> str:
         state = "valid" if self.valid else "stale"
@@ -356,15 +350,8 @@ class Simulation:
         return cls(_colony.Engine.from_gsd(str(p), frame, _config_text(config), n))
 
     # Scalars.
-    @property
-    def step(self) -> int:
-        """Completed steps."""
-        return self._e.step
-
-    @property
-    def timestep(self) -> int:
-        """HOOMD's name for :attr:`step`."""
-        return self._e.step
+    step = _engine_attr("step", "Completed steps.")
+    timestep = _engine_attr("step", "HOOMD's name for :attr:`step`.")
 
     @property
     def walltime(self) -> float:
@@ -376,38 +363,24 @@ class Simulation:
         """Steps per second of the last :meth:`run` (HOOMD's ``tps``); 0 before any."""
         return self._last_steps / self._walltime if self._walltime > 0 else 0.0
 
-    @property
-    def threads(self) -> int:
-        """The worker threads of its runs (``threads=`` or ``device=`` when built)."""
-        return self._e.threads
-
-    @property
-    def time(self) -> float:
-        """Time in units of 1/k_a (t·k_a)."""
-        return self._e.time
-
-    @property
-    def cells(self) -> int:
-        return self._e.cells
-
-    @property
-    def particles(self) -> int:
-        return self._e.particles
+    threads = _engine_attr(
+        "threads", "The worker threads of its runs (``threads=`` or ``device=`` when built)."
+    )
+    time = _engine_attr("time", "Time in units of 1/k_a (t·k_a).")
+    cells = _engine_attr("cells", "Cells now.")
+    particles = _engine_attr("particles", "Particles now.")
 
     @property
     def params(self) -> Dict[str, Any]:
         """The validated parameters in simulation units (σ = ε = m = 1)."""
         return json.loads(self._e.params_json)
 
-    @property
-    def config(self) -> str:
-        """The config as TOML text, as a run directory's config.toml records it."""
-        return self._e.config_toml
-
-    @property
-    def total_steps(self) -> int:
-        """The config's run length, in steps counted from step 0."""
-        return self._e.total_steps
+    config = _engine_attr(
+        "config_toml", "The config as TOML text, as a run directory's config.toml records it."
+    )
+    total_steps = _engine_attr(
+        "total_steps", "The config's run length, in steps counted from step 0."
+    )
 
     def __repr__(self) -> str:
         return repr(self._e)

@@ -74,11 +74,25 @@ class Periodic(Trigger):
         return f"colony.trigger.Periodic({self.period}{ph})"
 
 
-class After(Trigger):
-    """Fires at every step after ``timestep`` (HOOMD's ``trigger.After``)."""
+class _AtStep(Trigger):
+    """A trigger set by one ``timestep``; ``_KIND`` names it for the engine."""
+
+    _KIND = ""
 
     def __init__(self, timestep: int):
         self.timestep = _step("timestep", timestep)
+
+    def _spec(self) -> Tuple[str, int, int]:
+        return (self._KIND, self.timestep, 0)
+
+    def __repr__(self) -> str:
+        return f"colony.trigger.{type(self).__name__}({self.timestep})"
+
+
+class After(_AtStep):
+    """Fires at every step after ``timestep`` (HOOMD's ``trigger.After``)."""
+
+    _KIND = "after"
 
     def __call__(self, step: int) -> bool:
         return step > self.timestep
@@ -86,18 +100,11 @@ class After(Trigger):
     def next_after(self, step: int) -> Optional[int]:
         return max(step, self.timestep) + 1
 
-    def _spec(self) -> Tuple[str, int, int]:
-        return ("after", self.timestep, 0)
 
-    def __repr__(self) -> str:
-        return f"colony.trigger.After({self.timestep})"
-
-
-class Before(Trigger):
+class Before(_AtStep):
     """Fires at every step before ``timestep`` (HOOMD's ``trigger.Before``)."""
 
-    def __init__(self, timestep: int):
-        self.timestep = _step("timestep", timestep)
+    _KIND = "before"
 
     def __call__(self, step: int) -> bool:
         return step < self.timestep
@@ -105,30 +112,17 @@ class Before(Trigger):
     def next_after(self, step: int) -> Optional[int]:
         return step + 1 if step + 1 < self.timestep else None
 
-    def _spec(self) -> Tuple[str, int, int]:
-        return ("before", self.timestep, 0)
 
-    def __repr__(self) -> str:
-        return f"colony.trigger.Before({self.timestep})"
-
-
-class On(Trigger):
+class On(_AtStep):
     """Fires at ``timestep`` only (HOOMD's ``trigger.On``)."""
 
-    def __init__(self, timestep: int):
-        self.timestep = _step("timestep", timestep)
+    _KIND = "on"
 
     def __call__(self, step: int) -> bool:
         return step == self.timestep
 
     def next_after(self, step: int) -> Optional[int]:
         return self.timestep if step < self.timestep else None
-
-    def _spec(self) -> Tuple[str, int, int]:
-        return ("on", self.timestep, 0)
-
-    def __repr__(self) -> str:
-        return f"colony.trigger.On({self.timestep})"
 
 
 def as_trigger(t: Any, name: str = "trigger") -> Trigger:

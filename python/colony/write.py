@@ -67,7 +67,32 @@ def _args(cls: str, args: tuple, trigger: Any, filename: Any, mode: Any) -> Tupl
     return as_trigger(trigger), Path(filename), _mode("x" if mode is None else mode)
 
 
-class GSD(Operation):
+class _FileWriter(Operation):
+    """A writer of one file at the steps of a trigger; ``_engine_attach`` opens it in the
+    engine."""
+
+    def __init__(self, *args: Any, trigger: Any = None, filename: Optional[PathLike] = None,
+                 mode: Optional[str] = None):
+        self.trigger, self.filename, self.mode = _args(
+            type(self).__name__, args, trigger, filename, mode
+        )
+
+    def _engine_attach(self, sim: "Simulation") -> int:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _attach(self, sim: "Simulation") -> None:
+        self._id = self._engine_attach(sim)
+        self._sim = sim
+        # Appending to this file after a detach continues it.
+        if self.mode == "w":
+            self.mode = "a"
+
+    def __repr__(self) -> str:
+        name = type(self).__name__
+        return f"colony.write.{name}(trigger={self.trigger!r}, filename={str(self.filename)!r})"
+
+
+class GSD(_FileWriter):
     """A GSD trajectory (HOOMD schema, read by the ``gsd`` package, OVITO and freud) with
     a frame at each step ``trigger`` names (an int period or a :mod:`colony.trigger`);
     the first when the next run starts at such a step. The config is stored with the
@@ -83,36 +108,15 @@ class GSD(Operation):
     (FileExistsError), "w" replaces it, "a" appends; HOOMD's "xb", "wb", "ab" are the
     same."""
 
-    def __init__(self, *args: Any, trigger: Any = None, filename: Optional[PathLike] = None,
-                 mode: Optional[str] = None):
-        self.trigger, self.filename, self.mode = _args("GSD", args, trigger, filename, mode)
-
-    def _attach(self, sim: "Simulation") -> None:
-        self._id = sim._e.attach_gsd(str(self.filename), self.trigger._spec(), self.mode)
-        self._sim = sim
-        # Appending to this file after a detach continues it.
-        if self.mode == "w":
-            self.mode = "a"
-
-    def __repr__(self) -> str:
-        return f"colony.write.GSD(trigger={self.trigger!r}, filename={str(self.filename)!r})"
+    def _engine_attach(self, sim: "Simulation") -> int:
+        return sim._e.attach_gsd(str(self.filename), self.trigger._spec(), self.mode)
 
 
-class Table(Operation):
+class Table(_FileWriter):
     """A CSV time series with the columns of a run directory's timeseries.csv (step, t,
     t·k_a, cells, particles, divisions, apoptoses, kBT, pressure, extent) at each step
     ``trigger`` names; the virial is computed at those steps only. Arguments as
     :class:`GSD`."""
 
-    def __init__(self, *args: Any, trigger: Any = None, filename: Optional[PathLike] = None,
-                 mode: Optional[str] = None):
-        self.trigger, self.filename, self.mode = _args("Table", args, trigger, filename, mode)
-
-    def _attach(self, sim: "Simulation") -> None:
-        self._id = sim._e.attach_table(str(self.filename), self.trigger._spec(), self.mode)
-        self._sim = sim
-        if self.mode == "w":
-            self.mode = "a"
-
-    def __repr__(self) -> str:
-        return f"colony.write.Table(trigger={self.trigger!r}, filename={str(self.filename)!r})"
+    def _engine_attach(self, sim: "Simulation") -> int:
+        return sim._e.attach_table(str(self.filename), self.trigger._spec(), self.mode)
