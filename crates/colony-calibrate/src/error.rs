@@ -12,26 +12,16 @@ pub enum CalError {
     Dir { dir: String, msg: String },
     #[error("target `{target}`: {msg}")]
     Target { target: String, msg: String },
+    /// Also the I/O errors: the sweep's error names the file the same way.
     #[error(transparent)]
     Sweep(#[from] SweepError),
-    #[error("I/O on {path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("plot: {0}")]
-    Plot(String),
 }
 
 pub type Result<T> = std::result::Result<T, CalError>;
 
 impl CalError {
     pub fn io(path: impl AsRef<Path>, source: std::io::Error) -> Self {
-        CalError::Io {
-            path: path.as_ref().display().to_string(),
-            source,
-        }
+        SweepError::io(path, source).into()
     }
     pub fn dir(dir: impl AsRef<Path>, msg: impl Into<String>) -> Self {
         CalError::Dir {

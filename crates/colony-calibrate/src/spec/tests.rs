@@ -1,6 +1,8 @@
 use super::search::OPTIONAL_KEYS;
 use super::*;
 
+/// One searched parameter, for the specs that test another section.
+const KNOB: &str = "[search]\n\"model.gamma_b\" = { min = 0.01, max = 1 }\n";
 const TARGET: &str = "[[target]]\nbase = {}\nobservable = \"speed\"\nrange = [0, 1]\n";
 
 fn parse(text: &str) -> Result<CalSpec> {
@@ -63,30 +65,29 @@ fn a_screening_spec_reads_its_design_and_categorical_knobs() {
 
 #[test]
 fn bad_screening_specs_name_the_field() {
-    let knob = "[search]\n\"model.gamma_b\" = { min = 0.01, max = 1 }\n";
     let cases = [
         (
-            format!("{knob}[screen]\npoints = 8\nrepeats = 2\n{TARGET}"),
+            format!("{KNOB}[screen]\npoints = 8\nrepeats = 2\n{TARGET}"),
             "[screen]: unknown key `repeats` (allowed: design, points, seed)",
         ),
         (
-            format!("{knob}[screen]\npoints = 3\n{TARGET}"),
+            format!("{KNOB}[screen]\npoints = 3\n{TARGET}"),
             "[screen]: `points` = 3: must be an integer in 4..=",
         ),
         (
-            format!("{knob}[screen]\npoints = 0\n{TARGET}"),
+            format!("{KNOB}[screen]\npoints = 0\n{TARGET}"),
             "[screen]: `points` = 0",
         ),
         (
-            format!("{knob}[screen]\ndesign = \"sobol\"\n{TARGET}"),
+            format!("{KNOB}[screen]\ndesign = \"sobol\"\n{TARGET}"),
             "[screen]: `design` = \"sobol\": the only design is \"lhs\"",
         ),
         (
-            format!("{knob}[screen]\nseed = -1\n{TARGET}"),
+            format!("{KNOB}[screen]\nseed = -1\n{TARGET}"),
             "[screen]: `seed` = -1",
         ),
         (
-            format!("screen = 3\n{knob}{TARGET}"),
+            format!("screen = 3\n{KNOB}{TARGET}"),
             "[screen]: must be a table",
         ),
         (
@@ -131,8 +132,7 @@ fn bad_screening_specs_name_the_field() {
 }
 #[test]
 fn bad_goals_keys_and_rounds_are_refused_before_any_run() {
-    let knob = "[search]\n\"model.gamma_b\" = { min = 0.01, max = 1 }\n";
-    let t = |goal: &str| format!("{knob}[[target]]\nbase = {{}}\n{goal}\n");
+    let t = |goal: &str| format!("{KNOB}[[target]]\nbase = {{}}\n{goal}\n");
     let cases = [
         (
             t("observable = \"sped\"\nrange = [0, 1]"),
@@ -177,15 +177,15 @@ fn bad_goals_keys_and_rounds_are_refused_before_any_run() {
             "`weight` = inf",
         ),
         (
-            format!("{knob}[refine]\npoints = 0\n{TARGET}"),
+            format!("{KNOB}[refine]\npoints = 0\n{TARGET}"),
             "[refine]: `points` = 0: must be an integer in 1..=100",
         ),
         (
-            format!("{knob}[refine]\nreplicas = 0\n{TARGET}"),
+            format!("{KNOB}[refine]\nreplicas = 0\n{TARGET}"),
             "[refine]: `replicas` = 0",
         ),
         (
-            format!("{knob}[refine]\nrounds = 0\n{TARGET}"),
+            format!("{KNOB}[refine]\nrounds = 0\n{TARGET}"),
             "[refine]: `rounds` = 0",
         ),
         (
@@ -209,11 +209,10 @@ fn bad_goals_keys_and_rounds_are_refused_before_any_run() {
 
 #[test]
 fn unknown_keys_and_sections_that_are_no_tables_name_what_is_allowed() {
-    let knob = "[search]\n\"model.gamma_b\" = { min = 0.01, max = 1 }\n";
     let physical = "[physical]\nsigma = \"20um\"\ninv_ka = \"120h\"\nepsilon = \"2e-12J\"\n";
     let cases = [
         (
-            format!("stray = 1\n{knob}{TARGET}"),
+            format!("stray = 1\n{KNOB}{TARGET}"),
             "unknown key `stray` (allowed: name, threads, search, set, refine, screen, physical, target)",
         ),
         (
@@ -221,27 +220,27 @@ fn unknown_keys_and_sections_that_are_no_tables_name_what_is_allowed() {
             "search `model.gamma_b`: unknown key `steps` (allowed: min, max, log, grid)",
         ),
         (
-            format!("{knob}[refine]\nsteps = 2\n{TARGET}"),
+            format!("{KNOB}[refine]\nsteps = 2\n{TARGET}"),
             "[refine]: unknown key `steps` (allowed: rounds, points, replicas)",
         ),
         (
-            format!("refine = 2\n{knob}{TARGET}"),
+            format!("refine = 2\n{KNOB}{TARGET}"),
             "[refine]: must be a table",
         ),
         (
-            format!("{knob}{physical}mass = \"1kg\"\n{TARGET}"),
+            format!("{KNOB}{physical}mass = \"1kg\"\n{TARGET}"),
             "[physical]: unknown key `mass` (allowed: sigma, inv_ka, epsilon)",
         ),
         (
-            format!("physical = \"SI\"\n{knob}{TARGET}"),
+            format!("physical = \"SI\"\n{KNOB}{TARGET}"),
             "[physical]: must be a table",
         ),
         (
-            format!("{knob}{TARGET}wieght = 2\n"),
+            format!("{KNOB}{TARGET}wieght = 2\n"),
             "target `target0`: unknown key `wieght` (allowed: name, base, set, observable, error, value, tolerance, factor, range, phase, weight, profile, reference, x_unit, y_unit)",
         ),
         (
-            format!("{knob}{TARGET}weight = nan\n"),
+            format!("{KNOB}{TARGET}weight = nan\n"),
             "target `target0`: `weight` = NaN: must be a finite number",
         ),
     ];
