@@ -422,6 +422,13 @@ fn decades(v: &[f64]) -> Option<(f64, f64)> {
     Some((10f64.powf(l), 10f64.powf(if h > l { h } else { l + 1.0 })))
 }
 
+/// A fit or power-law guide over the data: dashed, black.
+fn guide_line(label: &str, x: Vec<f64>, y: Vec<f64>) -> Series {
+    Series::new(label, x, y)
+        .style(LineStyle::Dashed)
+        .color(BLACK)
+}
+
 fn log_ranges(mut p: LinePlot, x: &[f64], y: &[f64]) -> LinePlot {
     if let Some((a, b)) = decades(x) {
         p = p.x_range(a, b);
@@ -463,11 +470,7 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
             .log_y(true)
             .legend(Legend::Best)
             .series(Series::new("N(t)", t.clone(), n.clone()))
-            .series(
-                Series::new("N ∝ t²", tg, guide)
-                    .style(LineStyle::Dashed)
-                    .color(BLACK),
-            );
+            .series(guide_line("N ∝ t²", tg, guide));
         let r = log_ranges(plot, &t, &all_n).save_png(&path);
         out.record(path, r);
         let nb: Vec<f64> = rows.iter().map(|r| r.boundary_cells as f64).collect();
@@ -523,11 +526,7 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
                 .color(palette(0))
                 .width(3),
             )
-            .series(
-                Series::new("N_b ∝ N^(1/2)", gn, guide)
-                    .style(LineStyle::Dashed)
-                    .color(BLACK),
-            );
+            .series(guide_line("N_b ∝ N^(1/2)", gn, guide));
         let r = log_ranges(plot, &n, &all_b).save_png(&path);
         out.record(path, r);
     }
@@ -577,11 +576,11 @@ fn growth_plots(a: &Analysis, dir: &Path, out: &mut Out) {
         .unzip();
     if let Some((b, c)) = crate::stats::linear_fit(&sel.0, &sel.1) {
         let y: Vec<f64> = sel.0.iter().map(|v| c + b * v).collect();
-        plot = plot.series(
-            Series::new("least-squares fit (fit window)", sel.0.clone(), y)
-                .style(LineStyle::Dashed)
-                .color(BLACK),
-        );
+        plot = plot.series(guide_line(
+            "least-squares fit (fit window)",
+            sel.0.clone(),
+            y,
+        ));
     }
     let path = dir.join("front.png");
     let r = plot.save_png(&path);

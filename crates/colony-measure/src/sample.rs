@@ -125,12 +125,7 @@ impl Sample {
 
     /// Centre of mass of the particles (open axes only; 0 along periodic ones).
     pub fn com(&self) -> [f64; 2] {
-        let n = self.pos.len().max(1) as f64;
-        let s = self
-            .pos
-            .iter()
-            .fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
-        let mut c = [s[0] / n, s[1] / n];
+        let mut c = mean(&self.pos);
         for (k, ck) in c.iter_mut().enumerate() {
             if self.sim_box.periodic(k) {
                 *ck = 0.0;
@@ -141,13 +136,15 @@ impl Sample {
 
     /// Mean particle velocity.
     pub fn mean_velocity(&self) -> [f64; 2] {
-        let n = self.vel.len().max(1) as f64;
-        let s = self
-            .vel
-            .iter()
-            .fold([0.0, 0.0], |a, v| [a[0] + v[0], a[1] + v[1]]);
-        [s[0] / n, s[1] / n]
+        mean(&self.vel)
     }
+}
+
+/// Mean of 2D vectors (0 for none).
+fn mean(v: &[[f64; 2]]) -> [f64; 2] {
+    let n = v.len().max(1) as f64;
+    let s = v.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
+    [s[0] / n, s[1] / n]
 }
 
 /// Every pair force of the current step, from the engine's term visitor: between cells
