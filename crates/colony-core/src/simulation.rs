@@ -5,7 +5,7 @@ use crate::backend::{Backend, BackendStats, CpuBackend};
 use crate::config::{Config, Params};
 use crate::error::{ColonyError, Result};
 use crate::events::StepInfo;
-use crate::forces::{Isa, PairKind, PairTerm, ParticleForce, ParticleTerm};
+use crate::forces::{Isa, PairKind, PairPotential, PairTerm, ParticleForce, ParticleTerm};
 use crate::observe::{self, Virial};
 use crate::state::State;
 use std::sync::Arc;
@@ -400,6 +400,30 @@ impl Simulation {
     /// ```
     pub fn add_particle_force(&mut self, f: Arc<dyn ParticleForce>) {
         self.backend.add_particle_force(f);
+    }
+
+    /// Adds a pair potential between particles of different cells (see
+    /// [`PairPotential`]): a soft repulsion U = ½ k (r0 − r)² inside r0, say.
+    ///
+    /// ```
+    /// use colony_core::forces::PairPotential;
+    /// #[derive(Debug)]
+    /// struct Soft;
+    /// impl PairPotential for Soft {
+    ///     fn force(&self, r: f64) -> f64 {
+    ///         2.0 * (1.0 - r).max(0.0)
+    ///     }
+    ///     fn energy(&self, r: f64) -> f64 {
+    ///         (1.0 - r).max(0.0).powi(2)
+    ///     }
+    /// }
+    /// let mut sim = colony_core::Simulation::from_config(&Default::default()).unwrap();
+    /// let before = sim.potential_energy();
+    /// sim.add_pair_potential(std::sync::Arc::new(Soft));
+    /// assert!(sim.potential_energy() >= before);
+    /// ```
+    pub fn add_pair_potential(&mut self, f: Arc<dyn PairPotential>) {
+        self.backend.add_pair_potential(f);
     }
 
     /// Chooses the CPU pair kernel (a speed choice: every kernel gives the same bits).

@@ -2,6 +2,7 @@
 
 use colony_core::backend::Device;
 use colony_core::{ColonyError, Result};
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Entry points of colony.wgsl, in one pipeline each (all share one layout).
@@ -40,7 +41,10 @@ pub(crate) struct Ctx {
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
     pub layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
     pub pipelines: Vec<wgpu::ComputePipeline>,
+    /// The kernels compiled with added pair potentials, by their WGSL.
+    variants: Mutex<HashMap<String, Arc<Vec<wgpu::ComputePipeline>>>>,
     pub scan_layout: wgpu::BindGroupLayout,
     pub scan_block: wgpu::ComputePipeline,
     pub scan_add: wgpu::ComputePipeline,
@@ -78,6 +82,14 @@ fn layout_entries(n_storage: u32) -> Vec<wgpu::BindGroupLayoutEntry> {
         });
     }
     e
+}
+
+/// Where the pipeline of a kernel of colony.wgsl is in [`Ctx::pipelines`].
+pub(crate) fn kernel_index(name: &str) -> usize {
+    KERNELS
+        .iter()
+        .position(|k| *k == name)
+        .expect("a kernel of colony.wgsl")
 }
 
 fn pipeline(
@@ -148,7 +160,9 @@ impl Ctx {
         .map_err(|e| no_device(format!("{} refused a device: {e}", info.name)))?;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("colony.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(crate::layout::colony_shader().into()),
+            source: wgpu::ShaderSource::Wgsl(
+                crate::layout::colony_shader(crate::layout::NO_ADDED_PAIR).into(),
+            ),
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("colony"),
@@ -184,7 +198,9 @@ impl Ctx {
             info,
             limits,
             layout,
+            pipeline_layout: pl,
             pipelines,
+            variants: Mutex::new(HashMap::new()),
             scan_layout,
             scan_block,
             scan_add,
@@ -206,11 +222,36 @@ impl Ctx {
     }
 
     pub fn kernel(&self, name: &str) -> &wgpu::ComputePipeline {
-        let k = KERNELS
-            .iter()
-            .position(|k| *k == name)
-            .expect("a kernel of colony.wgsl");
-        &self.pipelines[k]
+        &self.pipelines[kernel_index(name)]
+    }
+
+    /// Every kernel compiled with `added` as the definition of `added_pair_force`
+    /// (see `layout::added_pair_source`), once per distinct source in a process.
+    pub fn kernels_with(&self, added: &str) -> Result<Arc<Vec<wgpu::ComputePipeline>>> {
+        let mut v = self.variants.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(k) = v.get(added) {
+            return Ok(k.clone());
+        }
+        let src = crate::layout::colony_shader(added);
+        crate::layout::validate(&src).map_err(|e| {
+            ColonyError::Config(format!(
+                "the WGSL twin of an added pair potential does not compile:\n{e}"
+            ))
+        })?;
+        let module = self
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("colony.wgsl with added pair potentials"),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            });
+        let k: Arc<Vec<_>> = Arc::new(
+            KERNELS
+                .iter()
+                .map(|e| pipeline(&self.device, &self.pipeline_layout, &module, e))
+                .collect(),
+        );
+        v.insert(added.to_string(), k.clone());
+        Ok(k)
     }
 
     fn buffer(&self, label: &str, bytes: u64, usage: wgpu::BufferUsages) -> wgpu::Buffer {

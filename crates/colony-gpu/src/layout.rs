@@ -32,15 +32,61 @@ macro_rules! host_device_struct {
 }
 pub(crate) use host_device_struct;
 
-/// colony.wgsl with the shared struct declarations and the force laws in front of it.
-pub(crate) fn colony_shader() -> String {
+/// The pair loop's `added_pair_force` when no pair potential is added.
+pub(crate) const NO_ADDED_PAIR: &str = "fn added_pair_force(r: f32) -> f32 {\n    return 0.0;\n}\n";
+
+/// colony.wgsl with the shared struct declarations, the force laws and `added` (the
+/// definition of `fn added_pair_force(r: f32) -> f32`, [`NO_ADDED_PAIR`] by default) in
+/// front of it.
+pub(crate) fn colony_shader(added: &str) -> String {
     format!(
-        "// generated from colony-gpu/src/buffers.rs\n{}{}\n{}{}",
+        "// generated from colony-gpu/src/buffers.rs\n{}{}\n{}// ---- added pair potentials\n{}\n{}",
         crate::buffers::Uniform::WGSL,
         crate::buffers::DevCell::WGSL,
         laws_wgsl(),
+        added,
         include_str!("shaders/colony.wgsl")
     )
+}
+
+/// naga's parse and validation of a shader, with its message pointing into `src`.
+pub(crate) fn validate(src: &str) -> Result<(), String> {
+    use wgpu::naga;
+    let m = naga::front::wgsl::parse_str(src).map_err(|e| e.emit_to_string(src))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&m)
+    .map_err(|e| e.emit_to_string(src))?;
+    Ok(())
+}
+
+/// `added_pair_force` summing the WGSL twins of the pair potentials (in the order the
+/// CPU sums them), each named `added_pair_<k>`; an error names the first without one.
+pub(crate) fn added_pair_source(
+    pots: &[std::sync::Arc<dyn colony_core::forces::PairPotential>],
+) -> colony_core::Result<String> {
+    if pots.is_empty() {
+        return Ok(NO_ADDED_PAIR.to_string());
+    }
+    let mut src = String::new();
+    let mut sum = String::from("0.0");
+    for (k, p) in pots.iter().enumerate() {
+        let name = format!("added_pair_{k}");
+        let f = p.wgsl(&name).ok_or_else(|| {
+            colony_core::ColonyError::Config(format!(
+                "the GPU backend runs an added pair potential only with its WGSL twin: {p:?} has none (PairPotential::wgsl); use run.backend = \"cpu\""
+            ))
+        })?;
+        src.push_str(&f);
+        src.push('\n');
+        sum.push_str(&format!(" + {name}(r)"));
+    }
+    src.push_str(&format!(
+        "fn added_pair_force(r: f32) -> f32 {{\n    return {sum};\n}}\n"
+    ));
+    Ok(src)
 }
 
 /// The force laws' WGSL, each file beside its Rust twin in colony-core's src/forces/
@@ -61,7 +107,7 @@ mod tests {
     /// Parses and validates the assembled shader (no device needed) and returns its module
     /// with naga's layout of every type.
     fn module() -> (naga::Module, naga::proc::Layouter) {
-        let src = super::colony_shader();
+        let src = super::colony_shader(super::NO_ADDED_PAIR);
         let m = naga::front::wgsl::parse_str(&src)
             .unwrap_or_else(|e| panic!("colony.wgsl does not parse:\n{}", e.emit_to_string(&src)));
         naga::valid::Validator::new(

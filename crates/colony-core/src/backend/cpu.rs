@@ -5,7 +5,9 @@ use super::{Backend, BackendStats, Timers};
 use crate::config::Params;
 use crate::error::Result;
 use crate::events::{self, StepInfo, Topology};
-use crate::forces::{self, ForceBuffers, Isa, Kernel, PairTerm, ParticleForce, ParticleTerm, Pass};
+use crate::forces::{
+    self, ForceBuffers, Isa, Kernel, PairPotential, PairTerm, ParticleForce, ParticleTerm, Pass,
+};
 use crate::integrator;
 use crate::neighbor::NeighborList;
 use crate::observe::{self, Virial};
@@ -108,8 +110,10 @@ impl Backend for CpuBackend {
 
     fn set_params(&mut self, p: &Params) {
         let extra = std::mem::take(&mut self.kernel.extra);
+        let pair_added = std::mem::take(&mut self.kernel.pair_added);
         self.kernel = Kernel {
             extra,
+            pair_added,
             ..Kernel::new(p, self.kernel.isa)
         };
         self.invalidate();
@@ -216,6 +220,12 @@ impl Backend for CpuBackend {
 
     fn add_particle_force(&mut self, f: Arc<dyn ParticleForce>) {
         self.kernel.extra.push(f);
+        self.forces_stale = true;
+        self.needs_build = true;
+    }
+
+    fn add_pair_potential(&mut self, f: Arc<dyn PairPotential>) {
+        self.kernel.pair_added.push(f);
         self.forces_stale = true;
         self.needs_build = true;
     }

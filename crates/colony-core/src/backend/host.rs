@@ -6,10 +6,11 @@
 use super::cpu;
 use crate::config::Params;
 use crate::error::ColonyError;
-use crate::forces::{self, ForceBuffers, Isa, Kernel, PairTerm, ParticleTerm, Pass};
+use crate::forces::{self, ForceBuffers, Isa, Kernel, PairPotential, PairTerm, ParticleTerm, Pass};
 use crate::neighbor::NeighborList;
 use crate::state::State;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// One CPU evaluation of a state: keep it while the state stays as it was and ask it
 /// for every measurement, instead of building a backend per measurement.
@@ -30,10 +31,20 @@ pub struct HostTerms {
 impl HostTerms {
     /// Evaluates `st` as a fresh CPU backend for `p` would after `prepare`.
     pub fn new(st: &State, p: &Params) -> HostTerms {
+        Self::with_pair_potentials(st, p, &[])
+    }
+
+    /// [`HostTerms::new`] with the pair potentials the backend runs added to the model.
+    pub fn with_pair_potentials(
+        st: &State,
+        p: &Params,
+        pair: &[Arc<dyn PairPotential>],
+    ) -> HostTerms {
         let mut sorted = st.clone();
         let mut nlist = NeighborList::default();
         let mut buf = ForceBuffers::default();
-        let kernel = Kernel::new(p, Isa::detect());
+        let mut kernel = Kernel::new(p, Isa::detect());
+        kernel.pair_added = pair.to_vec();
         let error = nlist.build(&mut sorted, p.r_pp, p.skin).err();
         if error.is_none() {
             let key = sorted.step;

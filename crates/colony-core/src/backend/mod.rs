@@ -12,7 +12,7 @@ mod host;
 use crate::config::Params;
 use crate::error::Result;
 use crate::events::StepInfo;
-use crate::forces::{PairTerm, ParticleForce, ParticleTerm};
+use crate::forces::{PairPotential, PairTerm, ParticleForce, ParticleTerm};
 use crate::observe::Virial;
 use crate::state::State;
 use std::sync::{Arc, OnceLock};
@@ -166,6 +166,8 @@ pub trait Backend: Send + Sync {
     fn potential_energy(&self, st: &State) -> f64;
     /// Adds a force term; forces are recomputed before the next step.
     fn add_particle_force(&mut self, f: Arc<dyn ParticleForce>);
+    /// Adds a pair potential; forces are recomputed before the next step.
+    fn add_pair_potential(&mut self, f: Arc<dyn PairPotential>);
     fn stats(&self) -> BackendStats;
     fn reset_timers(&mut self);
     /// Chooses the CPU pair kernel; false if the backend has no such choice.

@@ -227,6 +227,12 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             fdm[l] = m.dissipative;
             fel[l] = m.elj;
         }
+        if !k.pair_added.is_empty() {
+            // r as `dpd::geometry` takes it, so the sum equals `Kernel::pair`'s.
+            for l in 0..B {
+                fel[l] = k.conservative(fel[l], r2[l].sqrt());
+            }
+        }
         let streams = Streams::new(k.seed, key_step, Purpose::PairNoise, &index);
         streams.normals(m, &mut xi);
         for (l, p) in block.iter().enumerate() {

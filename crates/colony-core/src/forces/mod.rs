@@ -51,6 +51,25 @@ pub trait ParticleForce: Send + Sync + std::fmt::Debug {
     }
 }
 
+/// A central, conservative force between particles of different cells, added to ELJ
+/// for every pair closer than R_PP (the pair list's cutoff, so the potential should
+/// vanish there); registered with [`crate::Simulation::add_pair_potential`]. Both
+/// drivers, the virial, the stress and the energy include it. A new pair force of this
+/// kind is one implementation (with its WGSL twin for the GPU backend) and its
+/// registration: docs/architecture.md has the worked example.
+pub trait PairPotential: Send + Sync + std::fmt::Debug {
+    /// F(r) = −dU/dr along e_ij = (r_i − r_j)/r on i (positive pushes i from j).
+    fn force(&self, r: f64) -> f64;
+    /// U(r).
+    fn energy(&self, r: f64) -> f64;
+    /// The WGSL twin of [`PairPotential::force`] for the GPU backend: the source of one
+    /// function `fn <name>(r: f32) -> f32` with no bindings (constants written into the
+    /// source). None: the potential runs on the CPU backend only.
+    fn wgsl(&self, _name: &str) -> Option<String> {
+        None
+    }
+}
+
 /// What a [`ParticleForce`] may depend on.
 #[derive(Clone, Copy, Debug)]
 pub struct ParticleCtx {
@@ -98,6 +117,8 @@ pub(crate) struct Kernel {
     pub isa: Isa,
     /// Terms added to the model's (none by default).
     pub extra: Vec<Arc<dyn ParticleForce>>,
+    /// Pair potentials added to ELJ (none by default).
+    pub pair_added: Vec<Arc<dyn PairPotential>>,
 }
 
 impl Kernel {
@@ -122,7 +143,19 @@ impl Kernel {
             seed: p.seed,
             isa,
             extra: Vec::new(),
+            pair_added: Vec::new(),
         }
+    }
+
+    /// The pair's conservative magnitude: ELJ, then the added potentials in the order
+    /// they were registered (both drivers sum them so, keeping their bits equal).
+    #[inline(always)]
+    pub fn conservative(&self, elj: f64, r: f64) -> f64 {
+        let mut f = elj;
+        for t in &self.pair_added {
+            f += t.force(r);
+        }
+        f
     }
 }
 
@@ -173,16 +206,17 @@ impl Kernel {
         let g = dpd::geometry(self, dr, r2);
         let dv = [vel[i][0] - vel[j][0], vel[i][1] - vel[j][1]];
         let m = dpd::magnitudes(self, &g, dv);
+        let fc = self.conservative(m.elj, g.r);
         let xi = crate::rng::pair_normal(self.seed, key_step, v.ids[i], v.ids[j]);
         let fr = dpd::random(self, g.w, xi);
-        let f = dpd::conservative_random(m.elj, fr);
+        let f = dpd::conservative_random(fc, fr);
         let e = g.e;
         Some(PairForce {
             r: dr,
             cr: [f * e[0], f * e[1]],
             d: [m.dissipative * e[0], m.dissipative * e[1]],
             q: dpd::q(self, g.w, e),
-            conservative: [m.elj * e[0], m.elj * e[1]],
+            conservative: [fc * e[0], fc * e[1]],
             random: [fr * e[0], fr * e[1]],
         })
     }

@@ -28,7 +28,8 @@ pub struct PairTerm {
     pub j: u32,
     pub kind: PairKind,
     pub r: [f64; 2],
-    /// F^C: ELJ between cells, the growth force G within one.
+    /// F^C: ELJ (and the added pair potentials) between cells, the growth force G
+    /// within one.
     pub conservative: [f64; 2],
     /// F^D at the current velocities.
     pub dissipative: [f64; 2],
@@ -150,8 +151,9 @@ pub(crate) fn particle_terms(st: &State, k: &Kernel) -> Vec<ParticleTerm> {
         .collect()
 }
 
-/// Total potential energy of the conservative terms: ELJ over pairs within R_PP (not
-/// shifted at the cutoff), −G r per cell, and the added terms that have one.
+/// Total potential energy of the conservative terms: ELJ and the added pair potentials
+/// over pairs within R_PP (not shifted at the cutoff), −G r per cell, and the added
+/// particle terms that have one.
 pub(crate) fn potential_energy(st: &State, nl: &NeighborList, k: &Kernel) -> f64 {
     let pos = &st.particles.pos;
     let bx = &st.sim_box;
@@ -165,11 +167,16 @@ pub(crate) fn potential_energy(st: &State, nl: &NeighborList, k: &Kernel) -> f64
                     let (i, j) = (i as usize, j as usize);
                     let d = bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
                     let r2 = d[0] * d[0] + d[1] * d[1];
-                    if r2 < k.rpp2 && r2 < k.relj2 {
-                        super::elj::energy(r2.sqrt(), k.eps, k.sigma_bar)
+                    if r2 >= k.rpp2 {
+                        return 0.0;
+                    }
+                    let r = r2.sqrt();
+                    let elj = if r2 < k.relj2 {
+                        super::elj::energy(r, k.eps, k.sigma_bar)
                     } else {
                         0.0
-                    }
+                    };
+                    k.pair_added.iter().fold(elj, |u, t| u + t.energy(r))
                 })
                 .sum::<f64>()
         })

@@ -13,7 +13,7 @@ use colony_core::Result;
 use colony_core::backend::{Backend, BackendStats, HostTerms, Timers};
 use colony_core::config::{Params, PolarityRule};
 use colony_core::events::StepInfo;
-use colony_core::forces::{PairTerm, ParticleForce, ParticleTerm};
+use colony_core::forces::{PairPotential, PairTerm, ParticleForce, ParticleTerm};
 use colony_core::geometry::SimBox;
 use colony_core::observe::{self, Virial};
 use colony_core::state::State;
@@ -49,6 +49,10 @@ pub struct GpuBackend {
     /// Bounding box of the positions at the last drift: min x, min y, max x, max y.
     bbox: [f32; 4],
     extra: usize,
+    /// Pair potentials added to ELJ, and the kernels compiled with their WGSL twins
+    /// (None: the process's default kernels, or not compiled yet).
+    pair_added: Vec<Arc<dyn PairPotential>>,
+    kernels: Option<Arc<Vec<wgpu::ComputePipeline>>>,
     /// Neighbour-list length and rebuilds, as the last status read said.
     nl_len: u32,
     builds_seen: u64,
@@ -87,6 +91,8 @@ impl GpuBackend {
             sim_box: SimBox::open(),
             bbox: [0.0; 4],
             extra: 0,
+            pair_added: Vec::new(),
+            kernels: None,
             nl_len: 0,
             builds_seen: 0,
             timers: Timers::default(),
@@ -137,6 +143,23 @@ impl GpuBackend {
         u.mu = 1.0;
     }
 
+    /// The pipeline of a kernel: compiled with the added pair potentials if any.
+    pub(super) fn pipeline(&self, name: &str) -> &wgpu::ComputePipeline {
+        match &self.kernels {
+            Some(k) => &k[crate::context::kernel_index(name)],
+            None => self.ctx.kernel(name),
+        }
+    }
+
+    /// Compiles the kernels with the added pair potentials' WGSL twins, if not yet.
+    fn compile_added(&mut self) -> Result<()> {
+        if self.kernels.is_none() && !self.pair_added.is_empty() {
+            let src = crate::layout::added_pair_source(&self.pair_added)?;
+            self.kernels = Some(self.ctx.kernels_with(&src)?);
+        }
+        Ok(())
+    }
+
     fn bufs(&self) -> &Buffers {
         self.bufs
             .as_ref()
@@ -163,7 +186,7 @@ impl GpuBackend {
     /// state other than the one kept (not the simulation's) is evaluated on its own.
     fn on_host<R>(&self, st: &State, f: impl FnOnce(&HostTerms) -> R) -> R {
         let evaluate = || {
-            let h = HostTerms::new(st, &self.p);
+            let h = HostTerms::with_pair_potentials(st, &self.p, &self.pair_added);
             if let Some(e) = h.error() {
                 log::error!("{e}");
             }
@@ -294,6 +317,13 @@ impl Backend for GpuBackend {
 
     fn add_particle_force(&mut self, _f: Arc<dyn ParticleForce>) {
         self.extra += 1;
+        self.invalidate();
+    }
+
+    fn add_pair_potential(&mut self, f: Arc<dyn PairPotential>) {
+        self.pair_added.push(f);
+        self.kernels = None;
+        self.state_changed();
         self.invalidate();
     }
 

@@ -50,7 +50,7 @@ impl GpuBackend {
             return;
         }
         let pass = rec.pass();
-        pass.set_pipeline(self.ctx.kernel(kernel));
+        pass.set_pipeline(self.pipeline(kernel));
         pass.set_bind_group(0, &self.bufs().groups[self.cur], &[]);
         pass.dispatch_workgroups(items.div_ceil(WG), 1, 1);
     }
@@ -60,7 +60,7 @@ impl GpuBackend {
     pub(super) fn dispatch_if(&self, rec: &mut Rec, kernel: &str, args: u64) {
         let b = self.bufs();
         let pass = rec.pass();
-        pass.set_pipeline(self.ctx.kernel(kernel));
+        pass.set_pipeline(self.pipeline(kernel));
         pass.set_bind_group(0, &b.groups[self.cur], &[]);
         pass.dispatch_workgroups_indirect(&b.dind, args);
     }

@@ -36,6 +36,7 @@ impl GpuBackend {
                 "the GPU backend does not run forces added with add_particle_force; use run.backend = \"cpu\"".into(),
             ));
         }
+        self.compile_added()?;
         let nc = st.cells.len();
         let n = 2 * nc as u32;
         self.sim_box = st.sim_box;

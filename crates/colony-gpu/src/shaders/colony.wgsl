@@ -266,7 +266,7 @@ fn forces_all(@builtin(global_invocation_id) gid: vec3<u32>) {
             let idj = pid[j];
             let xi = normal2(draw(min(idi, idj), max(idi, idj), PAIR_NOISE)).x;
             let fm = dpd_conservative_random(
-                dpd_conservative(r2, r, inv_r, P.relj2, P.eps, P.sigma_bar),
+                dpd_conservative(r2, r, inv_r, P.relj2, P.eps, P.sigma_bar) + added_pair_force(r),
                 dpd_random(wt, xi, P.amp_t),
             );
             let fp = fm * ep;
