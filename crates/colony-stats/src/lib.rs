@@ -1,5 +1,6 @@
-//! `colony-stats`: the one value-with-error type ([`Estimate`]) and the statistics that
-//! measure, bulk and theory share, so each formula exists once:
+//! `colony-stats`: the one value-with-error type ([`Estimate`]; [`ValueAndError`] where the
+//! value itself may be missing) and the statistics that measure, bulk and theory share, so
+//! each formula exists once:
 //!
 //! - [`series`]: mean and standard error, consecutive block means, the Flyvbjerg–Petersen
 //!   blocking error of a correlated series, ratio estimators, MSER truncation;
@@ -104,6 +105,22 @@ impl Estimate {
     }
 }
 
+/// A value and its standard error where either may be missing (a claim or target that
+/// could not be measured, a value without an error). A record holds it with
+/// `#[serde(flatten)]`, so it is written as the record's own two keys `value` and `error`
+/// (null when missing).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ValueAndError {
+    pub value: Option<f64>,
+    pub error: Option<f64>,
+}
+
+impl ValueAndError {
+    pub fn new(value: Option<f64>, error: Option<f64>) -> Self {
+        ValueAndError { value, error }
+    }
+}
+
 impl From<&BlockMean> for Estimate {
     fn from(b: &BlockMean) -> Self {
         Estimate::new(b.mean, b.error).counts(b.n, b.blocks)
@@ -113,6 +130,26 @@ impl From<&BlockMean> for Estimate {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_flattened_value_and_error_keeps_the_records_keys() {
+        #[derive(Serialize, Deserialize)]
+        struct Claim {
+            id: String,
+            #[serde(flatten)]
+            measured: ValueAndError,
+            verdict: String,
+        }
+        let c = Claim {
+            id: "a".into(),
+            measured: ValueAndError::new(Some(1.5), None),
+            verdict: "agrees".into(),
+        };
+        let json = serde_json::to_string(&c).unwrap();
+        assert_eq!(json, r#"{"id":"a","value":1.5,"error":null,"verdict":"agrees"}"#);
+        let back: Claim = serde_json::from_str(r#"{"id":"b","value":2,"verdict":"x"}"#).unwrap();
+        assert_eq!(back.measured, ValueAndError::new(Some(2.0), None));
+    }
 
     #[test]
     fn json_keys_are_those_of_each_producer() {
