@@ -98,15 +98,7 @@ impl Plan {
             }
         })?;
         let plan: Plan = serde_json::from_str(&text).map_err(|e| SweepError::parse(&f, e))?;
-        if plan.format != FORMAT {
-            return Err(SweepError::dir(
-                dir,
-                format!(
-                    "{PLAN_FILE} has format `{}`, this colony reads `{FORMAT}`",
-                    plan.format
-                ),
-            ));
-        }
+        check_format(PLAN_FILE, &plan.format, FORMAT).map_err(|m| SweepError::dir(dir, m))?;
         for (i, p) in plan.points.iter().enumerate() {
             if p.index != i {
                 return Err(SweepError::parse(
@@ -186,6 +178,17 @@ impl Plan {
         }
         Ok(())
     }
+}
+
+/// Refuses a record `file` of another format than the `want` this colony reads (the
+/// message, for the caller's directory error).
+pub fn check_format(file: &str, have: &str, want: &str) -> std::result::Result<(), String> {
+    if have == want {
+        return Ok(());
+    }
+    Err(format!(
+        "{file} has format `{have}`, this colony reads `{want}`"
+    ))
 }
 
 /// Joins up to five errors into one; more are counted.
