@@ -112,15 +112,7 @@ impl State {
             let text = std::fs::read_to_string(&f).map_err(|e| CalError::io(&f, e))?;
             let st: State = serde_json::from_str(&text)
                 .map_err(|e| CalError::dir(out, format!("{STATE} is damaged: {e}")))?;
-            if st.format != FORMAT {
-                return Err(CalError::dir(
-                    out,
-                    format!(
-                        "{STATE} has format `{}`, this colony reads `{FORMAT}`",
-                        st.format
-                    ),
-                ));
-            }
+            plan::check_format(STATE, &st.format, FORMAT).map_err(|m| CalError::dir(out, m))?;
             if st.fingerprint != fp {
                 return Err(CalError::dir(
                     out,

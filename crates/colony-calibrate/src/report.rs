@@ -6,6 +6,7 @@ use crate::error::{CalError, Result};
 use crate::search::{self, Model, TargetResult};
 use crate::spec::{CalSpec, Goal, Observable, Target};
 use colony_plot::{Legend, LinePlot, LineStyle, Rgb, Series};
+use colony_stats::ValueAndError;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -28,8 +29,9 @@ pub struct TargetReport {
     pub name: String,
     pub observable: String,
     pub goal: Goal,
-    pub value: Option<f64>,
-    pub error: Option<f64>,
+    /// Mean over the seeds and its error.
+    #[serde(flatten)]
+    pub measured: ValueAndError,
     pub phases: Vec<String>,
     pub runs: usize,
     pub z: f64,
@@ -105,8 +107,7 @@ pub fn write(
             name: t.name.clone(),
             observable: t.observable.describe(),
             goal: t.goal.clone(),
-            value: r.value,
-            error: r.error,
+            measured: r.measured,
             phases: r.phases.clone(),
             runs: r.runs,
             z: r.z,
@@ -164,7 +165,7 @@ fn points_json(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> Vec<ser
                 "loss": search::loss(&spec.targets, r),
                 "invalid": search::invalid_reason(&spec.targets, r),
                 "targets": spec.targets.iter().zip(r).map(|(t, x)| serde_json::json!({
-                    "name": t.name, "value": x.value, "error": x.error, "phases": x.phases,
+                    "name": t.name, "value": x.measured.value, "error": x.measured.error, "phases": x.phases,
                     "z": x.z.is_finite().then_some(x.z), "met": search::meets(x), "missing": x.missing,
                     "invalid": x.invalid,
                 })).collect::<Vec<_>>(),
@@ -228,7 +229,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
         }
         for x in r {
             let v = if x.phases.is_empty() {
-                num(x.value)
+                num(x.measured.value)
             } else {
                 x.phases.join("/")
             };
@@ -237,7 +238,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
             } else {
                 String::new()
             };
-            s.push_str(&format!(",{v},{},{z}", num(x.error)));
+            s.push_str(&format!(",{v},{},{z}", num(x.measured.error)));
         }
         let why = search::invalid_reason(&spec.targets, r).unwrap_or_default();
         s.push_str(&format!(
@@ -291,9 +292,9 @@ fn plots(
                     let y = match &t.goal {
                         // Phases as their number, I = 1 ... IV = 4.
                         Goal::Phase { .. } => r.phases.first().map(|s| phase_number(s))?,
-                        _ => r.value?,
+                        _ => r.measured.value?,
                     };
-                    Some((c.values[d], y, r.error.unwrap_or(0.0), i == best))
+                    Some((c.values[d], y, r.measured.error.unwrap_or(0.0), i == best))
                 })
                 // Only drawable points (a NaN would stop the whole plot).
                 .filter(|q| q.0.is_finite() && q.1.is_finite() && q.2.is_finite())
@@ -443,5 +444,32 @@ pub(crate) fn phase_number(s: &str) -> f64 {
         "III" => 3.0,
         "IV" => 4.0,
         _ => f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_target_report_keeps_its_json_keys() {
+        let t = TargetReport {
+            name: "speed".into(),
+            observable: "expansion speed".into(),
+            goal: Goal::Value {
+                value: 1.0,
+                tolerance: 0.5,
+            },
+            measured: ValueAndError::new(Some(1.25), None),
+            phases: vec!["II".into()],
+            runs: 2,
+            z: 0.5,
+            met: true,
+            sensitivity: vec![("model.G".into(), None)],
+        };
+        assert_eq!(
+            serde_json::to_string(&t).unwrap(),
+            r#"{"name":"speed","observable":"expansion speed","goal":{"kind":"value","value":1.0,"tolerance":0.5},"value":1.25,"error":null,"phases":["II"],"runs":2,"z":0.5,"met":true,"sensitivity":[["model.G",null]]}"#
+        );
     }
 }

@@ -57,7 +57,7 @@ fn measured(t: &Target, r: &TargetResult) -> std::result::Result<f64, String> {
     }
     let v = match t.observable {
         Observable::Phase => r.phases.first().map(|p| phase_number(p)),
-        _ => r.value,
+        _ => r.measured.value,
     };
     match v {
         Some(v) if v.is_finite() => Ok(v),
@@ -186,7 +186,7 @@ fn points_csv(spec: &CalSpec, st: &State, res: &[Vec<TargetResult>]) -> String {
                     let e = if matches!(t.observable, Observable::Phase) {
                         None
                     } else {
-                        x.error
+                        x.measured.error
                     };
                     s.push_str(&format!(",{v},{},", num(e)));
                 }
@@ -241,7 +241,9 @@ fn write_json(
                 .iter()
                 .zip(r)
                 .map(|(t, x)| match measured(t, x) {
-                    Ok(v) => serde_json::json!({"name": t.name, "value": v, "error": x.error}),
+                    Ok(v) => {
+                        serde_json::json!({"name": t.name, "value": v, "error": x.measured.error})
+                    }
                     Err(why) => serde_json::json!({"name": t.name, "value": null, "missing": why}),
                 })
                 .collect();
@@ -384,7 +386,7 @@ fn target_plot(
         if let Ok(v) = measured(t, &r[ti]) {
             xs.push(c.values[j]);
             ys.push(v);
-            es.push(r[ti].error.unwrap_or(0.0));
+            es.push(r[ti].measured.error.unwrap_or(0.0));
         }
     }
     if xs.is_empty() {

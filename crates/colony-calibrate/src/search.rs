@@ -4,6 +4,7 @@
 use crate::observe::Measured;
 use crate::spec::{Goal, SearchParam, Target};
 use crate::surrogate::Surface;
+use colony_stats::ValueAndError;
 use serde::{Deserialize, Serialize};
 
 /// z of a measured value at or below zero under a factor goal (where its log scale ends),
@@ -29,8 +30,9 @@ pub struct Candidate {
 /// A target's result at one candidate, over its seeds.
 #[derive(Clone, Debug, Serialize, Deserialize, Default)]
 pub struct TargetResult {
-    pub value: Option<f64>,
-    pub error: Option<f64>,
+    /// Mean over the seeds and its error.
+    #[serde(flatten)]
+    pub measured: ValueAndError,
     /// Phases of the seeds (phase goals).
     pub phases: Vec<String>,
     pub runs: usize,
@@ -170,8 +172,7 @@ pub fn combine(target: &Target, runs: &[Result<Measured, String>]) -> TargetResu
         0.0
     };
     let err = prop.max(scatter);
-    r.value = Some(mean);
-    r.error = Some(err);
+    r.measured = ValueAndError::new(Some(mean), Some(err));
     r.z = z_value(&target.goal, mean, err);
     if !r.z.is_finite() {
         r.invalid = Some(format!("z = {} from value {mean} ± {err}", r.z));
@@ -261,7 +262,7 @@ impl Model {
                 }
                 if matches!(t.goal, Goal::Phase { .. }) {
                     pp.push((c.u.clone(), r.z));
-                } else if let (Some(v), Some(err)) = (r.value, r.error) {
+                } else if let (Some(v), Some(err)) = (r.measured.value, r.measured.error) {
                     // A point's error grows away from the centre: exp(+d²/(4w²)) on the
                     // error is the Gaussian weight exp(−d²/(2w²)) on 1/error².
                     let grow = centre
@@ -496,7 +497,7 @@ mod tests {
         ] {
             let r = combine(&t, &runs);
             assert!(!r.valid(), "{runs:?}");
-            assert!(r.z.is_nan() && r.value.is_none());
+            assert!(r.z.is_nan() && r.measured.value.is_none());
             assert!(!meets(&r));
             assert_eq!(
                 loss(std::slice::from_ref(&t), std::slice::from_ref(&r)),

@@ -93,7 +93,7 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
             }
             for t in &r.targets {
                 let v = if t.phases.is_empty() {
-                    match (t.value, t.error) {
+                    match (t.measured.value, t.measured.error) {
                         (Some(v), Some(e)) => format!("{v:.4} ± {e:.4}"),
                         _ => "no value".into(),
                     }
