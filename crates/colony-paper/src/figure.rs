@@ -17,6 +17,7 @@ use crate::data::Run;
 use crate::error::{PaperError, Result};
 use crate::verdict::{Target, Verdict, judge};
 use colony_core::Preset;
+use colony_stats::ValueAndError;
 use colony_sweep::point::{self, PointState};
 use colony_sweep::spec::{Axis, PointSpec, Spec};
 use serde::{Deserialize, Serialize};
@@ -185,8 +186,8 @@ pub struct ClaimResult {
     pub claim: String,
     /// What was measured, in words with its unit.
     pub quantity: String,
-    pub value: Option<f64>,
-    pub error: Option<f64>,
+    #[serde(flatten)]
+    pub measured: ValueAndError,
     pub target: String,
     pub verdict: Verdict,
     pub reason: String,
@@ -302,8 +303,7 @@ impl Eval {
             id: id.to_string(),
             claim,
             quantity: quantity.into(),
-            value,
-            error,
+            measured: ValueAndError::new(value, error),
             target: target.describe(),
             verdict,
             reason,
@@ -569,8 +569,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
                     id: id.to_string(),
                     claim: text.to_string(),
                     quantity: "—".into(),
-                    value: None,
-                    error: None,
+                    measured: ValueAndError::default(),
                     target: "—".into(),
                     verdict: Verdict::Inconclusive,
                     reason: format!("not evaluated: {why}"),
@@ -640,4 +639,31 @@ pub fn total_cost(scale: Scale) -> (usize, f64) {
         }
     }
     (seen.len(), ps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_claim_keeps_its_json_keys_and_reads_back() {
+        let c = ClaimResult {
+            id: "speed".into(),
+            claim: "the front moves".into(),
+            quantity: "speed [σ·k_a]".into(),
+            measured: ValueAndError::new(Some(0.5), Some(0.125)),
+            target: "> 0".into(),
+            verdict: Verdict::Agrees,
+            reason: "0.5 ± 0.125 > 0".into(),
+        };
+        let json = serde_json::to_string(&c).unwrap();
+        assert_eq!(
+            json,
+            r#"{"id":"speed","claim":"the front moves","quantity":"speed [σ·k_a]","value":0.5,"error":0.125,"target":"> 0","verdict":"agrees","reason":"0.5 ± 0.125 > 0"}"#
+        );
+        let back: ClaimResult = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.measured, c.measured);
+        let none: ClaimResult = serde_json::from_str(&json.replace("0.125", "null")).unwrap();
+        assert_eq!(none.measured, ValueAndError::new(Some(0.5), None));
+    }
 }

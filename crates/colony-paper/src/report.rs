@@ -193,7 +193,7 @@ pub fn write(dir: &Path) -> Result<(PathBuf, [usize; 3])> {
                 r.id,
                 c.claim,
                 c.quantity,
-                fmt_est(c.value, c.error),
+                fmt_est(c.measured.value, c.measured.error),
                 c.target,
                 c.verdict.label(),
                 c.reason

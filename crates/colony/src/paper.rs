@@ -300,7 +300,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
                 "  {:<13} {}: {} → {}",
                 c.verdict.label(),
                 c.claim,
-                match (c.value, c.error) {
+                match (c.measured.value, c.measured.error) {
                     (Some(v), Some(e)) => format!("{v:.4} ± {e:.4}"),
                     (Some(v), None) => format!("{v:.4}"),
                     _ => "no value".into(),
