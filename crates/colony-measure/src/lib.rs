@@ -14,6 +14,7 @@
 //! - [`analysis`]: the analyzer that ties them together, fits (speed, α, β) and the phase.
 //! - [`observer`]: the in-run observer; [`trajectory`]: the same on a saved GSD file.
 //! - [`output`], [`plots`]: CSV tables, `phases.json` and PNG plots.
+//! - [`movie`]: the frames of `colony movie` (particles coloured by age, pressure, polarity).
 //!
 //! Units: simulation units inside; tables and plots in reduced units by default (lengths σ,
 //! time t·k_a, velocities σ·k_a, rates k_a, stresses ε/σ², traction densities ε/σ³).
@@ -58,6 +59,7 @@ pub mod analysis;
 pub mod edge;
 pub mod error;
 pub mod grid;
+pub mod movie;
 pub mod observer;
 pub mod options;
 pub mod output;

@@ -12,6 +12,7 @@
 //!   [`Curve`]s draw lines over it (contours from [`contour::marching_squares`]).
 //! - [`contour`]: marching squares and the figure builders made from the three: superimposed
 //!   snapshots coloured by time, N(t) in log-log with a t² guide, 1-D sweeps with error bars and fits.
+//! - [`movie`]: scatter frames as an MP4 (through ffmpeg) or an animated GIF.
 //!
 //! All three share one frame (module `frame`: title, margins, axes with linear or log
 //! ticks, axis labels, the data ↔ pixel map) and one legend (module `legend`: placement off
@@ -40,6 +41,7 @@ pub mod contour;
 mod frame;
 mod legend;
 mod line;
+pub mod movie;
 mod scatter;
 
 pub use categorical::{CategoricalPlot, Category, Curve, Marker};

@@ -1,22 +1,22 @@
 //! `colony movie RUN`: one movie frame per trajectory frame, particles coloured by cell age,
 //! local pressure or polarity, with the time in t·k_a (and in physical units when given).
 //!
-//! An MP4 when `ffmpeg` is on the PATH (raw RGB frames piped to it), otherwise an animated
-//! GIF (the `gif` crate, one palette for the whole movie so colours do not flicker; each
-//! frame stores only the rectangle that changed). Every frame has the same view (the
-//! union of all frames' extents) and the same colour range, so growth reads as growth.
+//! An MP4 when `ffmpeg` is on the PATH, otherwise an animated GIF. Every frame has the same
+//! view (the union of all frames' extents) and the same colour range, so growth reads as
+//! growth. The frames are [`colony_measure::movie`]'s, the encoding and the view
+//! [`colony_plot::movie`]'s; this file parses the options, reads the run and writes the
+//! titles and labels.
 
 use anyhow::{Context, Result, bail};
+use colony_core::Config;
 use colony_core::gsd_io::Trajectory;
 use colony_core::run::CONFIG;
-use colony_core::{Config, Simulation};
+use colony_measure::MeasureOptions;
+use colony_measure::movie::{MovieFrame, color_range, movie_frame};
 use colony_measure::options::OutputUnits;
-use colony_measure::sample::{Needs, Sample};
-use colony_measure::{Geometry, MeasureOptions};
+use colony_plot::movie::{Format, auto_size, find_ffmpeg, fit_size, movie_view, time_decimals};
 use colony_plot::{ColorMap, ScatterPlot};
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
 use std::time::Instant;
 
 #[derive(clap::Args)]
@@ -54,22 +54,14 @@ pub enum ColorBy {
     Polarity,
 }
 
-/// Output container.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    Gif,
-    Mp4,
-}
-
-/// `ffmpeg` on the PATH, if any.
-pub fn find_ffmpeg() -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join("ffmpeg"))
-        .find(|p| {
-            use std::os::unix::fs::PermissionsExt;
-            std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().mode() & 0o111 != 0)
-        })
+impl From<ColorBy> for colony_measure::movie::ColorBy {
+    fn from(c: ColorBy) -> Self {
+        match c {
+            ColorBy::Age => Self::Age,
+            ColorBy::Pressure => Self::Pressure,
+            ColorBy::Polarity => Self::Polarity,
+        }
+    }
 }
 
 /// The output path and format: from `--out`'s extension, else MP4 when ffmpeg exists.
@@ -119,63 +111,13 @@ fn parse_size(s: &str) -> Result<(u32, u32)> {
     Ok((p(w)?, p(h)?))
 }
 
-/// One frame's data: time, cell count, particle positions and colour values.
-struct FrameData {
-    t: f64,
-    cells: usize,
-    x: Vec<f64>,
-    y: Vec<f64>,
-    c: Vec<f64>,
-}
-
-/// The movie's fixed colour range and bar label.
-fn color_scale(
-    by: ColorBy,
-    frames: &[FrameData],
-    time_label: &str,
-) -> (ColorMap, (f64, f64), String) {
+/// The movie's colour map and bar label.
+fn color_scale(by: ColorBy, time_label: &str) -> (ColorMap, String) {
     match by {
-        ColorBy::Age => {
-            let hi = frames
-                .iter()
-                .flat_map(|f| f.c.iter().copied())
-                .filter(|v| v.is_finite())
-                .fold(0.0f64, f64::max);
-            (
-                ColorMap::Viridis,
-                (0.0, if hi > 0.0 { hi } else { 1.0 }),
-                format!("cell age ({time_label})"),
-            )
-        }
-        ColorBy::Pressure => {
-            // Each frame's 98th percentile of |P| (a few noisy particles do not wash it out),
-            // the median over the frames (nor does a transient, such as a packed start).
-            let mut per: Vec<f64> = frames
-                .iter()
-                .filter_map(|f| {
-                    let mut a: Vec<f64> =
-                        f.c.iter()
-                            .map(|v| v.abs())
-                            .filter(|v| v.is_finite())
-                            .collect();
-                    a.sort_by(f64::total_cmp);
-                    a.get((a.len() as f64 * 0.98) as usize).copied()
-                })
-                .collect();
-            per.sort_by(f64::total_cmp);
-            let m = per.get(per.len() / 2).copied().unwrap_or(1.0).max(1e-12);
-            (
-                ColorMap::Diverging,
-                (-m, m),
-                "local pressure (ε/σ²)".to_string(),
-            )
-        }
-        ColorBy::Polarity => (
-            ColorMap::Diverging,
-            (-1.0, 1.0),
-            // A word, not "p·n": the bar label is drawn rotated.
-            "polarity (outward)".to_string(),
-        ),
+        ColorBy::Age => (ColorMap::Viridis, format!("cell age ({time_label})")),
+        ColorBy::Pressure => (ColorMap::Diverging, "local pressure (ε/σ²)".to_string()),
+        // A word, not "p·n": the bar label is drawn rotated.
+        ColorBy::Polarity => (ColorMap::Diverging, "polarity (outward)".to_string()),
     }
 }
 
@@ -231,80 +173,27 @@ pub fn run(a: MovieArgs) -> Result<()> {
     let params = cfg.params()?;
     let opts = MeasureOptions::from_config(&cfg).unwrap_or_default();
     let units = colony_measure::analysis::Units::new(OutputUnits::Reduced, params.k_a);
-    let time_of = |step: u64| step as f64 * params.dt * units.time_scale;
-
+    let by = colony_measure::movie::ColorBy::from(a.color);
     let frames_idx: Vec<u64> = (0..n).step_by(a.stride).collect();
     let mut frames = Vec::with_capacity(frames_idx.len());
     for &f in &frames_idx {
         let st = traj
             .read(f as i64)
             .with_context(|| format!("{}: frame {f}", traj_path.display()))?;
-        let geometry = Geometry::of(&st.sim_box)?;
-        let cells = st.cells.len();
-        let t = time_of(st.step);
-        let s = if a.color == ColorBy::Pressure && !st.particles.is_empty() {
-            let mut sim =
-                Simulation::new(params.clone(), st).with_context(|| format!("frame {f}"))?;
-            sim.prepare().with_context(|| format!("frame {f}"))?;
-            // Without the zero-mean pair noise: the same mean pressure, half the flicker.
-            Sample::from_sim(
-                &sim,
-                Needs {
-                    virial: true,
-                    pairs: false,
-                    noise: false,
-                },
-            )
-        } else {
-            Sample::from_state(&st, None)
-        };
-        let c: Vec<f64> = match a.color {
-            ColorBy::Age => s
-                .cell_of
-                .iter()
-                .map(|&k| time_of(s.step.saturating_sub(s.birth_step[k as usize])))
-                .collect(),
-            ColorBy::Pressure => match &s.virial {
-                Some(v) => colony_measure::analysis::local_pressure(
-                    &s,
-                    v,
-                    opts.snapshot_radius,
-                    params.mass,
-                ),
-                None => Vec::new(),
-            },
-            ColorBy::Polarity => {
-                let com = s.com();
-                let centre = colony_measure::shape::strip_fronts(&s, opts.front_row)
-                    .map_or(0.0, |f| f.centre());
-                s.pos
-                    .iter()
-                    .zip(&s.cell_of)
-                    .map(|(p, &k)| {
-                        let th = s.theta[k as usize];
-                        let e = colony_measure::analysis::outward(geometry, *p, com, centre);
-                        th.cos() * e[0] + th.sin() * e[1]
-                    })
-                    .collect()
-            }
-        };
-        let (x, y) = s.pos.iter().map(|p| (p[0], p[1])).unzip();
-        frames.push(FrameData { t, cells, x, y, c });
+        let frame = movie_frame(st, by, &params, &opts, units.time_scale)
+            .with_context(|| format!("frame {f}"))?;
+        frames.push(frame);
     }
     let bx = traj.read(frames_idx[frames_idx.len() - 1] as i64)?.sim_box;
-    let view = movie_view(&frames, bx.l);
+    let view = movie_view(frames.iter().map(|f| (&f.x[..], &f.y[..])), bx.l);
 
-    let (cmap, range, bar_label) = color_scale(a.color, &frames, &units.time_label);
+    let range = color_range(by, &frames);
+    let (cmap, bar_label) = color_scale(a.color, &units.time_label);
     let size = match &a.size {
         Some(s) => parse_size(s)?,
         None => auto_size(view),
     };
-    // Even sides: H.264 in yuv420p needs them.
-    let size = if format == Format::Mp4 {
-        (size.0 & !1, size.1 & !1)
-    } else {
-        size
-    };
+    let size = fit_size(size, format);
     let (x_label, y_label) = match physical.as_ref().and_then(|p| p.sigma.as_ref()) {
         Some(s) => (
             format!("x [σ = {} {}]", fmt_num(s.value), s.unit),
@@ -312,41 +201,22 @@ pub fn run(a: MovieArgs) -> Result<()> {
         ),
         None => ("x [σ]".to_string(), "y [σ]".to_string()),
     };
-    let what = match a.color {
-        ColorBy::Age => "cell age",
-        ColorBy::Pressure => "local pressure",
-        ColorBy::Polarity => "polarity",
-    };
+    let what = by.what();
     let name = dir
         .file_name()
         .and_then(|s| s.to_str())
         .unwrap_or("run")
         .to_string();
-    // Enough decimals to tell consecutive frames apart (two at least).
-    let step_t = frames
-        .windows(2)
-        .map(|w| w[1].t - w[0].t)
-        .filter(|d| *d > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    let decimals = if step_t.is_finite() {
-        (-step_t.log10() - 1e-9).ceil().clamp(2.0, 6.0) as usize
-    } else {
-        2
-    };
-    let time_of_frame = |f: &FrameData| -> String {
+    let decimals = time_decimals(&frames.iter().map(|f| f.t).collect::<Vec<_>>());
+    let time_of_frame = |f: &MovieFrame| -> String {
         let mut time = format!("{} = {:.decimals$}", units.time_label, f.t);
         if let Some(s) = physical.as_ref().and_then(|p| p.inv_ka.as_ref()) {
             // t·k_a × (1/k_a) is the time in the unit of 1/k_a.
-            let tk = if units.time_label == "t·k_a" {
-                f.t
-            } else {
-                f.t * params.k_a
-            };
-            time.push_str(&format!(" ({} {})", fmt_num(tk * s.value), s.unit));
+            time.push_str(&format!(" ({} {})", fmt_num(f.t_ka * s.value), s.unit));
         }
         time
     };
-    let titles: [&dyn Fn(&FrameData) -> String; 4] = [
+    let titles: [&dyn Fn(&MovieFrame) -> String; 4] = [
         &|f| {
             format!(
                 "{name}: {what}, {}, N = {} cells",
@@ -372,7 +242,8 @@ pub fn run(a: MovieArgs) -> Result<()> {
             })
         })
         .unwrap_or(&titles[3]);
-    let render = |f: &FrameData| -> Result<Vec<u8>> {
+    let render = |k: usize| -> Result<Vec<u8>, colony_plot::PlotError> {
+        let f = &frames[k];
         let plot = ScatterPlot::new(title(f))
             .labels(x_label.clone(), y_label.clone())
             .points(f.x.clone(), f.y.clone(), f.c.clone())
@@ -382,16 +253,17 @@ pub fn run(a: MovieArgs) -> Result<()> {
             .value_label(bar_label.clone())
             .view(view.0, view.1)
             .size(size.0, size.1);
-        Ok(plot.render_rgb().context("drawing a movie frame")?.0)
+        Ok(plot.render_rgb()?.0)
     };
-
-    match format {
-        Format::Gif => write_gif(&out, size, a.fps, &frames, &render)?,
-        Format::Mp4 => {
-            let ff = ffmpeg.as_deref().context("ffmpeg is not on the PATH")?;
-            write_mp4(ff, &out, size, a.fps, &frames, &render)?;
-        }
-    }
+    colony_plot::movie::write_movie(
+        format,
+        ffmpeg.as_deref(),
+        &out,
+        size,
+        a.fps,
+        frames.len(),
+        &render,
+    )?;
     let bytes = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
     println!(
         "movie: {} frames ({} of the trajectory's {n}), {}x{} px, {} fps, coloured by {what}: {} ({:.1} MB, {:.1} s)",
@@ -421,223 +293,6 @@ fn fmt_num(v: f64) -> String {
     }
 }
 
-type View = ((f64, f64), (f64, f64));
-
-/// The union of every frame's extent (plus a particle radius and a margin); a periodic
-/// axis shows its whole box.
-fn movie_view(frames: &[FrameData], l: [Option<f64>; 2]) -> View {
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for f in frames {
-        for (x, y) in f.x.iter().zip(&f.y) {
-            for (k, v) in [*x, *y].into_iter().enumerate() {
-                if v.is_finite() {
-                    lo[k] = lo[k].min(v);
-                    hi[k] = hi[k].max(v);
-                }
-            }
-        }
-    }
-    let axis = |k: usize| -> (f64, f64) {
-        if let Some(l) = l[k] {
-            return (-0.5 * l, 0.5 * l);
-        }
-        if lo[k].partial_cmp(&hi[k]).is_none_or(|o| o.is_gt()) {
-            return (-5.0, 5.0);
-        }
-        let (a, b) = (lo[k] - 0.5, hi[k] + 0.5);
-        let pad = (0.04 * (b - a)).max(0.5);
-        (a - pad, b + pad)
-    };
-    (axis(0), axis(1))
-}
-
-/// 900 px wide; the height fits the view's aspect ratio (the plot's title, axes and colour
-/// bar take about 210 px across and 130 px down), within 360..1000 px.
-fn auto_size(v: View) -> (u32, u32) {
-    let w = 900.0;
-    let (dx, dy) = (v.0.1 - v.0.0, v.1.1 - v.1.0);
-    let h = 130.0 + (w - 210.0) * dy / dx;
-    let h = (h.clamp(360.0, 1000.0) as u32) & !1;
-    (900, h)
-}
-
-type Render<'a> = dyn Fn(&FrameData) -> Result<Vec<u8>> + 'a;
-
-/// A temporary path beside `out` (renamed over it once complete).
-fn temp_beside(out: &Path) -> PathBuf {
-    let name = out.file_name().and_then(|n| n.to_str()).unwrap_or("movie");
-    out.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
-fn finish(tmp: &Path, out: &Path, r: Result<()>) -> Result<()> {
-    match r {
-        Ok(()) => {
-            std::fs::rename(tmp, out).with_context(|| format!("could not write {}", out.display()))
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(tmp);
-            Err(e)
-        }
-    }
-}
-
-fn write_gif(
-    out: &Path,
-    size: (u32, u32),
-    fps: f64,
-    frames: &[FrameData],
-    render: &Render<'_>,
-) -> Result<()> {
-    let tmp = temp_beside(out);
-    let r = (|| -> Result<()> {
-        let (w, h) = (size.0 as u16, size.1 as u16);
-        // The palette from the last frame: the largest colony, and the colour bar holds
-        // every colour of the map in every frame.
-        let last = render(&frames[frames.len() - 1])?;
-        let rgba: Vec<u8> = last
-            .chunks_exact(3)
-            .flat_map(|p| [p[0], p[1], p[2], 255])
-            .collect();
-        let nq = color_quant::NeuQuant::new(10, 256, &rgba);
-        let palette = nq.color_map_rgb();
-        let mut cache: std::collections::HashMap<[u8; 3], u8> = std::collections::HashMap::new();
-        let mut index = |rgb: &[u8]| -> u8 {
-            let key = [rgb[0], rgb[1], rgb[2]];
-            *cache
-                .entry(key)
-                .or_insert_with(|| nq.index_of(&[rgb[0], rgb[1], rgb[2], 255]) as u8)
-        };
-        let file = std::fs::File::create(&tmp)
-            .with_context(|| format!("could not create {}", tmp.display()))?;
-        let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w, h, &palette)?;
-        enc.set_repeat(gif::Repeat::Infinite)?;
-        let delay = (100.0 / fps).round().clamp(2.0, 65535.0) as u16;
-        let mut prev: Option<Vec<u8>> = None;
-        for (k, f) in frames.iter().enumerate() {
-            let rgb = if k + 1 == frames.len() {
-                last.clone()
-            } else {
-                render(f)?
-            };
-            let idx: Vec<u8> = rgb.chunks_exact(3).map(&mut index).collect();
-            // Only the rectangle that changed since the previous frame (kept on screen).
-            let (x0, y0, x1, y1) = match &prev {
-                Some(p) => {
-                    changed_rect(p, &idx, size.0 as usize, size.1 as usize).unwrap_or((0, 0, 1, 1))
-                }
-                None => (0, 0, size.0 as usize, size.1 as usize),
-            };
-            let mut buf = Vec::with_capacity((x1 - x0) * (y1 - y0));
-            for row in y0..y1 {
-                let base = row * size.0 as usize;
-                buf.extend_from_slice(&idx[base + x0..base + x1]);
-            }
-            let frame = gif::Frame {
-                left: x0 as u16,
-                top: y0 as u16,
-                width: (x1 - x0) as u16,
-                height: (y1 - y0) as u16,
-                buffer: std::borrow::Cow::Owned(buf),
-                // The last frame stays a second before the loop starts again.
-                delay: if k + 1 == frames.len() {
-                    delay.max(100)
-                } else {
-                    delay
-                },
-                dispose: gif::DisposalMethod::Keep,
-                ..gif::Frame::default()
-            };
-            enc.write_frame(&frame)?;
-            prev = Some(idx);
-        }
-        let mut w = enc.into_inner()?;
-        w.flush()?;
-        Ok(())
-    })();
-    finish(&tmp, out, r)
-}
-
-/// Bounding box [x0, x1) × [y0, y1) of the pixels that differ, or `None` when none does.
-fn changed_rect(a: &[u8], b: &[u8], w: usize, h: usize) -> Option<(usize, usize, usize, usize)> {
-    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
-    for y in 0..h {
-        let (ra, rb) = (&a[y * w..(y + 1) * w], &b[y * w..(y + 1) * w]);
-        if ra == rb {
-            continue;
-        }
-        let first = ra.iter().zip(rb).position(|(p, q)| p != q).unwrap_or(0);
-        let last = w - ra
-            .iter()
-            .rev()
-            .zip(rb.iter().rev())
-            .position(|(p, q)| p != q)
-            .unwrap_or(0);
-        x0 = x0.min(first);
-        x1 = x1.max(last);
-        y0 = y0.min(y);
-        y1 = y + 1;
-    }
-    (x1 > x0).then_some((x0, y0, x1, y1))
-}
-
-fn write_mp4(
-    ffmpeg: &Path,
-    out: &Path,
-    size: (u32, u32),
-    fps: f64,
-    frames: &[FrameData],
-    render: &Render<'_>,
-) -> Result<()> {
-    let tmp = temp_beside(out);
-    let r = (|| -> Result<()> {
-        let mut child = Command::new(ffmpeg)
-            .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo"])
-            .args(["-pix_fmt", "rgb24", "-s", &format!("{}x{}", size.0, size.1)])
-            .args(["-framerate", &format!("{fps}"), "-i", "-"])
-            .args([
-                "-pix_fmt",
-                "yuv420p",
-                "-movflags",
-                "+faststart",
-                "-f",
-                "mp4",
-            ])
-            .arg(&tmp)
-            .stdin(Stdio::piped())
-            .stdout(Stdio::null())
-            .stderr(Stdio::piped())
-            .spawn()
-            .with_context(|| format!("could not start {}", ffmpeg.display()))?;
-        let mut stdin = child.stdin.take().context("ffmpeg's stdin")?;
-        let mut write_err = None;
-        for f in frames {
-            let rgb = render(f)?;
-            // An ffmpeg that already gave up gets no more frames (its error says why).
-            if child.try_wait()?.is_some() {
-                write_err = Some(std::io::Error::other("ffmpeg ended before the last frame"));
-                break;
-            }
-            if let Err(e) = stdin.write_all(&rgb) {
-                write_err = Some(e);
-                break;
-            }
-        }
-        drop(stdin);
-        let o = child.wait_with_output()?;
-        if !o.status.success() || write_err.is_some() {
-            bail!(
-                "{} failed ({}): {}",
-                ffmpeg.display(),
-                o.status,
-                String::from_utf8_lossy(&o.stderr).trim()
-            );
-        }
-        Ok(())
-    })();
-    finish(&tmp, out, r)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -660,15 +315,5 @@ mod tests {
         assert!(e.to_string().contains("ffmpeg"), "{e}");
         let e = choose_output(Some(Path::new("a.avi")), d, None).unwrap_err();
         assert!(e.to_string().contains(".mp4 or .gif"), "{e}");
-    }
-
-    #[test]
-    fn changed_rect_bounds_the_difference() {
-        let a = vec![0u8; 20];
-        let mut b = a.clone();
-        assert_eq!(changed_rect(&a, &b, 5, 4), None);
-        b[5 + 1] = 1; // (1, 1)
-        b[2 * 5 + 3] = 1; // (3, 2)
-        assert_eq!(changed_rect(&a, &b, 5, 4), Some((1, 1, 4, 3)));
     }
 }
