@@ -22,29 +22,24 @@ pub trait FrontProfile {
     fn front_speed(&self) -> f64;
 }
 
-impl FrontProfile for DeltaStrip {
-    fn p_x_front(&self, u: f64) -> f64 {
-        self.p_x(self.x0() + u)
-    }
-    fn v_front(&self, u: f64) -> f64 {
-        self.v(self.x0() + u)
-    }
-    fn front_speed(&self) -> f64 {
-        DeltaStrip::front_speed(self)
-    }
+/// The strip models are functions of x: the front frame is x shifted by their x0.
+macro_rules! strip_front_profile {
+    ($($strip:ty),*) => {$(
+        impl FrontProfile for $strip {
+            fn p_x_front(&self, u: f64) -> f64 {
+                self.p_x(self.x0() + u)
+            }
+            fn v_front(&self, u: f64) -> f64 {
+                self.v(self.x0() + u)
+            }
+            fn front_speed(&self) -> f64 {
+                <$strip>::front_speed(self)
+            }
+        }
+    )*};
 }
 
-impl FrontProfile for PiecewiseStrip {
-    fn p_x_front(&self, u: f64) -> f64 {
-        self.p_x(self.x0() + u)
-    }
-    fn v_front(&self, u: f64) -> f64 {
-        self.v(self.x0() + u)
-    }
-    fn front_speed(&self) -> f64 {
-        PiecewiseStrip::front_speed(self)
-    }
-}
+strip_front_profile!(DeltaStrip, PiecewiseStrip);
 
 impl FrontProfile for StripFront {
     fn p_x_front(&self, u: f64) -> f64 {
