@@ -55,6 +55,28 @@ pub struct Drift {
     pub relative_over_window: f64,
 }
 
+/// The averaging window of a run: [start, end] in t·k_a from the run's start and the
+/// blocks in it (written as the run's `window_t_ka` and `window_blocks`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Window {
+    #[serde(rename = "window_t_ka")]
+    pub t_ka: [f64; 2],
+    #[serde(rename = "window_blocks")]
+    pub blocks: usize,
+}
+
+impl Window {
+    /// The window of the blocks `w` that follow the first `skipped` blocks of `block`
+    /// t·k_a each.
+    fn after(skipped: usize, block: f64, w: &[Block]) -> Self {
+        let start = skipped as f64 * block;
+        Window {
+            t_ka: [start, w.last().map_or(start, |b| b.t_ka)],
+            blocks: w.len(),
+        }
+    }
+}
+
 /// Stage 1: the fixed-area run.
 #[derive(Clone, Debug, Serialize)]
 pub struct Homeostatic {
@@ -63,8 +85,8 @@ pub struct Homeostatic {
     pub relaxed: bool,
     /// Start of the averaging window found by MSER (t·k_a from the start).
     pub relaxed_at_t_ka: Option<f64>,
-    pub window_t_ka: [f64; 2],
-    pub window_blocks: usize,
+    #[serde(flatten)]
+    pub window: Window,
     pub p_h: Option<Quantity>,
     pub rho_h: Option<Quantity>,
     pub cells: Option<Quantity>,
@@ -90,8 +112,8 @@ pub struct GrowthRun {
     pub status: RunStatus,
     pub message: Option<String>,
     pub used_in_fit: bool,
-    pub window_t_ka: [f64; 2],
-    pub window_blocks: usize,
+    #[serde(flatten)]
+    pub window: Window,
     /// Measured mean virial pressure ⟨P⟩ (what the fit uses).
     pub pressure: Option<Quantity>,
     /// Expected ⟨P⟩ − P0 of the Berendsen barostat: c·Var(P)/2 with c = β_TΔt/t_P and
@@ -205,8 +227,7 @@ fn empty_homeostatic(status: RunStatus, message: String) -> Homeostatic {
         message: Some(message),
         relaxed: false,
         relaxed_at_t_ka: None,
-        window_t_ka: [0.0, 0.0],
-        window_blocks: 0,
+        window: Window::default(),
         p_h: None,
         rho_h: None,
         cells: None,
@@ -305,11 +326,7 @@ fn homeostatic_inner(
     h.message = failure.as_ref().map(|e| e.to_string());
     h.relaxed = relaxed_at.is_some();
     h.relaxed_at_t_ka = relaxed_at.map(|d| d as f64 * o.block);
-    h.window_t_ka = [
-        d as f64 * o.block,
-        w.last().map_or(d as f64 * o.block, |b| b.t_ka),
-    ];
-    h.window_blocks = w.len();
+    h.window = Window::after(d, o.block, w);
     h.area = area;
     if !w.is_empty() {
         let pres: Vec<f64> = w.iter().map(|b| b.pressure).collect();
@@ -333,7 +350,7 @@ fn homeostatic_inner(
             .map(|f| Drift {
                 cells_per_t_ka: f.b,
                 error: f.var_b.sqrt(),
-                relative_over_window: f.b * (h.window_t_ka[1] - h.window_t_ka[0])
+                relative_over_window: f.b * (h.window.t_ka[1] - h.window.t_ka[0])
                     / h.cells.as_ref().map_or(f64::NAN, |q| q.value),
             });
     }
@@ -390,8 +407,7 @@ pub fn growth_run(
         status: RunStatus::Ok,
         message: None,
         used_in_fit: false,
-        window_t_ka: [0.0, 0.0],
-        window_blocks: 0,
+        window: Window::default(),
         pressure: None,
         barostat_offset_expected: None,
         density: None,
@@ -467,11 +483,7 @@ pub fn growth_run(
             stats::MIN_BLOCKS
         ));
     }
-    g.window_t_ka = [
-        nb_relax as f64 * o.block,
-        w.last().map_or(nb_relax as f64 * o.block, |b| b.t_ka),
-    ];
-    g.window_blocks = w.len();
+    g.window = Window::after(nb_relax, o.block, &w);
     g.cells_end = r.sim.state().cells.len();
     g.area_end = r.sim.state().sim_box.area().unwrap_or(f64::NAN);
     if w.len() >= 2 {
@@ -855,5 +867,27 @@ pub fn measure_points(
 impl BulkOptions {
     pub fn steps_for(k_a: f64, dt: f64, t_ka: f64) -> u64 {
         ((t_ka / (k_a * dt)).round() as u64).max(1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_window_is_written_as_the_runs_own_keys() {
+        let mut h = empty_homeostatic(RunStatus::Ok, "m".into());
+        h.relaxed_at_t_ka = Some(1.5);
+        h.window = Window {
+            t_ka: [1.5, 4.0],
+            blocks: 5,
+        };
+        let json = serde_json::to_string(&h).unwrap();
+        assert!(
+            json.starts_with(
+                r#"{"status":"ok","message":"m","relaxed":false,"relaxed_at_t_ka":1.5,"window_t_ka":[1.5,4.0],"window_blocks":5,"p_h":null,"#
+            ),
+            "{json}"
+        );
     }
 }
