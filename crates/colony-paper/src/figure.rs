@@ -229,18 +229,14 @@ pub const RUNS_DIR: &str = "runs";
 
 /// What an evaluation works with and collects.
 pub struct Eval {
-    pub fig: String,
-    pub scale: Scale,
+    /// The figure's record as it is collected: plots, tables, claims, notes and fit
+    /// windows (its runs are added when the evaluation is done).
+    pub rec: FigureRecord,
     /// OUT/FIG: plots and tables go here.
     pub dir: PathBuf,
     /// OUT: the shared runs live in OUT/runs/.
     pub out: PathBuf,
     pub groups: Vec<Group>,
-    pub plots: Vec<String>,
-    pub tables: Vec<String>,
-    pub claims: Vec<ClaimResult>,
-    pub notes: Vec<String>,
-    pub fit_windows: Vec<crate::late::FitWindow>,
     claim_defs: &'static [(&'static str, &'static str)],
 }
 
@@ -260,12 +256,12 @@ impl Eval {
         self.groups
             .iter()
             .find(|g| g.name == name)
-            .ok_or_else(|| PaperError::fig(&self.fig, format!("no group `{name}`")))
+            .ok_or_else(|| PaperError::fig(&self.rec.id, format!("no group `{name}`")))
     }
 
     /// A path in the figure directory for a file `name`, recorded as a plot.
     pub fn plot_path(&mut self, name: &str) -> PathBuf {
-        self.plots.push(name.to_string());
+        self.rec.plots.push(name.to_string());
         self.dir.join(name)
     }
 
@@ -279,7 +275,7 @@ impl Eval {
         }
         let p = self.dir.join(name);
         std::fs::write(&p, s).map_err(|e| PaperError::io(&p, e))?;
-        self.tables.push(name.to_string());
+        self.rec.tables.push(name.to_string());
         Ok(())
     }
 
@@ -299,7 +295,7 @@ impl Eval {
             .map(|(_, t)| t.to_string())
             .unwrap_or_else(|| id.to_string());
         let (verdict, reason) = judge(&target, value, error);
-        self.claims.push(ClaimResult {
+        self.rec.claims.push(ClaimResult {
             id: id.to_string(),
             claim,
             quantity: quantity.into(),
@@ -325,7 +321,7 @@ impl Eval {
     /// report names no machine's directories.
     pub fn note(&mut self, s: impl Into<String>) {
         let s = relative_to(&self.out, &s.into());
-        self.notes.push(s);
+        self.rec.notes.push(s);
     }
 }
 
@@ -545,16 +541,21 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
     let dir = out.join(fig.id);
     std::fs::create_dir_all(&dir).map_err(|e| PaperError::io(&dir, e))?;
     let mut e = Eval {
-        fig: fig.id.to_string(),
-        scale,
+        rec: FigureRecord {
+            id: fig.id.into(),
+            title: fig.title.into(),
+            paper: fig.paper.into(),
+            scale,
+            plots: Vec::new(),
+            tables: Vec::new(),
+            claims: Vec::new(),
+            runs: Vec::new(),
+            notes: Vec::new(),
+            fit_windows: Vec::new(),
+        },
         dir: dir.clone(),
         out: out.to_path_buf(),
         groups: fig.groups(scale),
-        plots: Vec::new(),
-        tables: Vec::new(),
-        claims: Vec::new(),
-        notes: Vec::new(),
-        fit_windows: Vec::new(),
         claim_defs: fig.claims,
     };
     e.note(fig.preset_note());
@@ -564,8 +565,8 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
         let why = relative_to(out, &err.to_string());
         e.note(format!("the evaluation stopped early: {why}"));
         for (id, text) in fig.claims {
-            if !e.claims.iter().any(|c| c.id == *id) {
-                e.claims.push(ClaimResult {
+            if !e.rec.claims.iter().any(|c| c.id == *id) {
+                e.rec.claims.push(ClaimResult {
                     id: id.to_string(),
                     claim: text.to_string(),
                     quantity: "—".into(),
@@ -604,18 +605,7 @@ pub fn evaluate(fig: &Figure, scale: Scale, out: &Path) -> Result<FigureRecord> 
             });
         }
     }
-    let rec = FigureRecord {
-        id: fig.id.into(),
-        title: fig.title.into(),
-        paper: fig.paper.into(),
-        scale,
-        plots: e.plots,
-        tables: e.tables,
-        claims: e.claims,
-        runs,
-        notes: e.notes,
-        fit_windows: e.fit_windows,
-    };
+    let rec = FigureRecord { runs, ..e.rec };
     let json = serde_json::to_string_pretty(&rec).map_err(|e| PaperError::parse(&dir, e))?;
     point::write_atomic(&dir.join(FIGURE_JSON), json.as_bytes())?;
     Ok(rec)

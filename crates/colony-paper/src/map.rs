@@ -153,7 +153,7 @@ fn y_of(v0: f64, v0s: &[f64]) -> f64 {
 }
 
 pub fn evaluate(e: &mut Eval) -> Result<()> {
-    let (gbs, v0s) = grid(e.scale);
+    let (gbs, v0s) = grid(e.rec.scale);
     let points = e.group("strips")?.points.clone();
     let cells: Vec<Cell> = points.iter().map(|p| read(e, p)).collect();
     let (x0, x1) = (gbs[0].log10() - 0.3, gbs[gbs.len() - 1].log10() + 0.3);
@@ -226,7 +226,7 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
         "epsilon,G,gamma_b,v0,F_M,phase_index(0=I..3=IV;4=uncertain;5=runaway;6=no result),speed,speed_err,bulk_P,bulk_P_err,largest_cluster_fraction,stopped_at_max_cells",
         &rows,
     )?;
-    let z = size(e.scale);
+    let z = size(e.rec.scale);
     e.note(format!(
         "Strips {w}σ wide and {ly}σ long (periodic), {dur} t·k_a each, profiles and fits over \
          t·k_a = {w0}–{dur}; stopped at 3× their initial cells (max_cells). The phase rule's \
@@ -237,7 +237,7 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
         dur = z.dur,
         w0 = z.win0,
     ));
-    if e.scale == Scale::Test {
+    if e.rec.scale == Scale::Test {
         e.note("At the test scale the phase rule is not relaxed: every phase is uncertain.");
     }
     e.note(

@@ -77,7 +77,7 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         }
     }
     if series.is_empty() {
-        return Err(PaperError::fig(&e.fig, "no run has a time series"));
+        return Err(PaperError::fig(&e.rec.id, "no run has a time series"));
     }
     contour::growth_loglog("Fig. 2a: cells N(t) with the t² guide", &series)
         .save_png(e.plot_path("fig2a_n_of_t.png"))?;

@@ -41,7 +41,7 @@ pub(super) fn groups(s: Scale) -> Vec<Group> {
 }
 
 pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
-    let (gs, vs) = fig2b_grid(e.scale);
+    let (gs, vs) = fig2b_grid(e.rec.scale);
     let points = e.group("strips")?.points.clone();
     let mut ph_grid = vec![vec![f64::NAN; gs.len()]; vs.len()];
     let mut v_grid = vec![vec![f64::NAN; gs.len()]; vs.len()];
@@ -120,7 +120,7 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         "G,v0,P_H,P_H_err,speed,phase_index(0=I..3=IV,4=uncertain)",
         &rows,
     )?;
-    let z = phase_strip_size(e.scale);
+    let z = phase_strip_size(e.rec.scale);
     e.note(format!(
         "Phases from strips of {} t·k_a, fitted over t·k_a = {}–{}. A phase counts (not uncertain) \
          only from a run of at least 4 t·k_a whose fit window spans at least 1 t·k_a: a finite strip \

@@ -38,7 +38,7 @@ fn theory(
 
 pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     let points = e.group("strips")?.points.clone();
-    let win0 = strip_size(e.scale).win0;
+    let win0 = strip_size(e.rec.scale).win0;
     let plot =
         |title: &str, x: &str, y: &str| LinePlot::new(title).x_label(x).y_label(y).hline(0.0, None);
     let mut p_plot = plot(
@@ -152,7 +152,7 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
         .save_png(e.dir.join("fig3b_front.png"))
         .is_ok()
     {
-        e.plots.push("fig3b_front.png".into());
+        e.rec.plots.push("fig3b_front.png".into());
     } else {
         e.note("Fig. 3b: no point with negative P_H to zoom on");
     }

@@ -107,7 +107,7 @@ fn motile_theory(strip: &Run, bulk: &Run, win0: f64) -> Result<(Vec<f64>, Vec<f6
 
 pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     let points = e.group("strips")?.points.clone();
-    let vfix = fig4_v0_for_g(e.scale);
+    let vfix = fig4_v0_for_g(e.rec.scale);
     let mut pol = LinePlot::new("Fig. 4a: polarization ⟨p·n⟩ against the distance from the front")
         .x_label("distance from the front, positive inside [σ]")
         .y_label("polarization ⟨p·n⟩");
@@ -117,7 +117,7 @@ pub(super) fn evaluate(e: &mut Eval) -> Result<()> {
     .x_label("distance from the front, positive inside [σ]")
     .y_label("P_x [ε/σ²]")
     .hline(0.0, None);
-    let win0 = strip_size(e.scale).win0;
+    let win0 = strip_size(e.rec.scale).win0;
     let bulk_names: Vec<String> = e
         .group("bulk")?
         .points

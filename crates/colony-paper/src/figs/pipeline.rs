@@ -71,10 +71,10 @@ pub(super) fn lambda_at(e: &Eval, p: &str) -> Option<f64> {
 pub(super) fn late_fits(e: &mut Eval, group: &str, p: &str) -> Result<late::GrowthFits> {
     let run = e.run(group, p)?;
     let lambda = lambda_at(e, p);
-    let require_late = matches!(e.scale, Scale::Paper | Scale::Full);
-    let f = late::growth_fits(&run, lambda, colony_size(e.scale).fit, require_late)?;
+    let require_late = matches!(e.rec.scale, Scale::Paper | Scale::Full);
+    let f = late::growth_fits(&run, lambda, colony_size(e.rec.scale).fit, require_late)?;
     e.note(late::describe(&f));
-    e.fit_windows.push(f.window.clone());
+    e.rec.fit_windows.push(f.window.clone());
     Ok(f)
 }
 
