@@ -200,13 +200,8 @@ pub(crate) fn bulk_measure(
     let input = BulkInput::from_toml_str(text).map_err(err)?;
     let specs = PointSpec::grid(&g, &epsilon, &v0);
     // Every point is checked before any runs, as the CLI does.
-    for s in &specs {
-        let c = s.apply(&input.config);
-        input.options.validate(&c).map_err(err)?;
-        colony_bulk::options::fixed_area_config(&c, &input.options)
-            .params()
-            .map_err(to_py)?;
-    }
+    colony_bulk::batch::check_points(&input.config, &specs, &input.options)
+        .map_err(|p| err(p.error))?;
     let threads = threads.max(1);
     let t0 = std::time::Instant::now();
     // Ctrl-C: the progress callback of each run (once per block) unwinds it.
@@ -245,24 +240,15 @@ pub(crate) fn bulk_measure(
         threads,
         wall_s: t0.elapsed().as_secs_f64(),
     };
-    let single = points.len() == 1;
+    let written = colony_bulk::batch::write_all(&out, &points, &input.options, &inv).map_err(err)?;
     let mut jsons = Vec::new();
-    for p in &points {
-        let dir = if single {
-            out.clone()
-        } else {
-            out.join(&p.label)
-        };
-        report::write_point(&dir, p, &input.options, &inv).map_err(err)?;
+    for (dir, _) in &written.points {
         let f = dir.join("bulk.json");
         jsons.push(
             std::fs::read_to_string(&f).map_err(|e| {
                 pyo3::exceptions::PyOSError::new_err(format!("{}: {e}", f.display()))
             })?,
         );
-    }
-    if !single {
-        report::write_summary(&out, &points, &input.options, &inv).map_err(err)?;
     }
     Ok(jsons)
 }

@@ -6,7 +6,9 @@
 //!   ([`measure::growth_run`]), its fit k = κ(P_H − P) and the zero crossing as a second P_H;
 //! - λ = (ρκγ_b)^(−1/2) and the other scales of the theory ([`measure::Derived`]);
 //! - several parameter points side by side ([`measure::measure_points`]);
-//! - `bulk.json`, time series, the k(P) plot and a multi-point table ([`report`]).
+//! - `bulk.json`, time series, the k(P) plot and a multi-point table ([`report`]);
+//! - the steps `colony bulk` and Python share: points checked before they run, counted and
+//!   written ([`batch`]).
 //!
 //! Units: simulation units (σ = ε = m = 1, time τ) inside and in `bulk.json`, with
 //! reduced values (κ* = κ/k_a, time t·k_a) alongside. Run lengths are in t·k_a.
@@ -19,6 +21,7 @@
 //! barostat run is ≈ k_a·(N·k_a·t)^(−1/2) (divisions are counted, apoptosis enters at
 //! its known rate), so κ improves as the square root of box area × counting time.
 
+pub mod batch;
 pub mod error;
 pub mod measure;
 pub mod options;

@@ -1,10 +1,10 @@
 //! `colony bulk`: homeostatic pressure and density, growth response κ and screening
 //! length λ of a bulk tissue (MODEL.md §9), for one parameter point or a list of them.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use colony_bulk::report::{self, Invocation};
 use colony_bulk::runner::ProgressEvent;
-use colony_bulk::{BulkInput, PointSpec, measure_points};
+use colony_bulk::{BulkInput, PointSpec, batch, measure_points};
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Mutex;
@@ -86,38 +86,6 @@ fn no_repeats(name: &str, v: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// The command line without this machine's paths: the program as `colony`, absolute
-/// paths relative to the working directory when inside it, else their file name.
-fn portable_command(args: impl Iterator<Item = String>) -> String {
-    let cwd = std::env::current_dir().ok();
-    let portable = |a: &str| -> String {
-        let (flag, value) = match a.split_once('=') {
-            Some((f, v)) if f.starts_with("--") => (format!("{f}="), v),
-            _ => (String::new(), a),
-        };
-        let p = std::path::Path::new(value);
-        if !p.is_absolute() {
-            return a.to_string();
-        }
-        let rel = cwd
-            .as_ref()
-            .and_then(|c| p.strip_prefix(c).ok())
-            .filter(|r| !r.as_os_str().is_empty())
-            .or_else(|| p.file_name().map(std::path::Path::new))
-            .map_or_else(|| value.to_string(), |r| r.display().to_string());
-        format!("{flag}{rel}")
-    };
-    let mut out: Vec<String> = Vec::new();
-    for (i, a) in args.enumerate() {
-        out.push(if i == 0 {
-            "colony".into()
-        } else {
-            portable(&a)
-        });
-    }
-    out.join(" ")
-}
-
 pub fn run(mut a: BulkArgs) -> Result<()> {
     let t0 = Instant::now();
     let out = match (&a.out, a.config.is_dir()) {
@@ -166,17 +134,8 @@ pub fn run(mut a: BulkArgs) -> Result<()> {
     }
     o.p_h_only |= a.p_h_only;
     let specs = PointSpec::grid(&a.g, &a.epsilon, &a.v0);
-    // Check every point before any runs, so a bad value fails in seconds.
-    for s in &specs {
-        let c = s.apply(&input.config);
-        input
-            .options
-            .validate(&c)
-            .with_context(|| format!("point {}", s.label(&input.config)))?;
-        colony_bulk::options::fixed_area_config(&c, &input.options)
-            .params()
-            .with_context(|| format!("point {}", s.label(&input.config)))?;
-    }
+    batch::check_points(&input.config, &specs, &input.options)
+        .map_err(|p| anyhow::Error::from(p.error).context(format!("point {}", p.label)))?;
     for sec in &input.overridden {
         eprintln!(
             "note: [{sec}] of {} is ignored: the bulk measurement sets it",
@@ -186,12 +145,7 @@ pub fn run(mut a: BulkArgs) -> Result<()> {
     let threads = crate::runcmd::threads_or_default(a.threads);
     let o = &input.options;
     if !a.quiet {
-        let n_growth = if o.p_h_only {
-            0
-        } else {
-            o.pressures.as_ref().unwrap_or(&o.offsets).len()
-        };
-        let n_runs = specs.len() * (1 + n_growth);
+        let n_runs = specs.len() * batch::runs_per_point(o);
         eprintln!(
             "colony bulk: {} point(s), {} runs on {threads} thread(s); box {}×{}σ, fixed area ≤ {} + {} t·k_a, \
              barostat {} + {} t·k_a each",
@@ -226,22 +180,16 @@ pub fn run(mut a: BulkArgs) -> Result<()> {
     };
     let points = measure_points(&input.config, &specs, o, threads, &progress);
     let inv = Invocation {
-        command: portable_command(std::env::args()),
+        command: batch::portable_command(std::env::args(), std::env::current_dir().ok().as_deref()),
         threads,
         wall_s: t0.elapsed().as_secs_f64(),
     };
-    let single = points.len() == 1;
+    let written = batch::write_all(&out, &points, o, &inv)?;
     let mut bad = Vec::new();
-    for p in &points {
-        let dir = if single {
-            out.clone()
-        } else {
-            out.join(&p.label)
-        };
-        let (_, notes) = report::write_point(&dir, p, o, &inv)?;
+    for (p, (_, notes)) in points.iter().zip(&written.points) {
         println!("{}", report::headline(p));
         println!("    cost: {}", report::cost_line(&p.cost));
-        for w in p.warnings.iter().chain(&notes) {
+        for w in p.warnings.iter().chain(notes) {
             println!("    warning: {w}");
         }
         for pr in &p.problems {
@@ -251,11 +199,8 @@ pub fn run(mut a: BulkArgs) -> Result<()> {
             bad.push(format!("{} ({})", p.label, p.status));
         }
     }
-    if !single {
-        let (_, notes) = report::write_summary(&out, &points, o, &inv)?;
-        for n in notes {
-            println!("note: {n}");
-        }
+    for n in &written.summary_notes {
+        println!("note: {n}");
     }
     println!(
         "wrote {} ({:.0} s wall on {threads} thread(s))",
@@ -270,26 +215,4 @@ pub fn run(mut a: BulkArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn command_line_carries_no_machine_paths() {
-        let cwd = std::env::current_dir().unwrap();
-        let inside = cwd.join("configs/bulk.toml").display().to_string();
-        let args = [
-            "/opt/x/target/release/colony",
-            "bulk",
-            inside.as_str(),
-            "--out",
-            "/tmp/bk/eps2",
-            "--G=16.4,22",
-        ]
-        .map(String::from);
-        assert_eq!(
-            super::portable_command(args.into_iter()),
-            "colony bulk configs/bulk.toml --out eps2 --G=16.4,22"
-        );
-    }
 }
