@@ -21,6 +21,7 @@ pub mod resume;
 pub mod slurm;
 pub mod spec;
 pub mod status;
+pub mod summary;
 
 pub use collect::{Phase, Table, collect};
 pub use error::{Result, SweepError};

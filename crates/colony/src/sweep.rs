@@ -6,7 +6,7 @@ use colony_sweep::local::{Event, LocalOptions};
 use colony_sweep::point::{PointOptions, PointOutcome};
 use colony_sweep::slurm::SlurmOptions;
 use colony_sweep::status::Kind;
-use colony_sweep::{PlotOptions, Spec};
+use colony_sweep::{PlotOptions, Spec, summary};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -178,9 +178,8 @@ pub fn run(a: SweepArgs) -> Result<()> {
             let plan = colony_sweep::Plan::load(&dir)?;
             // Runners share the sweep (each point has its own lock); a replan waits.
             let _lock = colony_core::lock::lock_dir_shared(&dir)?;
-            let per_point = threads.unwrap_or(plan.threads).max(1);
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let jobs = jobs.unwrap_or((cores / per_point).max(1));
+            let jobs = jobs.unwrap_or(summary::default_jobs(threads, plan.threads, cores));
             let opts = LocalOptions {
                 jobs,
                 threads,
@@ -309,19 +308,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
         }
         SweepCmd::Status { dir, all, complete } => {
             let r = colony_sweep::status(&dir)?;
-            let kinds = [
-                Kind::Pending,
-                Kind::Interrupted,
-                Kind::Queued,
-                Kind::Running,
-                Kind::Done,
-                Kind::Failed,
-                Kind::Damaged,
-            ];
-            let counts: Vec<String> = kinds
+            let counts: Vec<String> = summary::status_counts(&r)
                 .iter()
-                .filter(|k| **k != Kind::Damaged || r.count(Kind::Damaged) > 0)
-                .map(|k| format!("{} {}", r.count(*k), k.label()))
+                .map(|(k, n)| format!("{n} {}", k.label()))
                 .collect();
             println!(
                 "{}: {} points: {}",
@@ -333,12 +322,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 println!("note: {n}");
             }
             for p in &r.points {
-                let show = all
-                    || matches!(
-                        p.kind,
-                        Kind::Failed | Kind::Running | Kind::Interrupted | Kind::Damaged
-                    );
-                if show {
+                if all || summary::needs_attention(p.kind) {
                     println!(
                         "  [{}] {:<11} {}  (attempts {}) {}",
                         p.index,
@@ -368,35 +352,25 @@ pub fn run(a: SweepArgs) -> Result<()> {
         SweepCmd::Collect { dir, out, complete } => {
             let t = colony_sweep::collect(&dir)?;
             let path = colony_sweep::collect::write_results(&dir, &t, out.as_deref())?;
-            let state = t.column("state");
-            let count = |k: &str| state.map_or(0, |c| t.rows.iter().filter(|r| r[c] == k).count());
-            let others: Vec<String> = ["failed", "damaged", "interrupted", "running", "pending"]
-                .iter()
-                .filter(|k| count(k) > 0)
-                .map(|k| format!(", {} {k}", count(k)))
-                .collect();
+            let (done, others) = summary::result_counts(&t);
+            let others: Vec<String> = others.iter().map(|(k, n)| format!(", {n} {k}")).collect();
             println!(
-                "{} rows ({} done{}), {} columns: {}",
+                "{} rows ({done} done{}), {} columns: {}",
                 t.rows.len(),
-                count("done"),
                 others.concat(),
                 t.columns.len(),
                 path.display()
             );
             // Damaged points are named: their rows hold no results although they ran.
-            let left: Vec<String> = (0..t.rows.len())
-                .filter(|&r| t.get(r, "state") != Some("done"))
-                .map(|r| {
-                    let name = t.get(r, "name").unwrap_or("?");
-                    let st = t.get(r, "state").unwrap_or("?");
-                    match (st, t.get(r, "error")) {
-                        ("damaged", Some(e)) => {
-                            println!("  {name}: {e}");
-                            format!("{name} ({e})")
-                        }
-                        ("failed", Some(e)) => format!("{name} (failed: {e})"),
-                        _ => format!("{name} ({st})"),
+            let left: Vec<String> = summary::results_not_done(&t)
+                .iter()
+                .map(|p| match (p.state, p.error) {
+                    ("damaged", Some(e)) => {
+                        println!("  {}: {e}", p.name);
+                        format!("{} ({e})", p.name)
                     }
+                    ("failed", Some(e)) => format!("{} (failed: {e})", p.name),
+                    (st, _) => format!("{} ({st})", p.name),
                 })
                 .collect();
             if complete {
