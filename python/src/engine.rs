@@ -5,7 +5,6 @@ use crate::errors::{ConfigError, readable, to_py};
 use crate::threads::{interruptible, pool};
 use crate::{ops, views};
 use colony_core::error::ColonyError;
-use colony_core::forces::Isa;
 use colony_core::gsd_io::Trajectory;
 use colony_core::state::{Cells, Particles};
 use colony_core::{Config, Simulation};
@@ -63,11 +62,7 @@ pub(crate) fn new_sim(
 ) -> Result<Simulation, ColonyError> {
     let mut sim = Simulation::with_kind(p, st, cfg.run.backend)?;
     // The CLI's kernel choice (every kernel gives the same bits).
-    let isa = std::env::var("COLONY_ISA")
-        .ok()
-        .and_then(|v| Isa::from_name(&v))
-        .unwrap_or_else(Isa::detect);
-    sim.set_isa(isa);
+    sim.set_isa(colony_runner::bench::isa_from_env().0);
     Ok(sim)
 }
 

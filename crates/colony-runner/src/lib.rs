@@ -26,6 +26,7 @@
 //! assert!(done.measurements.is_empty() && done.plots.is_empty());
 //! ```
 
+pub mod bench;
 pub mod dir;
 pub mod error;
 pub mod restart;

@@ -2,8 +2,8 @@
 
 use anyhow::Result;
 use colony_core::forces::Isa;
-use colony_core::{Config, Simulation, init};
-use std::time::Instant;
+use colony_core::init;
+use colony_runner::bench::{Timing, bench_config, box_too_small, cpu_model, time_steps};
 
 #[derive(clap::Args)]
 pub struct BenchArgs {
@@ -47,27 +47,6 @@ fn gpu_device() -> Result<String> {
     }
 }
 
-/// The CPU model, where the system says it.
-fn cpu_model() -> Option<String> {
-    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("model name"))?;
-    Some(line.split(':').nth(1)?.trim().to_string())
-}
-
-/// The benchmark tissue: a periodic box at `density`, default parameters (ε* = 2,
-/// G* = 16.4), growth, division, apoptosis, both thermostats and motility v0* = 10 on.
-pub fn bench_config(n_particles: usize, density: f64) -> Config {
-    let mut cfg = Config::default();
-    let area = n_particles as f64 / (2.0 * density);
-    cfg.geometry.kind = colony_core::config::GeometryKind::Bulk;
-    cfg.geometry.lx = area.sqrt();
-    cfg.geometry.ly = area.sqrt();
-    cfg.init.kind = colony_core::config::InitKind::Fill;
-    cfg.init.density = density;
-    cfg.model.v0 = 10.0;
-    cfg
-}
-
 /// Refuses what would time nothing or print NaN, naming the option and its range.
 fn check(a: &BenchArgs) -> Result<()> {
     if a.steps == 0 {
@@ -96,25 +75,16 @@ fn check(a: &BenchArgs) -> Result<()> {
 /// The benchmark's periodic box holds `n` particles at `--density`: too few make a box
 /// narrower than the interaction range, which is said in the options' terms (the
 /// smallest --particles), not as the config field the box size lands in.
-fn check_box_size(n: usize, a: &BenchArgs, cfg: &Config) -> Result<()> {
-    // The interaction range, from the same config in a box surely large enough.
-    let mut probe = cfg.clone();
-    probe.geometry.lx = 1e3;
-    probe.geometry.ly = 1e3;
-    let p = match probe.params() {
-        Ok(p) => p,
-        // Other errors are reported with their option below.
-        Err(_) => return Ok(()),
-    };
-    let lmin = 3.0 * (p.r_pp + p.skin);
-    let side = cfg.geometry.lx;
-    if side >= lmin {
+fn check_box_size(n: usize, a: &BenchArgs, cfg: &colony_core::Config) -> Result<()> {
+    let Some(b) = box_too_small(cfg, a.density) else {
         return Ok(());
-    }
-    let n_min = (2.0 * a.density * lmin * lmin).ceil() as usize;
+    };
     anyhow::bail!(
-        "--particles {n} at --density {}: the periodic box would be {side:.2}σ wide, narrower than 3·(R_PP + skin) = {lmin:.2}σ; give --particles >= {n_min}{}",
+        "--particles {n} at --density {}: the periodic box would be {:.2}σ wide, narrower than 3·(R_PP + skin) = {:.2}σ; give --particles >= {}{}",
         a.density,
+        b.side,
+        b.min_side,
+        b.min_particles,
         if a.skin.is_some() {
             " or a smaller --skin"
         } else {
@@ -128,16 +98,12 @@ fn check_box_size(n: usize, a: &BenchArgs, cfg: &Config) -> Result<()> {
 /// gives the same bits.
 pub fn isa_from_env() -> Isa {
     static CHOSEN: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-    *CHOSEN.get_or_init(|| match std::env::var("COLONY_ISA") {
-        Ok(name) => Isa::from_name(&name).unwrap_or_else(|| {
-            let avail: Vec<_> = Isa::available().iter().map(|i| i.name()).collect();
-            eprintln!(
-                "warning: COLONY_ISA={name} ignored: this CPU runs {}",
-                avail.join(", ")
-            );
-            Isa::detect()
-        }),
-        Err(_) => Isa::detect(),
+    *CHOSEN.get_or_init(|| {
+        let (isa, why) = colony_runner::bench::isa_from_env();
+        if let Some(w) = why {
+            eprintln!("warning: {w}");
+        }
+        isa
     })
 }
 
@@ -181,24 +147,24 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let state0 = init::initial_state(&cfg, &params)?;
         for &t in &a.threads {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-            let mut best: Option<(f64, usize, u64)> = None;
+            let mut best: Option<Timing> = None;
             for _ in 0..a.repeat {
-                let r = pool.install(|| -> Result<(f64, usize, u64)> {
-                    let mut sim =
-                        Simulation::with_kind(params.clone(), state0.clone(), a.backend)?;
-                    sim.set_isa(isa_from_env());
-                    // advance: a device backend keeps the state on the device throughout.
-                    sim.advance(a.warmup)?;
-                    let b0 = sim.stats().neighbor_builds;
-                    sim.reset_timers();
-                    let np = sim.state().particles.len();
-                    let t0 = Instant::now();
-                    sim.advance(a.steps)?;
-                    let tm = sim.stats().timers;
-                    // The device runs a step as one submission: it has no phase split.
-                    if !gpu {
-                        eprintln!(
-                        "#   {np} particles, {t} thread(s): forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
+                let r = pool.install(|| {
+                    time_steps(
+                        &params,
+                        &state0,
+                        a.backend,
+                        isa_from_env(),
+                        a.warmup,
+                        a.steps,
+                    )
+                })?;
+                // The device runs a step as one submission: it has no phase split.
+                if !gpu {
+                    let tm = &r.timers;
+                    eprintln!(
+                        "#   {} particles, {t} thread(s): forces(all) {:.0}%, forces(dissipative) {:.0}%, neighbour list {:.0}%, integrate {:.0}%, events {:.0}%, other {:.0}%",
+                        r.particles,
                         100.0 * tm.forces_all / tm.total(),
                         100.0 * tm.forces_dissipative / tm.total(),
                         100.0 * tm.neighbor / tm.total(),
@@ -206,18 +172,19 @@ pub fn run(a: BenchArgs) -> Result<()> {
                         100.0 * tm.events / tm.total(),
                         100.0 * tm.other / tm.total()
                     );
-                    }
-                    Ok((t0.elapsed().as_secs_f64(), np, sim.stats().neighbor_builds - b0))
-                })?;
-                if best.is_none_or(|b| r.0 < b.0) {
+                }
+                if best.as_ref().is_none_or(|b| r.seconds < b.seconds) {
                     best = Some(r);
                 }
             }
-            let (secs, np, builds) = best.expect("at least one repetition");
+            let b = best.expect("at least one repetition");
             println!(
-                "{np},{t},{},{secs:.3},{:.3e},{builds}",
+                "{},{t},{},{:.3},{:.3e},{}",
+                b.particles,
                 a.steps,
-                np as f64 * a.steps as f64 / secs
+                b.seconds,
+                b.particle_steps_per_s(a.steps),
+                b.neighbor_builds
             );
         }
     }
