@@ -60,6 +60,7 @@ pub mod edge;
 pub mod error;
 pub mod grid;
 pub mod movie;
+mod names;
 pub mod observer;
 pub mod options;
 pub mod output;

@@ -130,25 +130,18 @@ fn run_in_pool(a: AnalyzeArgs) -> Result<()> {
     if let Some(p) = &a.profiles {
         let kinds = p
             .iter()
-            .map(|s| match s.as_str() {
-                "lab" => Ok(ProfileKind::Lab),
-                "front" => Ok(ProfileKind::Front),
-                "radial" => Ok(ProfileKind::Radial),
-                other => Err(anyhow::anyhow!(
-                    "unknown profile `{other}`: choose lab, front or radial"
-                )),
+            .map(|s| {
+                ProfileKind::from_name(s).ok_or_else(|| {
+                    anyhow::anyhow!("unknown profile `{s}`: choose lab, front or radial")
+                })
             })
             .collect::<Result<Vec<_>>>()?;
         o.profiles = Some(kinds);
     }
     if let Some(sa) = &a.stress_assignment {
-        o.stress_assignment = match sa.as_str() {
-            "particle" => StressAssignment::Particle,
-            "bond" => StressAssignment::Bond,
-            other => {
-                anyhow::bail!("unknown --stress-assignment `{other}`: choose particle or bond")
-            }
-        };
+        o.stress_assignment = StressAssignment::from_name(sa).ok_or_else(|| {
+            anyhow::anyhow!("unknown --stress-assignment `{sa}`: choose particle or bond")
+        })?;
     }
     if a.no_virial_noise {
         o.virial_noise = false;
