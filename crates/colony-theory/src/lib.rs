@@ -1,6 +1,7 @@
 //! Continuum theory of growing colonies on a substrate (MODEL.md §10; Yao & Elgeti, "Free
 //! Growth under Tension"), as a library: closed forms, their limits, a radial solver, fits and
-//! unit conversion. Pure math; the only I/O is optional CSV writing and comparison PNGs.
+//! unit conversion. Pure math; the only I/O is in [`files`] (reading bulk.json and an
+//! analysis directory, writing the CSVs through the caller's writer) and comparison PNGs.
 //!
 //! Symbols follow the spec: P_H homeostatic pressure, ρ cell density, κ growth response,
 //! γ friction per particle, λ = (ρκγ)^(−1/2), s = sqrt(κ/(4ργ)), Δk·Δx surface growth,
@@ -16,6 +17,8 @@
 //! - [`radial`]: 2D disk ([`RadialColony`]), numerical BVP and Bessel closed form.
 //! - [`analysis`]: a run's analysis (phases.json, profile CSVs) read into a
 //!   [`predict::MeasuredRun`]: the speed, the x0 that goes with it, the front frame.
+//! - [`files`]: bulk.json and an analysis directory read into those inputs, the outputs
+//!   written from a report.
 //! - [`physical_spec`]: the `--physical` spec as written (theory and movie).
 //! - [`table`], [`compare`]: profile tables (CSV) and theory-vs-measurement PNGs.
 //! - [`predict()`]: the whole `colony theory` computation from typed inputs ([`input`]:
@@ -27,6 +30,7 @@ pub mod analysis;
 pub mod bessel;
 pub mod compare;
 mod error;
+pub mod files;
 pub mod fit;
 pub mod input;
 pub mod motile;
