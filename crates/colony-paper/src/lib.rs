@@ -19,6 +19,7 @@ pub mod fit;
 pub mod late;
 pub mod map;
 pub mod report;
+pub mod session;
 pub mod verdict;
 
 pub use error::{PaperError, Result};

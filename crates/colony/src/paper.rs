@@ -4,12 +4,10 @@
 use crate::slurm_args::{self, SlurmArgs};
 use anyhow::{Context, Result, bail};
 use colony_paper::figure::{self, EST_RATE};
+use colony_paper::session::{self, PoolEvent, core_hours};
 use colony_paper::{Scale, report};
-use colony_sweep::point::{PointOptions, PointOutcome, run_point};
 use colony_sweep::slurm::{SlurmOptions, submit};
-use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 #[derive(clap::Args)]
 #[command(mut_args(slurm_args::requires_slurm))]
@@ -95,7 +93,7 @@ fn list() {
                 println!(
                     "      {:<5} {n} runs, ~{ps:.1e} particle-steps, ~{:.1} core-h (estimate at {EST_RATE:.0e}/s); {}",
                     s.name(),
-                    ps / EST_RATE / 3600.0,
+                    core_hours(ps),
                     pts.join("; ")
                 );
             }
@@ -110,8 +108,8 @@ fn list() {
         println!(
             "      {:<5} {n} runs, ~{ps:.1e} particle-steps, ~{:.1} core-h, ~{:.1} h with --jobs 2",
             s.name(),
-            ps / EST_RATE / 3600.0,
-            ps / EST_RATE / 3600.0 / 2.0
+            core_hours(ps),
+            core_hours(ps) / 2.0
         );
     }
 }
@@ -223,32 +221,14 @@ pub fn run(a: PaperArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     // Plan every figure first, then run what any of them needs in one pool, so shared runs
     // run once and both cores stay busy across figures.
-    let mut dirs: Vec<PathBuf> = Vec::new();
-    let mut todo: Vec<figure::Needed> = Vec::new();
-    for f in &figs {
-        for d in figure::plan(f, scale, &out)? {
-            if !dirs.contains(&d) {
-                dirs.push(d);
-            }
-        }
-        for n in figure::needed(f, scale, &out)? {
-            if !todo.contains(&n) {
-                todo.push(n);
-            }
-        }
-    }
+    let planned = session::plan_all(&figs, scale, &out)?;
     if a.slurm {
-        for d in &dirs {
+        for d in &planned.dirs {
             let r = submit(
                 d,
                 &SlurmOptions {
                     // Only what a figure needs (not points no figure asks for any more).
-                    only: Some(
-                        todo.iter()
-                            .filter(|n| &n.dir == d)
-                            .map(|n| n.index)
-                            .collect(),
-                    ),
+                    only: Some(planned.indices_in(d)),
                     ..a.slurm_options.options(exe.clone())
                 },
             )?;
@@ -265,7 +245,16 @@ pub fn run(a: PaperArgs) -> Result<()> {
             }
         }
     } else {
-        let failed = run_pool(&todo, a.jobs, &exe);
+        let failed = session::run_pool(&planned.todo, a.jobs, &exe, &|e| match e {
+            PoolEvent::Started { label } => eprintln!("{label} started"),
+            PoolEvent::Ended {
+                label,
+                what,
+                done,
+                total,
+                seconds,
+            } => eprintln!("[{done}/{total}] {label} {what} in {seconds:.1} s"),
+        });
         if !failed.is_empty() {
             bail!(
                 "{} run(s) failed: {}; `colony sweep status DIR` shows why, `colony sweep run-point DIR NAME --retry-failed` reruns one",
@@ -284,10 +273,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
             continue;
         }
         let rec = figure::evaluate(f, scale, &out)?;
-        let (wall, ps) = rec
-            .runs
-            .iter()
-            .fold((0.0, 0.0), |(w, p), r| (w + r.wall_s, p + r.particle_steps));
+        let (wall, ps) = session::run_totals(&rec);
         println!(
             "fig {}: {} plot(s), {} run(s) with {wall:.1} s of run time and {ps:.2e} particle-steps; evaluated in {:.1} s",
             f.id,
@@ -323,65 +309,4 @@ pub fn run(a: PaperArgs) -> Result<()> {
         c[2]
     );
     Ok(())
-}
-
-/// Runs the points `jobs` at a time (each through `run_point`, which holds the point's lock
-/// and spawns the simulation); returns the failures.
-fn run_pool(todo: &[figure::Needed], jobs: usize, exe: &Path) -> Vec<String> {
-    let queue = Mutex::new(todo.iter().collect::<VecDeque<_>>());
-    let failed = Mutex::new(Vec::new());
-    let total = todo.len();
-    let done = Mutex::new(0usize);
-    std::thread::scope(|s| {
-        for _ in 0..jobs.min(total.max(1)) {
-            s.spawn(|| {
-                // The guard is consumed inside and_then: no lock is held while a point runs.
-                let next = || queue.lock().ok().and_then(|mut q| q.pop_front());
-                while let Some(n) = next() {
-                    eprintln!("{} started", n.label);
-                    let t = std::time::Instant::now();
-                    let opts = PointOptions {
-                        exe: exe.to_path_buf(),
-                        threads: None,
-                        retry_failed: false,
-                    };
-                    let msg = match run_point(&n.dir, n.index, &opts) {
-                        Ok(PointOutcome::Done { status, .. }) => status,
-                        Ok(PointOutcome::AlreadyDone) => "already done".into(),
-                        Ok(PointOutcome::Busy) => "run by another process".into(),
-                        Ok(PointOutcome::SkippedFailed(e)) => {
-                            let m = format!("{}: failed before ({e})", n.label);
-                            if let Ok(mut f) = failed.lock() {
-                                f.push(m);
-                            }
-                            "failed before".into()
-                        }
-                        Ok(PointOutcome::Failed { stage, error, .. }) => {
-                            if let Ok(mut f) = failed.lock() {
-                                f.push(format!("{} ({stage}): {error}", n.label));
-                            }
-                            format!("FAILED in {stage}")
-                        }
-                        Err(e) => {
-                            if let Ok(mut f) = failed.lock() {
-                                f.push(format!("{}: {e}", n.label));
-                            }
-                            "FAILED".into()
-                        }
-                    };
-                    let k = done.lock().map(|mut d| {
-                        *d += 1;
-                        *d
-                    });
-                    eprintln!(
-                        "[{}/{total}] {} {msg} in {:.1} s",
-                        k.unwrap_or(0),
-                        n.label,
-                        t.elapsed().as_secs_f64()
-                    );
-                }
-            });
-        }
-    });
-    failed.into_inner().unwrap_or_default()
 }
