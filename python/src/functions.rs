@@ -240,7 +240,8 @@ pub(crate) fn bulk_measure(
         threads,
         wall_s: t0.elapsed().as_secs_f64(),
     };
-    let written = colony_bulk::batch::write_all(&out, &points, &input.options, &inv).map_err(err)?;
+    let written =
+        colony_bulk::batch::write_all(&out, &points, &input.options, &inv).map_err(err)?;
     let mut jsons = Vec::new();
     for (dir, _) in &written.points {
         let f = dir.join("bulk.json");
