@@ -150,7 +150,9 @@ fn shift(d: f64, h: f64, l: f64) -> f64 {
 
 /// Pairs per block. Each phase of a block runs over all of it, so the vector loads of
 /// one phase never wait on the scalar stores of the previous one (store forwarding).
-pub(super) const B: usize = 64;
+/// 32 took about 15% less CPU time than 64 at 2 000 to 200 000 particles on AVX2 (a
+/// block's arrays then stay in L1); 16 took twice as long, 128 longer than 64.
+pub(super) const B: usize = 32;
 
 #[inline(always)]
 unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut) {
