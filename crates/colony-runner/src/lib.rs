@@ -8,7 +8,9 @@
 //! - [`dir`]: when a new run may take a directory (`--force`), and what a continued run
 //!   keeps of the earlier parts;
 //! - [`Job`]: claims the directory, then runs with the `[measure]` measurements, draws
-//!   the run plots and finishes the measurements.
+//!   the run plots and finishes the measurements;
+//! - [`bench`]: the benchmark tissue and one timed measurement (`colony bench`), the pair
+//!   kernel `COLONY_ISA` chooses; [`progress`]: the end time a progress line shows.
 //!
 //! It never prints: progress and the end of the run go to an [`Events`] observer, warnings
 //! to the `log` facade (or [`Events::warn`]).
@@ -29,6 +31,7 @@
 pub mod bench;
 pub mod dir;
 pub mod error;
+pub mod progress;
 pub mod restart;
 
 pub use dir::{Existing, PLOTS_DIR, RUN_FILES};

@@ -45,11 +45,7 @@ fn fmt_eta(s: f64) -> String {
 
 /// One progress line of at most about 60 characters.
 pub fn line(p: &Progress) -> String {
-    let t_total = if p.step > 0 {
-        p.t_ka / p.step as f64 * p.total_steps as f64
-    } else {
-        0.0
-    };
+    let t_total = colony_runner::progress::t_ka_at_end(p);
     format!(
         "t·k_a {:.3}/{:.3}  {} cells  {:.1e} p-steps/s  left {}",
         p.t_ka,
