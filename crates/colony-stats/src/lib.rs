@@ -146,7 +146,10 @@ mod tests {
             verdict: "agrees".into(),
         };
         let json = serde_json::to_string(&c).unwrap();
-        assert_eq!(json, r#"{"id":"a","value":1.5,"error":null,"verdict":"agrees"}"#);
+        assert_eq!(
+            json,
+            r#"{"id":"a","value":1.5,"error":null,"verdict":"agrees"}"#
+        );
         let back: Claim = serde_json::from_str(r#"{"id":"b","value":2,"verdict":"x"}"#).unwrap();
         assert_eq!(back.measured, ValueAndError::new(Some(2.0), None));
     }
