@@ -57,15 +57,7 @@ fn tissue() -> (colony_core::Config, State) {
     let mut s = common::sim(&cfg, Cpu);
     s.advance(100).unwrap();
     let mut st = s.state().clone();
-    // f32-exact, so that the device starts from the same state.
-    for v in st
-        .particles
-        .pos
-        .iter_mut()
-        .chain(st.particles.vel.iter_mut())
-    {
-        *v = [v[0] as f32 as f64, v[1] as f32 as f64];
-    }
+    common::round_to_f32(&mut st);
     (cfg, st)
 }
 
@@ -162,12 +154,6 @@ fn both_cpu_pair_kernels_add_it_bit_for_bit() {
     assert_ne!(plain.state().particles.pos, run(batched));
 }
 
-fn by_id(st: &State) -> Vec<usize> {
-    let mut ix: Vec<usize> = (0..st.particles.len()).collect();
-    ix.sort_by_key(|&i| st.particles.id[i]);
-    ix
-}
-
 #[test]
 fn gpu_runs_the_added_pair_force_as_the_cpu_does() {
     if !common::device() {
@@ -183,7 +169,7 @@ fn gpu_runs_the_added_pair_force_as_the_cpu_does() {
     cpu.prepare().unwrap();
     gpu.prepare().unwrap();
     let (c, g, p) = (cpu.state(), gpu.state(), plain.state());
-    let (ic, ig) = (by_id(c), by_id(g));
+    let (ic, ig) = (common::by_id(c), common::by_id(g));
     let (mut worst, mut change) = (0.0f64, 0.0f64);
     let scale = c
         .particles

@@ -68,12 +68,6 @@ fn shaders_use_no_integer_remainder() {
     }
 }
 
-fn by_id(st: &State) -> Vec<usize> {
-    let mut ix: Vec<usize> = (0..st.particles.len()).collect();
-    ix.sort_by_key(|&i| st.particles.id[i]);
-    ix
-}
-
 /// A thermalised state of `toml` after `steps` CPU steps.
 fn thermalised(toml: &str, steps: u64) -> (colony_core::Config, State) {
     let cfg = common::config(toml);
@@ -94,16 +88,7 @@ fn forces_and_virial_match_the_cpu_to_single_precision() {
         "[init]\nkind = \"disk\"\n[model]\nkBT = 0.0\nv0 = 3.0\n",
     ] {
         let (cfg, mut st) = thermalised(&common::scaled(toml), 300);
-        // The device holds f32: both backends start from the same f32-exact state, so
-        // what remains is the arithmetic's rounding.
-        for v in st
-            .particles
-            .pos
-            .iter_mut()
-            .chain(st.particles.vel.iter_mut())
-        {
-            *v = [v[0] as f32 as f64, v[1] as f32 as f64];
-        }
+        common::round_to_f32(&mut st);
         let mut cpu = common::sim(&cfg, Cpu);
         let mut gpu = common::sim(&cfg, Gpu);
         cpu.edit_state(|s| *s = st.clone()).unwrap();
@@ -112,7 +97,7 @@ fn forces_and_virial_match_the_cpu_to_single_precision() {
         gpu.prepare().unwrap();
         let (c, g) = (cpu.state(), gpu.state());
         assert_eq!(c.particles.len(), g.particles.len());
-        let (ic, ig) = (by_id(c), by_id(g));
+        let (ic, ig) = (common::by_id(c), common::by_id(g));
         // Rounding scale of each particle: the sum of the magnitudes of its terms.
         let mut mag = vec![0.0f64; c.particles.len()];
         let norm = |f: [f64; 2]| f[0].hypot(f[1]);

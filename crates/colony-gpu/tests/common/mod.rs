@@ -69,3 +69,23 @@ pub fn scaled(toml: &str) -> String {
     out.push_str(rest);
     out
 }
+
+/// Storage indices of `st`'s particles in id order (the backends store them differently).
+pub fn by_id(st: &colony_core::State) -> Vec<usize> {
+    let mut ix: Vec<usize> = (0..st.particles.len()).collect();
+    ix.sort_by_key(|&i| st.particles.id[i]);
+    ix
+}
+
+/// Rounds positions and velocities to f32, which the device holds: both backends then
+/// start from the same state, and what differs is the arithmetic's rounding.
+pub fn round_to_f32(st: &mut colony_core::State) {
+    for v in st
+        .particles
+        .pos
+        .iter_mut()
+        .chain(st.particles.vel.iter_mut())
+    {
+        *v = [v[0] as f32 as f64, v[1] as f32 as f64];
+    }
+}
