@@ -8,6 +8,7 @@
 //! - [`fit`]: the least-squares fits the claims use.
 //! - [`map`]: the friction–motility phase map that locates the paper's points (`colony paper map`).
 //! - [`data`]: reading the runs' outputs; [`report`]: `report.md`.
+//! - [`session`]: one call over several figures: planned together, a run pool, core hours.
 //!
 //! The library prints nothing; `colony paper` reports.
 

@@ -7,6 +7,7 @@
 //! - [`local::run_local`]: `run-point` subprocesses N at a time; [`slurm::submit`]: one job
 //!   array whose tasks call the same `run-point`.
 //! - [`status()`], [`collect()`] (CSV of parameters and every scalar result), [`plot()`] (phase diagram), [`plot_1d()`] (results against one axis).
+//! - [`summary`]: the counts and lists the commands report (default jobs, states, points not done).
 //!
 //! The library prints nothing; the `colony sweep` command line reports.
 

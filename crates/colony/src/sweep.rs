@@ -143,6 +143,14 @@ fn exe() -> Result<PathBuf> {
     std::env::current_exe().context("cannot find the path of this colony binary")
 }
 
+/// The sweep's plan, with the directory held shared: runners share the sweep (each point
+/// has its own lock); a replan waits.
+fn open_shared(dir: &std::path::Path) -> Result<(colony_sweep::Plan, colony_core::lock::DirLock)> {
+    let plan = colony_sweep::Plan::load(dir)?;
+    let lock = colony_core::lock::lock_dir_shared(dir)?;
+    Ok((plan, lock))
+}
+
 pub fn run(a: SweepArgs) -> Result<()> {
     match a.cmd {
         SweepCmd::Plan { spec, out } => {
@@ -175,9 +183,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             threads,
             retry_failed,
         } => {
-            let plan = colony_sweep::Plan::load(&dir)?;
-            // Runners share the sweep (each point has its own lock); a replan waits.
-            let _lock = colony_core::lock::lock_dir_shared(&dir)?;
+            let (plan, _lock) = open_shared(&dir)?;
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             let jobs = jobs.unwrap_or(summary::default_jobs(threads, plan.threads, cores));
             let opts = LocalOptions {
@@ -224,8 +230,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             threads,
             retry_failed,
         } => {
-            let plan = colony_sweep::Plan::load(&dir)?;
-            let _lock = colony_core::lock::lock_dir_shared(&dir)?;
+            let (plan, _lock) = open_shared(&dir)?;
             let index = plan.find(&point)?;
             let name = &plan.points[index].name;
             let opts = PointOptions {
