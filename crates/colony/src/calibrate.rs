@@ -34,9 +34,7 @@ pub struct CalibrateArgs {
 }
 
 pub fn run(a: CalibrateArgs) -> Result<()> {
-    if a.jobs == 0 || a.jobs > 1024 {
-        bail!("--jobs {}: must be in 1..=1024", a.jobs);
-    }
+    slurm_args::check_jobs(a.jobs)?;
     if a.out.exists() && !a.out.is_dir() {
         bail!(
             "--out {}: is a file, not a directory; give a new directory (or the one this calibration started in)",

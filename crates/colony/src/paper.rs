@@ -162,9 +162,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
         }
         _ => {}
     }
-    if a.jobs == 0 || a.jobs > 1024 {
-        bail!("--jobs {}: must be in 1..=1024", a.jobs);
-    }
+    slurm_args::check_jobs(a.jobs)?;
     let scale = scale_of(&a.scale)?;
     let out = a
         .out

@@ -49,3 +49,11 @@ impl SlurmArgs {
         }
     }
 }
+
+/// `--jobs` of `calibrate` and `paper`: runs at once on this machine, 1..=1024.
+pub fn check_jobs(jobs: usize) -> anyhow::Result<()> {
+    if jobs == 0 || jobs > 1024 {
+        anyhow::bail!("--jobs {jobs}: must be in 1..=1024");
+    }
+    Ok(())
+}
