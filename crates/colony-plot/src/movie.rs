@@ -123,24 +123,30 @@ pub fn time_decimals(times: &[f64]) -> usize {
     }
 }
 
-/// Writes `n` frames of `size` at `fps` to `out` (through a temporary file beside it,
-/// renamed over it once complete).
+/// The frames of a movie: `n` of `size` pixels at `fps` frames per second, each drawn by
+/// `render` when it is written.
+pub struct Frames<'a> {
+    pub size: (u32, u32),
+    pub fps: f64,
+    pub n: usize,
+    pub render: &'a Render<'a>,
+}
+
+/// Writes the frames to `out` (through a temporary file beside it, renamed over it once
+/// complete).
 pub fn write_movie(
     format: Format,
     ffmpeg: Option<&Path>,
     out: &Path,
-    size: (u32, u32),
-    fps: f64,
-    n: usize,
-    render: &Render<'_>,
+    frames: &Frames<'_>,
 ) -> Result<(), MovieError> {
-    if n == 0 {
+    if frames.n == 0 {
         return Err(MovieError::NoFrames);
     }
     let tmp = temp_beside(out);
     let r = match (format, ffmpeg) {
-        (Format::Gif, _) => write_gif(&tmp, size, fps, n, render),
-        (Format::Mp4, Some(ff)) => write_mp4(ff, &tmp, size, fps, n, render),
+        (Format::Gif, _) => write_gif(&tmp, frames),
+        (Format::Mp4, Some(ff)) => write_mp4(ff, &tmp, frames),
         (Format::Mp4, None) => Err(MovieError::Start {
             path: "ffmpeg".into(),
             err: std::io::Error::new(std::io::ErrorKind::NotFound, "not on the PATH"),
@@ -164,13 +170,13 @@ fn temp_beside(out: &Path) -> PathBuf {
     out.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
-fn write_gif(
-    tmp: &Path,
-    size: (u32, u32),
-    fps: f64,
-    n: usize,
-    render: &Render<'_>,
-) -> Result<(), MovieError> {
+fn write_gif(tmp: &Path, frames: &Frames<'_>) -> Result<(), MovieError> {
+    let &Frames {
+        size,
+        fps,
+        n,
+        render,
+    } = frames;
     let draw = |k| render(k).map_err(MovieError::Render);
     let (w, h) = (size.0 as u16, size.1 as u16);
     // The palette from the last frame: the largest colony, and the colour bar holds
@@ -259,14 +265,13 @@ pub fn changed_rect(
     (x1 > x0).then_some((x0, y0, x1, y1))
 }
 
-fn write_mp4(
-    ffmpeg: &Path,
-    tmp: &Path,
-    size: (u32, u32),
-    fps: f64,
-    n: usize,
-    render: &Render<'_>,
-) -> Result<(), MovieError> {
+fn write_mp4(ffmpeg: &Path, tmp: &Path, frames: &Frames<'_>) -> Result<(), MovieError> {
+    let &Frames {
+        size,
+        fps,
+        n,
+        render,
+    } = frames;
     let mut child = Command::new(ffmpeg)
         .args(["-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo"])
         .args(["-pix_fmt", "rgb24", "-s", &format!("{}x{}", size.0, size.1)])
@@ -373,27 +378,33 @@ mod tests {
             rgb[3 * k] = 0; // one pixel per frame turns dark
             Ok(rgb)
         };
-        write_movie(Format::Gif, None, &out, (w, h), 10.0, 3, &render).unwrap();
+        let frames = |n, render| Frames {
+            size: (w, h),
+            fps: 10.0,
+            n,
+            render,
+        };
+        write_movie(Format::Gif, None, &out, &frames(3, &render)).unwrap();
         let mut dec = gif::DecodeOptions::new()
             .read_info(std::fs::File::open(&out).unwrap())
             .unwrap();
         assert_eq!((dec.width(), dec.height()), (8, 6));
-        let mut frames = 0;
+        let mut read = 0;
         while dec.read_next_frame().unwrap().is_some() {
-            frames += 1;
+            read += 1;
         }
-        assert_eq!(frames, 3);
+        assert_eq!(read, 3);
         assert_eq!(
             std::fs::read_dir(d.path()).unwrap().count(),
             1,
             "no temporary left"
         );
-        let e = write_movie(Format::Gif, None, &out, (w, h), 10.0, 0, &render).unwrap_err();
+        let e = write_movie(Format::Gif, None, &out, &frames(0, &render)).unwrap_err();
         assert!(matches!(e, MovieError::NoFrames));
         let bad = |_: usize| -> Result<Vec<u8>, PlotError> {
             Err(PlotError::InvalidArgument("x".into()))
         };
-        let e = write_movie(Format::Gif, None, &out, (w, h), 10.0, 2, &bad).unwrap_err();
+        let e = write_movie(Format::Gif, None, &out, &frames(2, &bad)).unwrap_err();
         assert!(e.to_string().starts_with("drawing a movie frame"), "{e}");
         assert!(out.exists(), "a failed movie leaves the old file");
     }

@@ -255,15 +255,13 @@ pub fn run(a: MovieArgs) -> Result<()> {
             .size(size.0, size.1);
         Ok(plot.render_rgb()?.0)
     };
-    colony_plot::movie::write_movie(
-        format,
-        ffmpeg.as_deref(),
-        &out,
+    let movie = colony_plot::movie::Frames {
         size,
-        a.fps,
-        frames.len(),
-        &render,
-    )?;
+        fps: a.fps,
+        n: frames.len(),
+        render: &render,
+    };
+    colony_plot::movie::write_movie(format, ffmpeg.as_deref(), &out, &movie)?;
     let bytes = std::fs::metadata(&out).map(|m| m.len()).unwrap_or(0);
     println!(
         "movie: {} frames ({} of the trajectory's {n}), {}x{} px, {} fps, coloured by {what}: {} ({:.1} MB, {:.1} s)",
