@@ -1,7 +1,7 @@
 //! Berendsen barostat (MODEL.md §9): after each step all lengths scale by
 //! μ = [1 − β_T (Δt/t_P)(P0 − P)]^(1/2), P the virial pressure of that step.
 
-use crate::PAR_MIN;
+use crate::PAR_MIN_LIGHT;
 use crate::config::{BarostatConfig, Params};
 use crate::error::{ColonyError, Result};
 use crate::state::State;
@@ -27,7 +27,7 @@ pub fn rescale(st: &mut State, mu: f64) {
     st.particles
         .pos
         .par_iter_mut()
-        .with_min_len(PAR_MIN)
+        .with_min_len(PAR_MIN_LIGHT)
         .for_each(|r| {
             r[0] *= mu;
             r[1] *= mu;

@@ -46,6 +46,7 @@ pub mod rng;
 pub mod run;
 pub mod simulation;
 pub mod state;
+mod team;
 
 pub use config::{Config, MotilityForce, Params, Preset};
 pub use derived::Derived;
@@ -57,6 +58,11 @@ pub use state::State;
 /// Fewest particles (or cells) per parallel task: below it a loop runs on one thread,
 /// so a small colony does not pay for waking the others.
 pub(crate) const PAR_MIN: usize = 1024;
+
+/// [`PAR_MIN`] of the loops that do a few operations per particle (the kicks, the drift,
+/// the skin check, the barostat's scaling): below it waking a second thread costs more
+/// than the loop itself.
+pub(crate) const PAR_MIN_LIGHT: usize = 16384;
 
 /// Version written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

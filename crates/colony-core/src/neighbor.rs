@@ -73,9 +73,15 @@ pub(crate) fn check_extent(state: &State) -> Result<()> {
 /// then the other) is the parallel one, so the sums are the same bits.
 const PAR_MIN_PAIRS: usize = 16_384;
 
+/// Particles per block of the light per-particle loops on a team.
+pub(crate) const LIGHT_BLOCK: usize = 1024;
+
 /// Calls `f(stripe)` for every stripe that `mask` keeps: stripes of one parity in
-/// parallel, then the other (all in order when they are not `independent`).
-pub fn for_each_stripe<F: Fn(usize) + Sync>(
+/// parallel, then the other (all in order when they are not `independent`); on the
+/// threads of `team` when there is one (each parity one phase of the team, whatever the
+/// size), else on rayon's.
+pub(crate) fn for_each_stripe_in<F: Fn(usize) + Sync>(
+    team: Option<&crate::team::Team>,
     stripes: &[Vec<[u32; 2]>],
     independent: bool,
     mask: Option<&[bool]>,
@@ -87,6 +93,13 @@ pub fn for_each_stripe<F: Fn(usize) + Sync>(
             f(s);
         }
     };
+    if let Some(team) = team.filter(|_| independent) {
+        for parity in 0..2 {
+            let count = n_stripes.saturating_sub(parity).div_ceil(2);
+            team.phases(&[(count, &|k| run(parity + 2 * k))]);
+        }
+        return;
+    }
     if independent {
         let small = stripes.iter().map(Vec::len).sum::<usize>() < PAR_MIN_PAIRS;
         for parity in 0..2 {
@@ -109,7 +122,18 @@ pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
     mask: Option<&[bool]>,
     f: F,
 ) {
-    for_each_stripe(stripes, independent, mask, |s| {
+    for_each_group_in(None, stripes, independent, mask, f)
+}
+
+/// [`for_each_group`] on the threads of `team` when there is one.
+pub(crate) fn for_each_group_in<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
+    team: Option<&crate::team::Team>,
+    stripes: &[Vec<[u32; 2]>],
+    independent: bool,
+    mask: Option<&[bool]>,
+    f: F,
+) {
+    for_each_stripe_in(team, stripes, independent, mask, |s| {
         let mut off = 0;
         for g in stripes[s].chunk_by(|a, b| a[0] == b[0]) {
             f(g[0][0] as usize, g, s, off);
@@ -295,15 +319,22 @@ impl NeighborList {
     }
 
     /// Largest displacement since the last build, squared.
-    pub fn max_disp2(&self, pos: &[[f64; 2]]) -> f64 {
+    pub(crate) fn max_disp2(&self, team: Option<&crate::team::Team>, pos: &[[f64; 2]]) -> f64 {
         if self.ref_pos.len() != pos.len() {
             return f64::INFINITY;
         }
-        pos.par_iter()
-            .zip(self.ref_pos.par_iter())
-            .with_min_len(crate::PAR_MIN)
-            .map(|(p, q)| (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2))
-            .reduce(|| 0.0, f64::max)
+        let rp = &self.ref_pos;
+        crate::team::max_over_blocks(
+            team,
+            pos.len(),
+            LIGHT_BLOCK,
+            crate::PAR_MIN_LIGHT,
+            |s, n| {
+                (s..s + n)
+                    .map(|i| (pos[i][0] - rp[i][0]).powi(2) + (pos[i][1] - rp[i][1]).powi(2))
+                    .fold(0.0, f64::max)
+            },
+        )
     }
 
     /// Wraps positions, sorts storage by cell and rebuilds the list.

@@ -98,7 +98,9 @@ impl CpuBackend {
     /// the storage order enough to cost cache misses.
     fn rebuild_due(&self, st: &State, p: &Params) -> bool {
         let half_skin = 0.5 * p.skin;
-        self.nlist.max_disp2(&st.particles.pos) > half_skin * half_skin
+        self.nlist
+            .max_disp2(self.buf.team.current(), &st.particles.pos)
+            > half_skin * half_skin
             || self.nlist.patched * 20 > st.particles.len()
     }
 }
@@ -155,7 +157,7 @@ impl Backend for CpuBackend {
         let mut t = Instant::now();
         let s = st.step + 1;
         // 1, 2: half kick with the last forces, drift.
-        let max_step2 = integrator::kick_drift(p, &mut st.particles);
+        let max_step2 = integrator::kick_drift(p, &mut st.particles, self.buf.team.get());
         integrator::check_displacement(p, s, max_step2)?;
         let rebuild = self.rebuild_due(st, p);
         lap(&mut t, &mut self.timers.integrate);
@@ -166,7 +168,13 @@ impl Backend for CpuBackend {
         // 6, done before 3: rotational diffusion of the polarity. The same update; placed
         // here the motility force of this step uses the θ the state holds afterwards, so
         // saved forces and polarities always agree.
-        forces::motility::diffuse_polarity(p, &mut st.cells.theta, &st.cells.id, s);
+        forces::motility::diffuse_polarity(
+            p,
+            &mut st.cells.theta,
+            &st.cells.id,
+            s,
+            self.buf.team.get(),
+        );
         // 3: all forces at the new positions, noise keyed by this step.
         forces::compute(
             st,
@@ -178,7 +186,7 @@ impl Backend for CpuBackend {
         );
         lap(&mut t, &mut self.timers.forces_all);
         // 4: second half kick.
-        integrator::kick(p, &mut st.particles);
+        integrator::kick(p, &mut st.particles, self.buf.team.get());
         lap(&mut t, &mut self.timers.integrate);
         // 5: dissipative forces with the new velocities.
         forces::compute(

@@ -87,7 +87,7 @@ impl Laws {
     /// number ξ it drew (drawn again here from the same stream, for the WGSL twin).
     pub fn motility_diffuse(p: &Params, theta: f64, id: u64, s: u64) -> (f64, f64) {
         let mut th = [theta];
-        motility::diffuse_polarity(p, &mut th, &[id], s);
+        motility::diffuse_polarity(p, &mut th, &[id], s, None);
         let xi = crate::rng::normal(&mut crate::rng::stream(
             p.seed,
             s,

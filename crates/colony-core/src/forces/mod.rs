@@ -81,7 +81,8 @@ pub struct ParticleCtx {
     pub step: u64,
 }
 
-/// Per-cell force buffers (the within-cell pair and the polarity).
+/// Per-cell force buffers (the within-cell pair and the polarity), and the threads that
+/// run the passes.
 #[derive(Default, Clone, Debug)]
 pub(crate) struct ForceBuffers {
     /// Within-cell force on particle a: growth + random, and dissipative.
@@ -89,6 +90,38 @@ pub(crate) struct ForceBuffers {
     pub cell_d: Vec<[f64; 2]>,
     /// Polarity unit vector per cell.
     pub cell_p: Vec<[f64; 2]>,
+    pub team: TeamSlot,
+}
+
+/// The backend's [`Team`](crate::team::Team), made for the thread count of the rayon pool
+/// the pass runs in (none on one thread); a clone starts without one.
+#[derive(Default, Debug)]
+pub(crate) struct TeamSlot(Option<crate::team::Team>);
+
+impl Clone for TeamSlot {
+    fn clone(&self) -> Self {
+        TeamSlot(None)
+    }
+}
+
+impl TeamSlot {
+    /// The team for the current rayon pool's thread count, if it has more than one.
+    pub fn get(&mut self) -> Option<&crate::team::Team> {
+        let n = rayon::current_num_threads();
+        if n < 2 {
+            return None;
+        }
+        if self.0.as_ref().is_none_or(|t| t.size() != n) {
+            self.0 = crate::team::Team::new(n);
+        }
+        self.0.as_ref()
+    }
+
+    /// The team made by the last [`TeamSlot::get`], if it still fits the pool.
+    pub fn current(&self) -> Option<&crate::team::Team> {
+        let n = rayon::current_num_threads();
+        self.0.as_ref().filter(|t| n > 1 && t.size() == n)
+    }
 }
 
 /// Constants of the force terms, derived once from [`Params`]; rebuilt whenever the
@@ -238,6 +271,15 @@ impl<T> Shared<T> {
     #[allow(clippy::mut_from_ref)]
     pub unsafe fn at(&self, i: usize) -> &mut T {
         unsafe { &mut *self.0.add(i) }
+    }
+    /// Elements `start..start + len`.
+    ///
+    /// # Safety
+    /// In bounds, and no other thread may access them meanwhile.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn slice(&self, start: usize, len: usize) -> &mut [T] {
+        unsafe { std::slice::from_raw_parts_mut(self.0.add(start), len) }
     }
 }
 

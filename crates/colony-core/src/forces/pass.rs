@@ -6,10 +6,10 @@
 use super::{ForceBuffers, Kernel, PairView, ParticleCtx, Shared, batch, dpd, growth};
 use super::{Isa, motility, substrate};
 use crate::PAR_MIN;
-use crate::neighbor::{NeighborList, for_each_group as nl_for_each_group, for_each_stripe};
+use crate::neighbor::{NeighborList, for_each_group_in, for_each_stripe_in};
 use crate::rng::{self, Purpose};
 use crate::state::State;
-use rayon::prelude::*;
+use crate::team::for_blocks;
 
 /// Which parts to (re)compute: step 3 of DPD-VV computes all, step 5 only dissipative;
 /// after events, `Dirty` recomputes all forces of the particles the events touched.
@@ -116,6 +116,7 @@ pub(crate) fn compute(
     let cell_of = &parts.cell;
     let dirty = &nl.dirty;
     let (f_cr, f_d) = (&mut parts.f_cr, &mut parts.f_d);
+    let pcr_len = f_cr.len();
     let sign = |i: usize, c: usize| if cells.a[c] as usize == i { 1.0 } else { -1.0 };
     // The full pass of a batched kernel seeds the random streams a block at a time;
     // the reference and the dirty pass draw them one by one (the same numbers).
@@ -123,96 +124,90 @@ pub(crate) fn compute(
     let ids = view.ids;
     // Cells are renumbered by events, so their buffers are redone in every pass (in a
     // dirty pass, those of the cells it will read).
-    buf.cell_cr
-        .par_chunks_mut(batch::B)
-        .zip(buf.cell_d.par_chunks_mut(batch::B))
-        .zip(buf.cell_p.par_chunks_mut(batch::B))
-        .enumerate()
-        .with_min_len(PAR_MIN / batch::B)
-        .for_each(|(blk, ((cr, d), p))| {
-            let c0 = blk * batch::B;
-            let ends = |c: usize| (cells.a[c] as usize, cells.b[c] as usize);
-            let st = batched.then(|| {
-                let mut index = [0u64; batch::B];
-                for (l, x) in index.iter_mut().enumerate().take(cr.len()) {
-                    let (a, b) = ends(c0 + l);
-                    *x = rng::pair_index(ids[a], ids[b]);
-                }
-                // SAFETY: Kernel::isa is one this CPU runs.
-                unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::CellNoise, &index) }
-            });
-            for l in 0..cr.len() {
-                let c = c0 + l;
-                let (a, b) = ends(c);
-                if only_dirty && !dirty[a] && !dirty[b] {
-                    // Read only for dirty particles until the next full pass.
-                    continue;
-                }
-                let (fcr, fd) = cell_pair(k, &view, a, b, all, || match &st {
-                    Some(st) => st.lane(l).normal(),
-                    None => rng::pair_normal_purpose(
-                        k.seed,
-                        key_step,
-                        Purpose::CellNoise,
-                        ids[a],
-                        ids[b],
-                    ),
-                });
-                d[l] = fd;
-                if all {
-                    cr[l] = fcr;
-                    p[l] = motility::polarity(k, cells.theta[c]);
-                }
+    let team = buf.team.get();
+    let (scr, sd, sp) = (
+        Shared::new(&mut buf.cell_cr),
+        Shared::new(&mut buf.cell_d),
+        Shared::new(&mut buf.cell_p),
+    );
+    for_blocks(team, nc, batch::B, PAR_MIN, |c0, len| {
+        // SAFETY: blocks are disjoint and in bounds (for_blocks).
+        let (cr, d, p) = unsafe { (scr.slice(c0, len), sd.slice(c0, len), sp.slice(c0, len)) };
+        let ends = |c: usize| (cells.a[c] as usize, cells.b[c] as usize);
+        let st = batched.then(|| {
+            let mut index = [0u64; batch::B];
+            for (l, x) in index.iter_mut().enumerate().take(cr.len()) {
+                let (a, b) = ends(c0 + l);
+                *x = rng::pair_index(ids[a], ids[b]);
             }
+            // SAFETY: Kernel::isa is one this CPU runs.
+            unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::CellNoise, &index) }
         });
+        for l in 0..cr.len() {
+            let c = c0 + l;
+            let (a, b) = ends(c);
+            if only_dirty && !dirty[a] && !dirty[b] {
+                // Read only for dirty particles until the next full pass.
+                continue;
+            }
+            let (fcr, fd) = cell_pair(k, &view, a, b, all, || match &st {
+                Some(st) => st.lane(l).normal(),
+                None => {
+                    rng::pair_normal_purpose(k.seed, key_step, Purpose::CellNoise, ids[a], ids[b])
+                }
+            });
+            d[l] = fd;
+            if all {
+                cr[l] = fcr;
+                p[l] = motility::polarity(k, cells.theta[c]);
+            }
+        }
+    });
     // Own terms of each particle: its cell pair, substrate friction and noise, motility.
     let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
-    f_cr.par_chunks_mut(batch::B)
-        .zip(f_d.par_chunks_mut(batch::B))
-        .enumerate()
-        .with_min_len(PAR_MIN / batch::B)
-        .for_each(|(blk, (cr, d))| {
-            let i0 = blk * batch::B;
-            let st = batched.then(|| {
-                let mut index = [0u64; batch::B];
-                index[..cr.len()].copy_from_slice(&ids[i0..i0 + cr.len()]);
-                // SAFETY: as above.
-                unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::SubstrateNoise, &index) }
-            });
-            for l in 0..cr.len() {
-                let i = i0 + l;
-                if only_dirty && !dirty[i] {
-                    continue;
-                }
-                let c = cell_of[i] as usize;
-                let cell = (cell_cr[c], cell_d[c], cell_p[c]);
-                let (fcr, fd) = own_terms(
-                    k,
-                    &view,
-                    i,
-                    sign(i, c),
-                    cell,
-                    all,
-                    || match &st {
-                        Some(st) => st.lane(l).normal2(),
-                        None => rng::particle_normal2(k.seed, key_step, ids[i]),
-                    },
-                    || ParticleCtx {
-                        id: ids[i],
-                        pos: view.pos[i],
-                        theta: cells.theta[c],
-                        step: key_step,
-                    },
-                );
-                d[l] = fd;
-                if all {
-                    cr[l] = fcr;
-                }
-            }
+    let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
+    for_blocks(team, pcr_len, batch::B, PAR_MIN, |i0, len| {
+        // SAFETY: as above.
+        let (cr, d) = unsafe { (pcr.slice(i0, len), pd.slice(i0, len)) };
+        let st = batched.then(|| {
+            let mut index = [0u64; batch::B];
+            index[..cr.len()].copy_from_slice(&ids[i0..i0 + cr.len()]);
+            // SAFETY: as above.
+            unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::SubstrateNoise, &index) }
         });
+        for l in 0..cr.len() {
+            let i = i0 + l;
+            if only_dirty && !dirty[i] {
+                continue;
+            }
+            let c = cell_of[i] as usize;
+            let cell = (cell_cr[c], cell_d[c], cell_p[c]);
+            let (fcr, fd) = own_terms(
+                k,
+                &view,
+                i,
+                sign(i, c),
+                cell,
+                all,
+                || match &st {
+                    Some(st) => st.lane(l).normal2(),
+                    None => rng::particle_normal2(k.seed, key_step, ids[i]),
+                },
+                || ParticleCtx {
+                    id: ids[i],
+                    pos: view.pos[i],
+                    theta: cells.theta[c],
+                    step: key_step,
+                },
+            );
+            d[l] = fd;
+            if all {
+                cr[l] = fcr;
+            }
+        }
+    });
     // Pairs between cells, Newton's third law through the striped loop; the force on i
     // is summed in registers, pair by pair in list order.
-    let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
     let independent = nl.independent();
     // A dirty pass visits only the stripes that can hold pairs of dirty particles.
     let mask = only_dirty
@@ -225,7 +220,7 @@ pub(crate) fn compute(
         }
         let pe = Shared::new(pair_e);
         if !only_dirty && k.isa != Isa::Reference {
-            for_each_stripe(stripes, independent, None, |s| {
+            for_each_stripe_in(team, stripes, independent, None, |s| {
                 // SAFETY: a stripe is processed by one task at a time, and stripes
                 // running together share no particle (for_each_stripe).
                 unsafe {
@@ -242,7 +237,8 @@ pub(crate) fn compute(
         // With `only_dirty`, a pair adds to its dirty ends only: the other end's force
         // already holds this unchanged pair (it would be dirty if the pair were new).
         let write = |i: usize| !only_dirty || dirty[i];
-        nl_for_each_group(
+        for_each_group_in(
+            team.filter(|_| !only_dirty),
             stripes,
             independent,
             mask.as_deref(),
@@ -296,7 +292,8 @@ pub(crate) fn compute(
     } else {
         let pe = &*pair_e;
         let vel = view.vel;
-        nl_for_each_group(
+        for_each_group_in(
+            team.filter(|_| !only_dirty),
             stripes,
             independent,
             mask.as_deref(),
