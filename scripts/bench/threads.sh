@@ -9,12 +9,12 @@ set -euo pipefail
 colony=${COLONY:-colony}
 sizes=(400 1000 2000 5000 20000 200000)
 steps=400
-strip_steps=3000
+strip_steps=10000
 rounds=2
 if [[ ${1:-} == --quick ]]; then
     sizes=(400 2000)
     steps=100
-    strip_steps=500
+    strip_steps=1000
     rounds=1
 fi
 work=$(mktemp -d)

@@ -99,7 +99,7 @@ impl CpuBackend {
     fn rebuild_due(&self, st: &State, p: &Params) -> bool {
         let half_skin = 0.5 * p.skin;
         self.nlist
-            .max_disp2(self.buf.team.current(), &st.particles.pos)
+            .max_disp2(self.buf.team.current(st.particles.len()), &st.particles.pos)
             > half_skin * half_skin
             || self.nlist.patched * 20 > st.particles.len()
     }
@@ -156,8 +156,9 @@ impl Backend for CpuBackend {
         let info = self.apply_pending(st, p)?;
         let mut t = Instant::now();
         let s = st.step + 1;
+        let n = st.particles.len();
         // 1, 2: half kick with the last forces, drift.
-        let max_step2 = integrator::kick_drift(p, &mut st.particles, self.buf.team.get());
+        let max_step2 = integrator::kick_drift(p, &mut st.particles, self.buf.team.get(n));
         integrator::check_displacement(p, s, max_step2)?;
         let rebuild = self.rebuild_due(st, p);
         lap(&mut t, &mut self.timers.integrate);
@@ -173,7 +174,7 @@ impl Backend for CpuBackend {
             &mut st.cells.theta,
             &st.cells.id,
             s,
-            self.buf.team.get(),
+            self.buf.team.get(n),
         );
         // 3: all forces at the new positions, noise keyed by this step.
         forces::compute(
@@ -186,7 +187,7 @@ impl Backend for CpuBackend {
         );
         lap(&mut t, &mut self.timers.forces_all);
         // 4: second half kick.
-        integrator::kick(p, &mut st.particles, self.buf.team.get());
+        integrator::kick(p, &mut st.particles, self.buf.team.get(n));
         lap(&mut t, &mut self.timers.integrate);
         // 5: dissipative forces with the new velocities.
         forces::compute(

@@ -93,6 +93,10 @@ pub(crate) struct ForceBuffers {
     pub team: TeamSlot,
 }
 
+/// Fewest particles for which a step uses more than one thread: at 400 particles two
+/// threads were no faster than one on a 2-core VM, at 1 000 1.7 times as fast.
+pub(crate) const TEAM_MIN: usize = 600;
+
 /// The backend's [`Team`](crate::team::Team), made for the thread count of the rayon pool
 /// the pass runs in (none on one thread); a clone starts without one.
 #[derive(Default, Debug)]
@@ -105,10 +109,11 @@ impl Clone for TeamSlot {
 }
 
 impl TeamSlot {
-    /// The team for the current rayon pool's thread count, if it has more than one.
-    pub fn get(&mut self) -> Option<&crate::team::Team> {
+    /// The team for the current rayon pool's thread count, if it has more than one and
+    /// the system has `particles` ≥ [`TEAM_MIN`] (below, one thread is as fast).
+    pub fn get(&mut self, particles: usize) -> Option<&crate::team::Team> {
         let n = rayon::current_num_threads();
-        if n < 2 {
+        if n < 2 || particles < TEAM_MIN {
             return None;
         }
         if self.0.as_ref().is_none_or(|t| t.size() != n) {
@@ -117,10 +122,13 @@ impl TeamSlot {
         self.0.as_ref()
     }
 
-    /// The team made by the last [`TeamSlot::get`], if it still fits the pool.
-    pub fn current(&self) -> Option<&crate::team::Team> {
+    /// The team made by the last [`TeamSlot::get`], if it still fits the pool and the
+    /// system.
+    pub fn current(&self, particles: usize) -> Option<&crate::team::Team> {
         let n = rayon::current_num_threads();
-        self.0.as_ref().filter(|t| n > 1 && t.size() == n)
+        self.0
+            .as_ref()
+            .filter(|t| n > 1 && t.size() == n && particles >= TEAM_MIN)
     }
 }
 

@@ -102,6 +102,7 @@ pub(crate) fn compute(
     let all = pass != Pass::Dissipative;
     let only_dirty = pass == Pass::Dirty;
     let nc = state.cells.len();
+    let n_particles = state.particles.len();
     buf.cell_cr.resize(nc, [0.0; 2]);
     buf.cell_d.resize(nc, [0.0; 2]);
     buf.cell_p.resize(nc, [0.0; 2]);
@@ -124,7 +125,7 @@ pub(crate) fn compute(
     let ids = view.ids;
     // Cells are renumbered by events, so their buffers are redone in every pass (in a
     // dirty pass, those of the cells it will read).
-    let team = buf.team.get();
+    let team = buf.team.get(n_particles);
     let (scr, sd, sp) = (
         Shared::new(&mut buf.cell_cr),
         Shared::new(&mut buf.cell_d),
