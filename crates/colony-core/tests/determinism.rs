@@ -51,6 +51,26 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(bits(&a), bits(&b));
 }
 
+/// From 600 particles a step runs on the backend's force team: 1, 2 and 3 threads give
+/// the same bits, in a growing open colony with events and in periodic bulk.
+#[test]
+fn the_force_team_gives_the_bits_of_one_thread() {
+    let colony = COLONY.replace("radius = 6.0", "radius = 16.0");
+    let bulk = include_str!("configs/bulk_barostat.toml")
+        .replace("Lx = 24.0", "Lx = 40.0")
+        .replace("Ly = 20.0", "Ly = 32.0");
+    for (toml, steps) in [(colony.as_str(), 200), (bulk.as_str(), 150)] {
+        let a = run_steps(1, toml, steps);
+        assert!(a.particles.len() >= 700, "{} particles", a.particles.len());
+        for threads in [2, 3] {
+            assert!(
+                bits(&a) == bits(&run_steps(threads, toml, steps)),
+                "{threads} threads differ"
+            );
+        }
+    }
+}
+
 const BULK: &str = include_str!("configs/bulk_barostat.toml");
 
 #[test]
