@@ -203,19 +203,12 @@ fn gpu_refuses_a_pair_potential_without_a_working_twin() {
     if !common::device() {
         return;
     }
+    /// No force; its twin, if any, is `twin` with NAME for the function's name.
     #[derive(Debug)]
-    struct CpuOnly;
-    impl PairPotential for CpuOnly {
-        fn force(&self, _r: f64) -> f64 {
-            0.0
-        }
-        fn energy(&self, _r: f64) -> f64 {
-            0.0
-        }
+    struct NoForce {
+        twin: Option<&'static str>,
     }
-    #[derive(Debug)]
-    struct Broken;
-    impl PairPotential for Broken {
+    impl PairPotential for NoForce {
         fn force(&self, _r: f64) -> f64 {
             0.0
         }
@@ -223,18 +216,19 @@ fn gpu_refuses_a_pair_potential_without_a_working_twin() {
             0.0
         }
         fn wgsl(&self, name: &str) -> Option<String> {
-            Some(format!(
-                "fn {name}(r: f32) -> f32 {{ return r * undefined_name; }}"
-            ))
+            self.twin.map(|t| t.replace("NAME", name))
         }
     }
     let (cfg, st) = tissue();
-    for (pot, want) in [
-        (Arc::new(CpuOnly) as Arc<dyn PairPotential>, "WGSL twin"),
-        (Arc::new(Broken), "does not compile"),
+    for (twin, want) in [
+        (None, "WGSL twin"),
+        (
+            Some("fn NAME(r: f32) -> f32 { return r * undefined_name; }"),
+            "does not compile",
+        ),
     ] {
         let mut gpu = at(&cfg, &st, Gpu);
-        gpu.add_pair_potential(pot);
+        gpu.add_pair_potential(Arc::new(NoForce { twin }));
         let e = gpu.prepare().unwrap_err().to_string();
         assert!(e.contains(want), "{e}");
     }
