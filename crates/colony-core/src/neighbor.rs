@@ -115,17 +115,8 @@ pub(crate) fn for_each_stripe_in<F: Fn(usize) + Sync>(
 }
 
 /// [`NeighborList::for_each_group`] on borrowed stripes, so that other fields of the
-/// list (its pair cache) can be written meanwhile.
-pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
-    stripes: &[Vec<[u32; 2]>],
-    independent: bool,
-    mask: Option<&[bool]>,
-    f: F,
-) {
-    for_each_group_in(None, stripes, independent, mask, f)
-}
-
-/// [`for_each_group`] on the threads of `team` when there is one.
+/// list (its pair cache) can be written meanwhile; on the threads of `team` when there
+/// is one.
 pub(crate) fn for_each_group_in<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(
     team: Option<&crate::team::Team>,
     stripes: &[Vec<[u32; 2]>],
@@ -148,7 +139,7 @@ impl NeighborList {
     /// parallel, then the other. Within a call only particle i and the js may be
     /// written; calls running at the same time never share a particle.
     pub fn for_each_group<F: Fn(usize, &[[u32; 2]], usize, usize) + Sync>(&self, f: F) {
-        for_each_group(&self.stripes, self.independent, None, f);
+        for_each_group_in(None, &self.stripes, self.independent, None, f);
     }
 
     pub fn independent(&self) -> bool {

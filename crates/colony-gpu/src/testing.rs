@@ -22,14 +22,7 @@ pub fn eval_wgsl(
 ) -> Result<Vec<f32>> {
     let fail = |what: &str, e: String| ColonyError::Config(format!("eval_wgsl: {what}: {e}"));
     // naga first: its messages point into the source.
-    let module = wgpu::naga::front::wgsl::parse_str(src)
-        .map_err(|e| fail("the shader does not parse", e.emit_to_string(src)))?;
-    wgpu::naga::valid::Validator::new(
-        wgpu::naga::valid::ValidationFlags::all(),
-        wgpu::naga::valid::Capabilities::empty(),
-    )
-    .validate(&module)
-    .map_err(|e| fail("the shader does not validate", e.emit_to_string(src)))?;
+    crate::layout::validate(src).map_err(|e| fail("the shader does not compile", e))?;
     let ctx = crate::context::Ctx::get()?;
     let dev = &ctx.device;
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);

@@ -96,10 +96,10 @@ impl CpuBackend {
 
     /// Whether a particle may have crossed the skin, or patches by events have scrambled
     /// the storage order enough to cost cache misses.
-    fn rebuild_due(&self, st: &State, p: &Params) -> bool {
+    fn rebuild_due(&mut self, st: &State, p: &Params) -> bool {
         let half_skin = 0.5 * p.skin;
         self.nlist
-            .max_disp2(self.buf.team.current(st.particles.len()), &st.particles.pos)
+            .max_disp2(self.buf.team.get(st.particles.len()), &st.particles.pos)
             > half_skin * half_skin
             || self.nlist.patched * 20 > st.particles.len()
     }

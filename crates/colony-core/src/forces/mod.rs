@@ -121,15 +121,6 @@ impl TeamSlot {
         }
         self.0.as_ref()
     }
-
-    /// The team made by the last [`TeamSlot::get`], if it still fits the pool and the
-    /// system.
-    pub fn current(&self, particles: usize) -> Option<&crate::team::Team> {
-        let n = rayon::current_num_threads();
-        self.0
-            .as_ref()
-            .filter(|t| n > 1 && t.size() == n && particles >= TEAM_MIN)
-    }
 }
 
 /// Constants of the force terms, derived once from [`Params`]; rebuilt whenever the

@@ -117,7 +117,6 @@ pub(crate) fn compute(
     let cell_of = &parts.cell;
     let dirty = &nl.dirty;
     let (f_cr, f_d) = (&mut parts.f_cr, &mut parts.f_d);
-    let pcr_len = f_cr.len();
     let sign = |i: usize, c: usize| if cells.a[c] as usize == i { 1.0 } else { -1.0 };
     // The full pass of a batched kernel seeds the random streams a block at a time;
     // the reference and the dirty pass draw them one by one (the same numbers).
@@ -167,7 +166,7 @@ pub(crate) fn compute(
     // Own terms of each particle: its cell pair, substrate friction and noise, motility.
     let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
-    for_blocks(team, pcr_len, batch::B, PAR_MIN, |i0, len| {
+    for_blocks(team, n_particles, batch::B, PAR_MIN, |i0, len| {
         // SAFETY: as above.
         let (cr, d) = unsafe { (pcr.slice(i0, len), pd.slice(i0, len)) };
         let st = batched.then(|| {
