@@ -190,13 +190,26 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
     let mut xi = [0.0; B];
     for (block, pe) in pairs.chunks(B).zip(out.pair_e.chunks_mut(B)) {
         let m = block.len();
+        assert!(m <= B && pe.len() == m);
         for (l, p) in block.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
-            dx[l] = pos[i][0] - pos[j][0];
-            dy[l] = pos[i][1] - pos[j][1];
-            dvx[l] = vel[i][0] - vel[j][0];
-            dvy[l] = vel[i][1] - vel[j][1];
-            index[l] = rng::pair_index(ids[i], ids[j]);
+            // SAFETY: the caller's contract (indices in bounds). Unchecked: the
+            // bounds checks were an eighth of the instructions of a step.
+            let (pi, pj, vi, vj, ii, ij) = unsafe {
+                (
+                    pos.get_unchecked(i),
+                    pos.get_unchecked(j),
+                    vel.get_unchecked(i),
+                    vel.get_unchecked(j),
+                    *ids.get_unchecked(i),
+                    *ids.get_unchecked(j),
+                )
+            };
+            dx[l] = pi[0] - pj[0];
+            dy[l] = pi[1] - pj[1];
+            dvx[l] = vi[0] - vj[0];
+            dvy[l] = vi[1] - vj[1];
+            index[l] = rng::pair_index(ii, ij);
         }
         // Padding lanes sit at r = R_PP: finite, and outside the cutoff.
         for l in m..B {
@@ -268,4 +281,50 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
         }
     }
     flush(cur, ci, di);
+}
+
+/// F^D of DPD-VV step 5 over one stripe, −(q·v_ij) q from the cached q of each pair,
+/// summed in list order as the per-group loop does (the force on i added when its row
+/// ends), so the bits are those of that loop.
+///
+/// # Safety
+/// As [`stripe_all`]; `pe` is the stripe's pair cache, one entry per pair.
+pub(super) unsafe fn stripe_dissipative(
+    vel: &[[f64; 2]],
+    pairs: &[[u32; 2]],
+    pe: &[[f64; 2]],
+    f_d: Shared<[f64; 2]>,
+) {
+    let mut cur = usize::MAX;
+    let mut di = [0.0; 2];
+    for (p, &q) in pairs.iter().zip(pe) {
+        let (i, j) = (p[0] as usize, p[1] as usize);
+        // SAFETY: the caller's contract, for this and the accesses below.
+        unsafe {
+            if i != cur {
+                if cur != usize::MAX {
+                    let d = f_d.at(cur);
+                    d[0] += di[0];
+                    d[1] += di[1];
+                }
+                cur = i;
+                di = [0.0; 2];
+            }
+            let (vi, vj) = (vel.get_unchecked(i), vel.get_unchecked(j));
+            let fd = dpd::dissipative_from_q(q, [vi[0] - vj[0], vi[1] - vj[1]]);
+            di[0] += fd[0];
+            di[1] += fd[1];
+            let dj = f_d.at(j);
+            dj[0] -= fd[0];
+            dj[1] -= fd[1];
+        }
+    }
+    if cur != usize::MAX {
+        // SAFETY: as above.
+        unsafe {
+            let d = f_d.at(cur);
+            d[0] += di[0];
+            d[1] += di[1];
+        }
+    }
 }

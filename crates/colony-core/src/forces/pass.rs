@@ -3,7 +3,7 @@
 //! events touched. The within-cell pair and the per-particle terms are done here for
 //! every pass; pairs between cells by the per-pair loop below or the batched driver.
 
-use super::{ForceBuffers, Kernel, PairView, ParticleCtx, Shared, batch, dpd, growth};
+use super::{ForceBuffers, Kernel, PairView, ParticleCtx, Shared, batch, growth};
 use super::{Isa, motility, substrate};
 use crate::PAR_MIN;
 use crate::neighbor::{NeighborList, for_each_group_in, for_each_stripe_in};
@@ -291,35 +291,10 @@ pub(crate) fn compute(
         );
     } else {
         let pe = &*pair_e;
-        let vel = view.vel;
-        for_each_group_in(
-            team.filter(|_| !only_dirty),
-            stripes,
-            independent,
-            mask.as_deref(),
-            |i, js, stripe, off| {
-                let mut di = [0.0; 2];
-                let pe_s = &pe[stripe];
-                for (o, p) in js.iter().enumerate() {
-                    let j = p[1] as usize;
-                    let dv = [vel[i][0] - vel[j][0], vel[i][1] - vel[j][1]];
-                    let fd = dpd::dissipative_from_q(pe_s[off + o], dv);
-                    di[0] += fd[0];
-                    di[1] += fd[1];
-                    // SAFETY: for_each_group never runs two groups sharing a particle.
-                    unsafe {
-                        let dj = pd.at(j);
-                        dj[0] -= fd[0];
-                        dj[1] -= fd[1];
-                    }
-                }
-                // SAFETY: as above.
-                unsafe {
-                    let d = pd.at(i);
-                    d[0] += di[0];
-                    d[1] += di[1];
-                }
-            },
-        );
+        for_each_stripe_in(team, stripes, independent, None, |s| {
+            assert_eq!(pe[s].len(), stripes[s].len());
+            // SAFETY: as the full pass above; the pair cache is aligned with the list.
+            unsafe { batch::stripe_dissipative(view.vel, &stripes[s], &pe[s], pd) };
+        });
     }
 }
