@@ -250,21 +250,35 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
         }
         let streams = Streams::new(k.seed, key_step, Purpose::PairNoise, &index);
         streams.normals(m, &mut xi);
-        for (l, p) in block.iter().enumerate() {
+        for l in 0..m {
+            // SAFETY: l < m = block.len() = pe.len() ≤ B, the lane arrays' length
+            // (asserted above); unchecked, as the gather.
+            let (p, r2l) = unsafe { (block.get_unchecked(l), *r2.get_unchecked(l)) };
+            let slot = unsafe { pe.get_unchecked_mut(l) };
             let (i, j) = (p[0] as usize, p[1] as usize);
             if i != cur {
                 flush(cur, ci, di);
                 cur = i;
                 (ci, di) = ([0.0; 2], [0.0; 2]);
             }
-            if r2[l] >= k.rpp2 {
-                pe[l] = [0.0; 2];
+            if r2l >= k.rpp2 {
+                *slot = [0.0; 2];
                 continue;
             }
-            let f = dpd::conservative_random(fel[l], dpd::random(k, w[l], xi[l]));
-            let fc = [f * ex[l], f * ey[l]];
-            let fd = [fdm[l] * ex[l], fdm[l] * ey[l]];
-            pe[l] = dpd::q(k, w[l], [ex[l], ey[l]]);
+            // SAFETY: as above.
+            let (fel, w, xi, e, fdm) = unsafe {
+                (
+                    *fel.get_unchecked(l),
+                    *w.get_unchecked(l),
+                    *xi.get_unchecked(l),
+                    [*ex.get_unchecked(l), *ey.get_unchecked(l)],
+                    *fdm.get_unchecked(l),
+                )
+            };
+            let f = dpd::conservative_random(fel, dpd::random(k, w, xi));
+            let fc = [f * e[0], f * e[1]];
+            let fd = [fdm * e[0], fdm * e[1]];
+            *slot = dpd::q(k, w, e);
             di[0] += fd[0];
             di[1] += fd[1];
             ci[0] += fc[0];
