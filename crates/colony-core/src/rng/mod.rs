@@ -198,22 +198,28 @@ impl<const N: usize> Streams<N> {
     /// gathers), the rare rest (about 1.2% of lanes) one lane at a time.
     #[inline(always)]
     pub fn normals(&self, m: usize, out: &mut [f64; N]) {
+        const { assert!(N <= 64) };
         let mut layer = [0usize; N];
-        let mut slow = [false; N];
+        // Bit l set: lane l needs the slow path. A mask, so the rare slow lanes are
+        // found without testing every lane.
+        let mut slow = 0u64;
         for l in 0..N {
             // The first output of a seeded stream (counter 12).
             let bits = self.s[0][l].wrapping_add(self.s[1][l]).wrapping_add(12);
             let (i, x, ok) = ziggurat_try(bits);
             layer[l] = i;
-            slow[l] = !ok;
+            slow |= u64::from(!ok) << l;
             out[l] = x;
         }
-        for l in 0..m {
-            if slow[l] {
-                let mut g = self.lane(l);
-                g.step();
-                out[l] = normal_slow(layer[l], out[l], &mut || g.step());
-            }
+        if m < 64 {
+            slow &= (1u64 << m) - 1;
+        }
+        while slow != 0 {
+            let l = slow.trailing_zeros() as usize;
+            slow &= slow - 1;
+            let mut g = self.lane(l);
+            g.step();
+            out[l] = normal_slow(layer[l], out[l], &mut || g.step());
         }
     }
 
