@@ -94,10 +94,9 @@ pub(crate) fn for_each_stripe_in<F: Fn(usize) + Sync>(
         }
     };
     if let Some(team) = team.filter(|_| independent) {
-        for parity in 0..2 {
-            let count = n_stripes.saturating_sub(parity).div_ceil(2);
-            team.phases(&[(count, &|k| run(parity + 2 * k))]);
-        }
+        // One job, the odd stripes a phase after the even ones.
+        let (even, odd) = (|k| run(2 * k), |k| run(1 + 2 * k));
+        team.phases(&[(n_stripes.div_ceil(2), &even), (n_stripes / 2, &odd)]);
         return;
     }
     if independent {

@@ -311,34 +311,28 @@ pub(super) unsafe fn stripe_dissipative(
 ) {
     let mut cur = usize::MAX;
     let mut di = [0.0; 2];
-    for (p, &q) in pairs.iter().zip(pe) {
-        let (i, j) = (p[0] as usize, p[1] as usize);
-        // SAFETY: the caller's contract, for this and the accesses below.
-        unsafe {
-            if i != cur {
-                if cur != usize::MAX {
-                    let d = f_d.at(cur);
-                    d[0] += di[0];
-                    d[1] += di[1];
-                }
-                cur = i;
-                di = [0.0; 2];
-            }
-            let (vi, vj) = (vel.get_unchecked(i), vel.get_unchecked(j));
-            let fd = dpd::dissipative_from_q(q, [vi[0] - vj[0], vi[1] - vj[1]]);
-            di[0] += fd[0];
-            di[1] += fd[1];
-            let dj = f_d.at(j);
-            dj[0] -= fd[0];
-            dj[1] -= fd[1];
-        }
-    }
-    if cur != usize::MAX {
-        // SAFETY: as above.
-        unsafe {
-            let d = f_d.at(cur);
+    let flush = |i: usize, di: [f64; 2]| {
+        if i != usize::MAX {
+            // SAFETY: the caller's contract; i is a particle of this stripe.
+            let d = unsafe { f_d.at(i) };
             d[0] += di[0];
             d[1] += di[1];
         }
+    };
+    for (p, &q) in pairs.iter().zip(pe) {
+        let (i, j) = (p[0] as usize, p[1] as usize);
+        if i != cur {
+            flush(cur, di);
+            cur = i;
+            di = [0.0; 2];
+        }
+        // SAFETY: the caller's contract (indices in bounds, no other thread on them).
+        let (vi, vj, dj) = unsafe { (vel.get_unchecked(i), vel.get_unchecked(j), f_d.at(j)) };
+        let fd = dpd::dissipative_from_q(q, [vi[0] - vj[0], vi[1] - vj[1]]);
+        di[0] += fd[0];
+        di[1] += fd[1];
+        dj[0] -= fd[0];
+        dj[1] -= fd[1];
     }
+    flush(cur, di);
 }
