@@ -193,9 +193,11 @@ impl Simulation {
     /// assert_eq!((sim.state().step, info.divisions), (1, 0));
     /// ```
     pub fn step(&mut self) -> Result<StepInfo> {
+        let barostat = self.params.barostat.clone();
+        self.backend
+            .keep_pair_forces(self.want_virial || barostat.is_some());
         let info = self.backend.step(&mut self.state, &self.params)?;
         let t = std::time::Instant::now();
-        let barostat = self.params.barostat.clone();
         self.virial = (self.want_virial || barostat.is_some())
             .then(|| self.backend.virial(&self.state, &self.params));
         if let Some(b) = barostat {
@@ -242,6 +244,7 @@ impl Simulation {
         }
         if n > 1 {
             self.virial = None;
+            self.backend.keep_pair_forces(false);
             add(
                 &mut sum,
                 self.backend.step_n(&mut self.state, &self.params, n - 1)?,

@@ -445,3 +445,33 @@ fn the_elj_cutoff_removes_adhesion_beyond_it_and_keeps_the_thermostat() {
         "{de} vs {tail}"
     );
 }
+
+#[test]
+fn the_virial_from_kept_pair_forces_is_the_one_drawn_again() {
+    // A step asked for its virial keeps each pair's F^C + F^R; without that the virial
+    // draws the random forces again. Both must give the same bits, on both kernels.
+    for isa in colony_core::forces::Isa::available() {
+        let (mut kept, mut drawn) = (tissue(), tissue());
+        for sim in [&mut kept, &mut drawn] {
+            assert!(sim.set_isa(isa));
+        }
+        kept.set_want_virial(true);
+        drawn.set_want_virial(false);
+        for _ in 0..5 {
+            kept.step().unwrap();
+            drawn.step().unwrap();
+        }
+        let name = isa.name();
+        assert_eq!(kept.state().step, drawn.state().step);
+        let (a, b) = (kept.per_particle_virial(), drawn.per_particle_virial());
+        assert!(a.len() > 100, "{name}");
+        let bits = |w: &[[f64; 4]]| w.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b), "{name}: per-particle virial");
+        let (va, vb) = (kept.virial().unwrap().pair, drawn.compute_virial().pair);
+        assert_eq!(va.map(f64::to_bits), vb.map(f64::to_bits), "{name}: total");
+        assert!(
+            va[0].abs() > 0.0,
+            "{name}: a virial of forces, not of nothing"
+        );
+    }
+}

@@ -124,6 +124,11 @@ impl Backend for CpuBackend {
     fn invalidate(&mut self) {
         self.forces_stale = true;
         self.needs_build = true;
+        self.buf.pair_cr_fresh = false;
+    }
+
+    fn keep_pair_forces(&mut self, keep: bool) {
+        self.buf.keep_pair_cr = keep;
     }
 
     fn prepare(&mut self, st: &mut State, p: &Params) -> Result<()> {
@@ -205,6 +210,7 @@ impl Backend for CpuBackend {
 
     fn rescale(&mut self, st: &mut State, mu: f64) {
         crate::barostat::rescale(st, mu);
+        self.buf.pair_cr_fresh = false;
     }
 
     fn virial(&self, st: &State, p: &Params) -> Virial {
@@ -290,12 +296,19 @@ pub(super) fn per_particle_virial(
         .collect();
     let sw = forces::Shared::new(&mut w);
     let step = st.step;
-    nl.for_each_group(|i, js, _, _| {
-        for p in js {
+    // F^C + F^R as the step kept them, when it did; else drawn again (the same numbers).
+    let kept = buf.pair_cr_fresh.then_some(&buf.pair_cr);
+    nl.for_each_group(|i, js, stripe, off| {
+        for (o, p) in js.iter().enumerate() {
             let j = p[1] as usize;
-            if let Some(pf) = k.pair(&view, i, j, step) {
-                let f = [pf.cr[0] + pf.d[0], pf.cr[1] + pf.d[1]];
-                let h = observe::outer([0.5 * pf.r[0], 0.5 * pf.r[1]], f);
+            let rf = match kept {
+                Some(cr) => k.pair_total_kept(&view, i, j, cr[stripe][off + o]),
+                None => k
+                    .pair(&view, i, j, step)
+                    .map(|pf| (pf.r, [pf.cr[0] + pf.d[0], pf.cr[1] + pf.d[1]])),
+            };
+            if let Some((r, f)) = rf {
+                let h = observe::outer([0.5 * r[0], 0.5 * r[1]], f);
                 // SAFETY: for_each_group never runs two groups sharing a particle at once.
                 unsafe {
                     let wi = sw.at(i);
@@ -307,4 +320,38 @@ pub(super) fn per_particle_virial(
         }
     });
     w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    /// The kept F^C + F^R are used only while they are those of the state.
+    #[test]
+    fn kept_pair_forces_are_fresh_only_after_a_step_that_kept_them() {
+        let cfg = Config::from_toml_str(
+            "[geometry]\nkind = \"bulk\"\nLx = 12.0\nLy = 12.0\n[init]\nkind = \"fill\"\n",
+        )
+        .unwrap();
+        let p = cfg.params().unwrap();
+        let mut st = crate::init::initial_state(&cfg, &p).unwrap();
+        let mut be = CpuBackend::new(&p);
+        be.step(&mut st, &p).unwrap();
+        assert!(!be.buf.pair_cr_fresh, "not kept unless asked for");
+        be.keep_pair_forces(true);
+        be.step(&mut st, &p).unwrap();
+        assert!(be.buf.pair_cr_fresh);
+        let listed: usize = be.nlist.stripes.iter().map(Vec::len).sum();
+        let kept: usize = be.buf.pair_cr.iter().map(Vec::len).sum();
+        assert!(listed > 0 && kept == listed);
+        be.rescale(&mut st, 1.001);
+        assert!(!be.buf.pair_cr_fresh, "stale once the positions move");
+        be.step(&mut st, &p).unwrap();
+        be.invalidate();
+        assert!(!be.buf.pair_cr_fresh, "stale after an edit");
+        be.keep_pair_forces(false);
+        be.step(&mut st, &p).unwrap();
+        assert!(!be.buf.pair_cr_fresh);
+    }
 }

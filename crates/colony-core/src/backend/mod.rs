@@ -152,6 +152,9 @@ pub trait Backend: Send + Sync {
     fn prefers_chunks(&self) -> bool {
         false
     }
+    /// Whether the virial of the next [`Backend::step`] will be asked for: a backend may
+    /// keep what the virial needs of that step (the CPU keeps each pair's F^C + F^R).
+    fn keep_pair_forces(&mut self, _keep: bool) {}
     /// Scales the box and every position by `mu` (barostat).
     fn rescale(&mut self, st: &mut State, mu: f64);
     /// Total virial of the current forces (pair + kinetic).

@@ -111,9 +111,44 @@ dispatch! {
     /// # Safety
     /// No other thread may touch the particles of these pairs meanwhile (the striped
     /// loop's guarantee), and every index must be in bounds of the view and of `out`.
-    pub(super) unsafe fn stripe_all => stripe_impl(
+    pub(super) unsafe fn stripe_all => stripe_plain(
         k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut
     )
+}
+
+dispatch! {
+    /// [`stripe_all`], keeping each pair's F^C + F^R in `cr` (one entry per pair).
+    ///
+    /// # Safety
+    /// As [`stripe_all`].
+    pub(super) unsafe fn stripe_all_keep => stripe_keep(
+        k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut,
+        cr: &mut [[f64; 2]]
+    )
+}
+
+#[inline(always)]
+unsafe fn stripe_plain(
+    k: &Kernel,
+    v: &PairView,
+    pairs: &[[u32; 2]],
+    key_step: u64,
+    out: StripeOut,
+) {
+    unsafe { stripe_impl::<false>(k, v, pairs, key_step, out, &mut []) }
+}
+
+#[inline(always)]
+unsafe fn stripe_keep(
+    k: &Kernel,
+    v: &PairView,
+    pairs: &[[u32; 2]],
+    key_step: u64,
+    out: StripeOut,
+    cr: &mut [[f64; 2]],
+) {
+    assert_eq!(cr.len(), pairs.len());
+    unsafe { stripe_impl::<true>(k, v, pairs, key_step, out, cr) }
 }
 
 dispatch! {
@@ -154,8 +189,16 @@ fn shift(d: f64, h: f64, l: f64) -> f64 {
 /// block's arrays then stay in L1); 16 took twice as long, 128 longer than 64.
 pub(super) const B: usize = 32;
 
+/// The full pair pass of a stripe; with `KEEP`, each pair's F^C + F^R also goes to `kept`.
 #[inline(always)]
-unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut) {
+unsafe fn stripe_impl<const KEEP: bool>(
+    k: &Kernel,
+    v: &PairView,
+    pairs: &[[u32; 2]],
+    key_step: u64,
+    out: StripeOut,
+    kept: &mut [[f64; 2]],
+) {
     let (hx, lx) = axis(v, 0);
     let (hy, ly) = axis(v, 1);
     let (pos, vel, ids) = (v.pos, v.vel, v.ids);
@@ -188,7 +231,7 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
     let mut fdm = [0.0; B];
     let mut fel = [0.0; B];
     let mut xi = [0.0; B];
-    for (block, pe) in pairs.chunks(B).zip(out.pair_e.chunks_mut(B)) {
+    for (b, (block, pe)) in pairs.chunks(B).zip(out.pair_e.chunks_mut(B)).enumerate() {
         let m = block.len();
         assert!(m <= B && pe.len() == m);
         for (l, p) in block.iter().enumerate() {
@@ -263,6 +306,9 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             }
             if r2l >= k.rpp2 {
                 *slot = [0.0; 2];
+                if KEEP {
+                    kept[b * B + l] = [0.0; 2];
+                }
                 continue;
             }
             // SAFETY: as above.
@@ -279,6 +325,9 @@ unsafe fn stripe_impl(k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u6
             let fc = [f * e[0], f * e[1]];
             let fd = [fdm * e[0], fdm * e[1]];
             *slot = dpd::q(k, w, e);
+            if KEEP {
+                kept[b * B + l] = fc;
+            }
             di[0] += fd[0];
             di[1] += fd[1];
             ci[0] += fc[0];

@@ -91,6 +91,14 @@ pub(crate) struct ForceBuffers {
     /// Polarity unit vector per cell.
     pub cell_p: Vec<[f64; 2]>,
     pub team: TeamSlot,
+    /// Whether the next full pass keeps each listed pair's F^C + F^R in `pair_cr`.
+    pub keep_pair_cr: bool,
+    /// F^C + F^R of each listed pair in the last full pass (zero beyond the cutoff),
+    /// aligned with the list's stripes, for the virial of the step: without it each
+    /// virial would draw every pair's random number again.
+    pub pair_cr: Vec<Vec<[f64; 2]>>,
+    /// `pair_cr` holds the forces of the current positions, step and list.
+    pub pair_cr_fresh: bool,
 }
 
 /// Fewest particles for which a step uses more than one thread: at 400 particles two
@@ -251,6 +259,33 @@ impl Kernel {
             conservative: [fc * e[0], fc * e[1]],
             random: [fr * e[0], fr * e[1]],
         })
+    }
+}
+
+impl Kernel {
+    /// r_ij and F^C + F^R + F^D of a pair, given the F^C + F^R a full pass kept for it:
+    /// what [`Self::pair`] gives, with the same bits, without drawing the random number
+    /// again. None beyond the cutoff.
+    #[inline]
+    pub(crate) fn pair_total_kept(
+        &self,
+        v: &PairView,
+        i: usize,
+        j: usize,
+        cr: [f64; 2],
+    ) -> Option<([f64; 2], [f64; 2])> {
+        let (pos, vel) = (v.pos, v.vel);
+        let dr =
+            v.bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
+        let r2 = dr[0] * dr[0] + dr[1] * dr[1];
+        if r2 >= self.rpp2 {
+            return None;
+        }
+        let g = dpd::geometry(self, dr, r2);
+        let dv = [vel[i][0] - vel[j][0], vel[i][1] - vel[j][1]];
+        let m = dpd::magnitudes(self, &g, dv);
+        let d = [m.dissipative * g.e[0], m.dissipative * g.e[1]];
+        Some((dr, [cr[0] + d[0], cr[1] + d[1]]))
     }
 }
 

@@ -213,6 +213,16 @@ pub(crate) fn compute(
     let mask = only_dirty
         .then(|| nl.stripes_of((0..nl.dirty.len() as u32).filter(|&i| nl.dirty[i as usize])));
     let (stripes, pair_e, dirty) = (&nl.stripes, &mut nl.pair_e, &nl.dirty);
+    // Only a full pass leaves every pair's F^C + F^R; a dirty one changes some of them.
+    let keep = pass == Pass::All && buf.keep_pair_cr;
+    buf.pair_cr_fresh &= !all;
+    if keep {
+        buf.pair_cr.resize_with(stripes.len(), Vec::new);
+        for (c, st) in buf.pair_cr.iter_mut().zip(stripes) {
+            c.resize(st.len(), [0.0; 2]);
+        }
+    }
+    let pc = Shared::new(&mut buf.pair_cr);
     if all {
         pair_e.resize_with(stripes.len(), Vec::new);
         for (e, st) in pair_e.iter_mut().zip(stripes) {
@@ -229,9 +239,15 @@ pub(crate) fn compute(
                         f_d: pd,
                         pair_e: pe.at(s),
                     };
-                    batch::stripe_all(k.isa, k, &view, &stripes[s], key_step, out);
+                    if keep {
+                        let cr = pc.at(s);
+                        batch::stripe_all_keep(k.isa, k, &view, &stripes[s], key_step, out, cr);
+                    } else {
+                        batch::stripe_all(k.isa, k, &view, &stripes[s], key_step, out);
+                    }
                 }
             });
+            buf.pair_cr_fresh = keep;
             return;
         }
         // With `only_dirty`, a pair adds to its dirty ends only: the other end's force
@@ -247,6 +263,7 @@ pub(crate) fn compute(
                 let wi = write(i);
                 // SAFETY: a stripe is processed by one task at a time.
                 let pe_s = unsafe { pe.at(stripe) };
+                let mut pc_s = keep.then(|| unsafe { pc.at(stripe) });
                 for (o, p) in js.iter().enumerate() {
                     let j = p[1] as usize;
                     let wj = write(j);
@@ -254,7 +271,11 @@ pub(crate) fn compute(
                         continue;
                     }
                     let slot = &mut pe_s[off + o];
-                    match k.pair(&view, i, j, key_step) {
+                    let pf = k.pair(&view, i, j, key_step);
+                    if let Some(c) = pc_s.as_mut() {
+                        c[off + o] = pf.as_ref().map_or([0.0; 2], |f| f.cr);
+                    }
+                    match pf {
                         Some(pf) => {
                             *slot = pf.q;
                             di[0] += pf.d[0];
@@ -289,6 +310,7 @@ pub(crate) fn compute(
                 }
             },
         );
+        buf.pair_cr_fresh = keep;
     } else {
         let pe = &*pair_e;
         for_each_stripe_in(team, stripes, independent, None, |s| {
