@@ -3,7 +3,7 @@
 //! A spec with `[screen]` instead runs a Latin hypercube and ranks every searched knob by
 //! its partial rank correlation with each target.
 
-use crate::slurm_args::{self, SlurmArgs};
+use crate::slurm_args::{self, Launch};
 use anyhow::{Context, Result, bail};
 use colony_calibrate::screen_report::ScreenReport;
 use colony_calibrate::{CalSpec, Outcome, Progress, Runner, calibrate};
@@ -20,21 +20,15 @@ pub struct CalibrateArgs {
     /// Output directory; calling again with the same spec continues where it stopped.
     #[arg(long, default_value = "calibration")]
     pub out: PathBuf,
-    /// Runs at once on this machine.
-    #[arg(long, default_value_t = 2)]
-    pub jobs: usize,
-    /// Submit each stage's runs as SLURM job arrays and return; call again when they finish.
-    #[arg(long)]
-    pub slurm: bool,
     #[command(flatten)]
-    pub slurm_options: SlurmArgs,
+    pub launch: Launch,
     /// No per-run progress lines.
     #[arg(long)]
     pub quiet: bool,
 }
 
 pub fn run(a: CalibrateArgs) -> Result<()> {
-    slurm_args::check_jobs(a.jobs)?;
+    slurm_args::check_jobs(a.launch.jobs)?;
     if a.out.exists() && !a.out.is_dir() {
         bail!(
             "--out {}: is a file, not a directory; give a new directory (or the one this calibration started in)",
@@ -43,10 +37,13 @@ pub fn run(a: CalibrateArgs) -> Result<()> {
     }
     let spec = CalSpec::from_file(&a.spec)?;
     let exe = std::env::current_exe().context("cannot find the path of this colony binary")?;
-    let runner = if a.slurm {
-        Runner::Slurm(Box::new(a.slurm_options.options(exe)))
+    let runner = if a.launch.slurm {
+        Runner::Slurm(Box::new(a.launch.slurm_options.options(exe)))
     } else {
-        Runner::Local { jobs: a.jobs, exe }
+        Runner::Local {
+            jobs: a.launch.jobs,
+            exe,
+        }
     };
     // One writer per calibration directory, for the whole command.
     let _lock = colony_core::lock::lock_dir(&a.out)?;

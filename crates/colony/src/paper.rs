@@ -1,7 +1,7 @@
 //! `colony paper`: the paper's figures, one command each, with their claims checked. Every
 //! run is a `colony sweep` point (resumable, run once), locally or through SLURM.
 
-use crate::slurm_args::{self, SlurmArgs};
+use crate::slurm_args::{self, Launch};
 use anyhow::{Context, Result, bail};
 use colony_paper::figure::{self, EST_RATE};
 use colony_paper::session::{self, PoolEvent, core_hours};
@@ -27,15 +27,8 @@ pub struct PaperArgs {
     /// Output directory (default paper-SCALE); rerunning skips the runs that are done.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Runs at once on this machine.
-    #[arg(long, short, default_value_t = 2)]
-    pub jobs: usize,
-    /// Submit the runs as SLURM job arrays (like `colony sweep slurm`) and return; call
-    /// again when they are done to evaluate.
-    #[arg(long)]
-    pub slurm: bool,
     #[command(flatten)]
-    pub slurm_options: SlurmArgs,
+    pub launch: Launch,
     /// With `report`: exit with an error when a figure started in DIR is not in the
     /// report (its runs or its evaluation were interrupted, or its figure.json is damaged).
     #[arg(long)]
@@ -162,7 +155,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
         }
         _ => {}
     }
-    slurm_args::check_jobs(a.jobs)?;
+    slurm_args::check_jobs(a.launch.jobs)?;
     let scale = scale_of(&a.scale)?;
     let out = a
         .out
@@ -220,14 +213,14 @@ pub fn run(a: PaperArgs) -> Result<()> {
     // Plan every figure first, then run what any of them needs in one pool, so shared runs
     // run once and both cores stay busy across figures.
     let planned = session::plan_all(&figs, scale, &out)?;
-    if a.slurm {
+    if a.launch.slurm {
         for d in &planned.dirs {
             let r = submit(
                 d,
                 &SlurmOptions {
                     // Only what a figure needs (not points no figure asks for any more).
                     only: Some(planned.indices_in(d)),
-                    ..a.slurm_options.options(exe.clone())
+                    ..a.launch.slurm_options.options(exe.clone())
                 },
             )?;
             for s in &r.submissions {
@@ -243,7 +236,7 @@ pub fn run(a: PaperArgs) -> Result<()> {
             }
         }
     } else {
-        let failed = session::run_pool(&planned.todo, a.jobs, &exe, &|e| match e {
+        let failed = session::run_pool(&planned.todo, a.launch.jobs, &exe, &|e| match e {
             PoolEvent::Started { label } => eprintln!("{label} started"),
             PoolEvent::Ended {
                 label,

@@ -23,6 +23,21 @@ pub struct SlurmArgs {
     pub dry_run: bool,
 }
 
+/// Where `calibrate` and `paper` run their runs: on this machine, `jobs` at once, or as
+/// SLURM job arrays.
+#[derive(clap::Args, Clone, Debug)]
+pub struct Launch {
+    /// Runs at once on this machine.
+    #[arg(long, short, default_value_t = 2)]
+    pub jobs: usize,
+    /// Submit the runs as SLURM job arrays and return; call again when they are done to
+    /// go on (the next stage, or the evaluation).
+    #[arg(long)]
+    pub slurm: bool,
+    #[command(flatten)]
+    pub slurm_options: SlurmArgs,
+}
+
 /// The ids of the [`SlurmArgs`] options.
 const IDS: [&str; 4] = ["time", "partition", "account", "dry_run"];
 

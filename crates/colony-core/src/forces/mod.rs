@@ -233,9 +233,14 @@ pub(crate) struct PairForce {
 }
 
 impl Kernel {
-    /// ELJ + pair DPD on i from j, noise keyed by `key_step`; `None` beyond R_PP.
+    /// r_ij, the pair geometry and v_ij of a pair inside R_PP; None beyond it.
     #[inline(always)]
-    pub fn pair(&self, v: &PairView, i: usize, j: usize, key_step: u64) -> Option<PairForce> {
+    fn pair_geometry(
+        &self,
+        v: &PairView,
+        i: usize,
+        j: usize,
+    ) -> Option<([f64; 2], dpd::PairGeom, [f64; 2])> {
         let (pos, vel) = (v.pos, v.vel);
         let dr =
             v.bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
@@ -243,8 +248,14 @@ impl Kernel {
         if r2 >= self.rpp2 {
             return None;
         }
-        let g = dpd::geometry(self, dr, r2);
         let dv = [vel[i][0] - vel[j][0], vel[i][1] - vel[j][1]];
+        Some((dr, dpd::geometry(self, dr, r2), dv))
+    }
+
+    /// ELJ + pair DPD on i from j, noise keyed by `key_step`; `None` beyond R_PP.
+    #[inline(always)]
+    pub fn pair(&self, v: &PairView, i: usize, j: usize, key_step: u64) -> Option<PairForce> {
+        let (dr, g, dv) = self.pair_geometry(v, i, j)?;
         let m = dpd::magnitudes(self, &g, dv);
         let fc = self.conservative(m.elj, g.r);
         let xi = crate::rng::pair_normal(self.seed, key_step, v.ids[i], v.ids[j]);
@@ -260,12 +271,10 @@ impl Kernel {
             random: [fr * e[0], fr * e[1]],
         })
     }
-}
 
-impl Kernel {
     /// r_ij and F^C + F^R + F^D of a pair, given the F^C + F^R a full pass kept for it:
     /// what [`Self::pair`] gives, with the same bits, without drawing the random number
-    /// again. None beyond the cutoff.
+    /// again. None beyond R_PP.
     #[inline]
     pub(crate) fn pair_total_kept(
         &self,
@@ -274,15 +283,7 @@ impl Kernel {
         j: usize,
         cr: [f64; 2],
     ) -> Option<([f64; 2], [f64; 2])> {
-        let (pos, vel) = (v.pos, v.vel);
-        let dr =
-            v.bx.min_image([pos[i][0] - pos[j][0], pos[i][1] - pos[j][1]]);
-        let r2 = dr[0] * dr[0] + dr[1] * dr[1];
-        if r2 >= self.rpp2 {
-            return None;
-        }
-        let g = dpd::geometry(self, dr, r2);
-        let dv = [vel[i][0] - vel[j][0], vel[i][1] - vel[j][1]];
+        let (dr, g, dv) = self.pair_geometry(v, i, j)?;
         let m = dpd::magnitudes(self, &g, dv);
         let d = [m.dissipative * g.e[0], m.dissipative * g.e[1]];
         Some((dr, [cr[0] + d[0], cr[1] + d[1]]))
