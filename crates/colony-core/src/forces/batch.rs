@@ -106,49 +106,35 @@ macro_rules! dispatch {
 }
 
 dispatch! {
-    /// Adds the ELJ, random and dissipative forces of all `pairs` of one stripe.
+    /// Adds the ELJ, random and dissipative forces of all `pairs` of one stripe; with
+    /// `kept`, also each pair's F^C + F^R there (one entry per pair).
     ///
     /// # Safety
     /// No other thread may touch the particles of these pairs meanwhile (the striped
     /// loop's guarantee), and every index must be in bounds of the view and of `out`.
-    pub(super) unsafe fn stripe_all => stripe_plain(
-        k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut
-    )
-}
-
-dispatch! {
-    /// [`stripe_all`], keeping each pair's F^C + F^R in `cr` (one entry per pair).
-    ///
-    /// # Safety
-    /// As [`stripe_all`].
-    pub(super) unsafe fn stripe_all_keep => stripe_keep(
+    pub(super) unsafe fn stripe_all => stripe_either(
         k: &Kernel, v: &PairView, pairs: &[[u32; 2]], key_step: u64, out: StripeOut,
-        cr: &mut [[f64; 2]]
+        kept: Option<&mut [[f64; 2]]>
     )
 }
 
+/// Both builds of the kernel, chosen once per stripe: the loop itself never asks.
 #[inline(always)]
-unsafe fn stripe_plain(
+unsafe fn stripe_either(
     k: &Kernel,
     v: &PairView,
     pairs: &[[u32; 2]],
     key_step: u64,
     out: StripeOut,
+    kept: Option<&mut [[f64; 2]]>,
 ) {
-    unsafe { stripe_impl::<false>(k, v, pairs, key_step, out, &mut []) }
-}
-
-#[inline(always)]
-unsafe fn stripe_keep(
-    k: &Kernel,
-    v: &PairView,
-    pairs: &[[u32; 2]],
-    key_step: u64,
-    out: StripeOut,
-    cr: &mut [[f64; 2]],
-) {
-    assert_eq!(cr.len(), pairs.len());
-    unsafe { stripe_impl::<true>(k, v, pairs, key_step, out, cr) }
+    match kept {
+        Some(cr) => {
+            assert_eq!(cr.len(), pairs.len());
+            unsafe { stripe_impl::<true>(k, v, pairs, key_step, out, cr) }
+        }
+        None => unsafe { stripe_impl::<false>(k, v, pairs, key_step, out, &mut []) },
+    }
 }
 
 dispatch! {

@@ -239,12 +239,8 @@ pub(crate) fn compute(
                         f_d: pd,
                         pair_e: pe.at(s),
                     };
-                    if keep {
-                        let cr = pc.at(s);
-                        batch::stripe_all_keep(k.isa, k, &view, &stripes[s], key_step, out, cr);
-                    } else {
-                        batch::stripe_all(k.isa, k, &view, &stripes[s], key_step, out);
-                    }
+                    let kept = keep.then(|| pc.at(s).as_mut_slice());
+                    batch::stripe_all(k.isa, k, &view, &stripes[s], key_step, out, kept);
                 }
             });
             buf.pair_cr_fresh = keep;
