@@ -128,12 +128,21 @@ unsafe fn stripe_either(
     out: StripeOut,
     kept: Option<&mut [[f64; 2]]>,
 ) {
+    // Blocks of B_WIDE pairs where the vectors are 512 bits wide, B elsewhere.
+    let wide = k.isa == Isa::Avx512;
     match kept {
         Some(cr) => {
             assert_eq!(cr.len(), pairs.len());
-            unsafe { stripe_impl::<true>(k, v, pairs, key_step, out, cr) }
+            if wide {
+                unsafe { stripe_impl::<true, B_WIDE>(k, v, pairs, key_step, out, cr) }
+            } else {
+                unsafe { stripe_impl::<true, B>(k, v, pairs, key_step, out, cr) }
+            }
         }
-        None => unsafe { stripe_impl::<false>(k, v, pairs, key_step, out, &mut []) },
+        None if wide => unsafe {
+            stripe_impl::<false, B_WIDE>(k, v, pairs, key_step, out, &mut [])
+        },
+        None => unsafe { stripe_impl::<false, B>(k, v, pairs, key_step, out, &mut []) },
     }
 }
 
@@ -175,9 +184,13 @@ fn shift(d: f64, h: f64, l: f64) -> f64 {
 /// block's arrays then stay in L1); 16 took twice as long, 128 longer than 64.
 pub(super) const B: usize = 32;
 
+/// Pairs per block of the AVX-512 pair pass: 64 ran 1.04x (20 000 particles) and 1.07x
+/// (200 000) as fast as 32 on Zen 5; the slow-lane mask holds at most 64.
+const B_WIDE: usize = 64;
+
 /// The full pair pass of a stripe; with `KEEP`, each pair's F^C + F^R also goes to `kept`.
 #[inline(always)]
-unsafe fn stripe_impl<const KEEP: bool>(
+unsafe fn stripe_impl<const KEEP: bool, const N: usize>(
     k: &Kernel,
     v: &PairView,
     pairs: &[[u32; 2]],
@@ -205,21 +218,21 @@ unsafe fn stripe_impl<const KEEP: bool>(
             }
         }
     };
-    let mut dx = [0.0; B];
-    let mut dy = [0.0; B];
-    let mut dvx = [0.0; B];
-    let mut dvy = [0.0; B];
-    let mut index = [0u64; B];
-    let mut r2 = [0.0; B];
-    let mut ex = [0.0; B];
-    let mut ey = [0.0; B];
-    let mut w = [0.0; B];
-    let mut fdm = [0.0; B];
-    let mut fel = [0.0; B];
-    let mut xi = [0.0; B];
-    for (b, (block, pe)) in pairs.chunks(B).zip(out.pair_e.chunks_mut(B)).enumerate() {
+    let mut dx = [0.0; N];
+    let mut dy = [0.0; N];
+    let mut dvx = [0.0; N];
+    let mut dvy = [0.0; N];
+    let mut index = [0u64; N];
+    let mut r2 = [0.0; N];
+    let mut ex = [0.0; N];
+    let mut ey = [0.0; N];
+    let mut w = [0.0; N];
+    let mut fdm = [0.0; N];
+    let mut fel = [0.0; N];
+    let mut xi = [0.0; N];
+    for (b, (block, pe)) in pairs.chunks(N).zip(out.pair_e.chunks_mut(N)).enumerate() {
         let m = block.len();
-        assert!(m <= B && pe.len() == m);
+        assert!(m <= N && pe.len() == m);
         for (l, p) in block.iter().enumerate() {
             let (i, j) = (p[0] as usize, p[1] as usize);
             // SAFETY: the caller's contract (indices in bounds). Unchecked: the
@@ -241,11 +254,11 @@ unsafe fn stripe_impl<const KEEP: bool>(
             index[l] = rng::pair_index(ii, ij);
         }
         // Padding lanes sit at r = R_PP: finite, and outside the cutoff.
-        for l in m..B {
+        for l in m..N {
             (dx[l], dy[l], dvx[l], dvy[l]) = (k.r_pp, 0.0, 0.0, 0.0);
         }
         let mut far = false;
-        for l in 0..B {
+        for l in 0..N {
             dx[l] = shift(dx[l], hx, lx);
             dy[l] = shift(dy[l], hy, ly);
             far |= dx[l].abs() > hx || dy[l].abs() > hy;
@@ -261,7 +274,7 @@ unsafe fn stripe_impl<const KEEP: bool>(
                 dy[l] = d[1];
             }
         }
-        for l in 0..B {
+        for l in 0..N {
             r2[l] = dx[l] * dx[l] + dy[l] * dy[l];
             let g = dpd::geometry(k, [dx[l], dy[l]], r2[l]);
             let m = dpd::magnitudes(k, &g, [dvx[l], dvy[l]]);
@@ -273,14 +286,14 @@ unsafe fn stripe_impl<const KEEP: bool>(
         }
         if !k.pair_added.is_empty() {
             // r as `dpd::geometry` takes it, so the sum equals `Kernel::pair`'s.
-            for l in 0..B {
+            for l in 0..N {
                 fel[l] = k.conservative(fel[l], r2[l].sqrt());
             }
         }
         let streams = Streams::new(k.seed, key_step, Purpose::PairNoise, &index);
         streams.normals(m, &mut xi);
         for l in 0..m {
-            // SAFETY: l < m = block.len() = pe.len() ≤ B, the lane arrays' length
+            // SAFETY: l < m = block.len() = pe.len() ≤ N, the lane arrays' length
             // (asserted above); unchecked, as the gather.
             let (p, r2l) = unsafe { (block.get_unchecked(l), *r2.get_unchecked(l)) };
             let slot = unsafe { pe.get_unchecked_mut(l) };
@@ -293,7 +306,7 @@ unsafe fn stripe_impl<const KEEP: bool>(
             if r2l >= k.rpp2 {
                 *slot = [0.0; 2];
                 if KEEP {
-                    kept[b * B + l] = [0.0; 2];
+                    kept[b * N + l] = [0.0; 2];
                 }
                 continue;
             }
@@ -312,7 +325,7 @@ unsafe fn stripe_impl<const KEEP: bool>(
             let fd = [fdm * e[0], fdm * e[1]];
             *slot = dpd::q(k, w, e);
             if KEEP {
-                kept[b * B + l] = fc;
+                kept[b * N + l] = fc;
             }
             di[0] += fd[0];
             di[1] += fd[1];
