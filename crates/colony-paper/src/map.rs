@@ -172,7 +172,7 @@ pub fn evaluate(e: &mut Eval) -> Result<()> {
             ),
             ("log10 γ_b*  (substrate friction, reduced)", "log10 v0*"),
             // Room above the grid for the legend.
-            ((x0, x1), (ylo, yhi + 2.1)),
+            ((x0, x1), (ylo, yhi + 3.3)),
             cats,
             &LABELS,
         );
