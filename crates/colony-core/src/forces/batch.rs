@@ -166,6 +166,30 @@ fn axis(v: &PairView, a: usize) -> (f64, f64) {
     v.bx.l[a].map_or((f64::INFINITY, f64::INFINITY), |l| (0.5 * l, l))
 }
 
+/// a − b of two 2-vectors, as one 128-bit load and subtraction each on x86-64: left to
+/// itself the compiler gathers a block lane-parallel, and the ten gathers per eight
+/// pairs took 40% of the AVX-512 pass on Zen 5.
+#[inline(always)]
+fn diff2(a: &[f64; 2], b: &[f64; 2]) -> [f64; 2] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_loadu_pd, _mm_storeu_pd, _mm_sub_pd};
+        let mut d = [0.0; 2];
+        // SAFETY: SSE2 is part of x86-64; each pointer is to two f64.
+        unsafe {
+            _mm_storeu_pd(
+                d.as_mut_ptr(),
+                _mm_sub_pd(_mm_loadu_pd(a.as_ptr()), _mm_loadu_pd(b.as_ptr())),
+            )
+        };
+        d
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [a[0] - b[0], a[1] - b[1]]
+    }
+}
+
 /// The first shift of [`crate::geometry::SimBox::min_image`].
 #[inline(always)]
 fn shift(d: f64, h: f64, l: f64) -> f64 {
@@ -223,6 +247,9 @@ unsafe fn stripe_impl<const KEEP: bool, const N: usize>(
     let mut dvx = [0.0; N];
     let mut dvy = [0.0; N];
     let mut index = [0u64; N];
+    // The gathered differences, a pair's (x, y) together.
+    let mut dp = [[0.0; 2]; N];
+    let mut dv = [[0.0; 2]; N];
     let mut r2 = [0.0; N];
     let mut ex = [0.0; N];
     let mut ey = [0.0; N];
@@ -237,21 +264,15 @@ unsafe fn stripe_impl<const KEEP: bool, const N: usize>(
             let (i, j) = (p[0] as usize, p[1] as usize);
             // SAFETY: the caller's contract (indices in bounds). Unchecked: the
             // bounds checks were an eighth of the instructions of a step.
-            let (pi, pj, vi, vj, ii, ij) = unsafe {
-                (
-                    pos.get_unchecked(i),
-                    pos.get_unchecked(j),
-                    vel.get_unchecked(i),
-                    vel.get_unchecked(j),
-                    *ids.get_unchecked(i),
-                    *ids.get_unchecked(j),
-                )
-            };
-            dx[l] = pi[0] - pj[0];
-            dy[l] = pi[1] - pj[1];
-            dvx[l] = vi[0] - vj[0];
-            dvy[l] = vi[1] - vj[1];
-            index[l] = rng::pair_index(ii, ij);
+            unsafe {
+                *dp.get_unchecked_mut(l) = diff2(pos.get_unchecked(i), pos.get_unchecked(j));
+                *dv.get_unchecked_mut(l) = diff2(vel.get_unchecked(i), vel.get_unchecked(j));
+                *index.get_unchecked_mut(l) =
+                    rng::pair_index(*ids.get_unchecked(i), *ids.get_unchecked(j));
+            }
+        }
+        for l in 0..N {
+            (dx[l], dy[l], dvx[l], dvy[l]) = (dp[l][0], dp[l][1], dv[l][0], dv[l][1]);
         }
         // Padding lanes sit at r = R_PP: finite, and outside the cutoff.
         for l in m..N {
