@@ -44,6 +44,7 @@ pub(crate) mod neighbor;
 pub mod observe;
 pub mod rng;
 pub mod run;
+mod simd;
 pub mod simulation;
 pub mod state;
 mod team;

@@ -9,6 +9,7 @@
 
 use super::{Kernel, PairView, Shared, dpd};
 use crate::rng::{self, Purpose, Streams};
+use crate::simd::diff2;
 
 /// Which pair kernel runs the full pair pass. Results do not depend on it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -164,30 +165,6 @@ unsafe fn streams_impl(seed: u32, step: u64, purpose: Purpose, index: &[u64; B])
 /// Half length and length of an axis; infinite for an open axis, which never shifts.
 fn axis(v: &PairView, a: usize) -> (f64, f64) {
     v.bx.l[a].map_or((f64::INFINITY, f64::INFINITY), |l| (0.5 * l, l))
-}
-
-/// a − b of two 2-vectors, as one 128-bit load and subtraction each on x86-64: left to
-/// itself the compiler gathers a block lane-parallel, and the ten gathers per eight
-/// pairs took 40% of the AVX-512 pass on Zen 5.
-#[inline(always)]
-fn diff2(a: &[f64; 2], b: &[f64; 2]) -> [f64; 2] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_loadu_pd, _mm_storeu_pd, _mm_sub_pd};
-        let mut d = [0.0; 2];
-        // SAFETY: SSE2 is part of x86-64; each pointer is to two f64.
-        unsafe {
-            _mm_storeu_pd(
-                d.as_mut_ptr(),
-                _mm_sub_pd(_mm_loadu_pd(a.as_ptr()), _mm_loadu_pd(b.as_ptr())),
-            )
-        };
-        d
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        [a[0] - b[0], a[1] - b[1]]
-    }
 }
 
 /// The first shift of [`crate::geometry::SimBox::min_image`].
