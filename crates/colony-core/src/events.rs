@@ -32,6 +32,7 @@ pub(crate) struct Topology {
     pub new_index: Option<Vec<u32>>,
 }
 
+#[derive(Clone, Copy)]
 enum Fate {
     Live,
     Die,
@@ -42,14 +43,13 @@ fn d2(v: [f64; 2]) -> f64 {
     v[0] * v[0] + v[1] * v[1]
 }
 
-/// Apoptosis with probability 1 − exp(−k_a Δt) per step; division once a cell's length
-/// reaches r_c.
-fn fate(p: &Params, st: &State, d: &Derived, c: usize) -> Fate {
-    if d.p_apo > 0.0 {
-        let mut r = rng::stream(p.seed, st.step, Purpose::Apoptosis, st.cells.id[c]);
-        if rng::uniform(&mut r) < d.p_apo {
-            return Fate::Die;
-        }
+/// Apoptosis with probability 1 − exp(−k_a Δt) per step, drawn from `apo`, the cell's
+/// stream; division once a cell's length reaches r_c.
+fn fate(p: &Params, st: &State, d: &Derived, c: usize, apo: Option<rng::Sfc64>) -> Fate {
+    if let Some(mut r) = apo
+        && rng::uniform(&mut r) < d.p_apo
+    {
+        return Fate::Die;
     }
     if p.division {
         let (a, b) = (st.cells.a[c] as usize, st.cells.b[c] as usize);
@@ -84,11 +84,26 @@ pub(crate) fn daughters(p: &Params, st: &State, c: usize) -> ([f64; 2], [f64; 2]
 /// Decides and applies the events of the step the state has completed.
 pub(crate) fn apply(p: &Params, st: &mut State) -> Result<(StepInfo, Topology)> {
     let d = p.derived();
-    let fates: Vec<Fate> = (0..st.cells.len())
-        .into_par_iter()
-        .with_min_len(PAR_MIN)
-        .map(|c| fate(p, st, &d, c))
-        .collect();
+    // The apoptosis streams a block of cells at a time, seeded lane-parallel: the
+    // same generators as `rng::stream(seed, step, Apoptosis, id)`, at a fraction of the
+    // cost of seeding each alone.
+    const B: usize = crate::forces::STREAM_BLOCK;
+    let mut fates = vec![Fate::Live; st.cells.len()];
+    fates
+        .par_chunks_mut(B)
+        .with_min_len(PAR_MIN / B)
+        .enumerate()
+        .for_each(|(b, fs)| {
+            let c0 = b * B;
+            let streams = (d.p_apo > 0.0).then(|| {
+                let mut index = [0u64; B];
+                index[..fs.len()].copy_from_slice(&st.cells.id[c0..c0 + fs.len()]);
+                crate::forces::streams(p.seed, st.step, Purpose::Apoptosis, &index)
+            });
+            for (l, f) in fs.iter_mut().enumerate() {
+                *f = fate(p, st, &d, c0 + l, streams.as_ref().map(|s| s.lane(l)));
+            }
+        });
     let mut dying = Vec::new();
     let mut dividing = Vec::new();
     for (c, f) in fates.iter().enumerate() {

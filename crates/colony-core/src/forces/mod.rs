@@ -18,6 +18,21 @@ pub(crate) mod substrate;
 pub mod terms;
 
 pub use batch::Isa;
+
+/// Lanes of [`streams`].
+pub(crate) const STREAM_BLOCK: usize = batch::B;
+
+/// [`crate::rng::Streams::new`] for a block of [`STREAM_BLOCK`] objects, in the build
+/// for the widest vectors this CPU has (the numbers do not depend on it).
+pub(crate) fn streams(
+    seed: u32,
+    step: u64,
+    purpose: crate::rng::Purpose,
+    index: &[u64; STREAM_BLOCK],
+) -> crate::rng::Streams<STREAM_BLOCK> {
+    // SAFETY: `Isa::detect` picks a build this CPU runs.
+    unsafe { batch::streams(Isa::detect(), seed, step, purpose, index) }
+}
 pub(crate) use pass::{Pass, compute};
 pub use terms::{PairKind, PairTerm, ParticleTerm};
 
