@@ -71,10 +71,10 @@ impl Isa {
     }
 }
 
-/// Where a stripe's pair forces go: the per-particle sums and the stripe's pair cache.
+/// Where a stripe's pair forces go: the per-particle sums (F^C + F^R, F^D) and the
+/// stripe's pair cache.
 pub(super) struct StripeOut<'a> {
-    pub f_cr: Shared<[f64; 2]>,
-    pub f_d: Shared<[f64; 2]>,
+    pub f: Shared<[f64; 4]>,
     pub pair_e: &'a mut [[f64; 2]],
 }
 
@@ -205,17 +205,14 @@ unsafe fn stripe_impl<const KEEP: bool, const N: usize>(
     // Force sums of the current row particle i, added when the row ends (as the
     // scalar loop does per group).
     let mut cur = usize::MAX;
-    let (mut ci, mut di) = ([0.0; 2], [0.0; 2]);
-    let flush = |i: usize, ci: [f64; 2], di: [f64; 2]| {
+    // (F^C + F^R, F^D) of the row so far.
+    let mut fi = [0.0; 4];
+    let flush = |i: usize, fi: [f64; 4]| {
         if i != usize::MAX {
             // SAFETY: the caller's contract; i is a particle of this stripe.
-            unsafe {
-                let d = out.f_d.at(i);
-                d[0] += di[0];
-                d[1] += di[1];
-                let c = out.f_cr.at(i);
-                c[0] += ci[0];
-                c[1] += ci[1];
+            let f = unsafe { out.f.at(i) };
+            for a in 0..4 {
+                f[a] += fi[a];
             }
         }
     };
@@ -297,9 +294,9 @@ unsafe fn stripe_impl<const KEEP: bool, const N: usize>(
             let slot = unsafe { pe.get_unchecked_mut(l) };
             let (i, j) = (p[0] as usize, p[1] as usize);
             if i != cur {
-                flush(cur, ci, di);
+                flush(cur, fi);
                 cur = i;
-                (ci, di) = ([0.0; 2], [0.0; 2]);
+                fi = [0.0; 4];
             }
             if r2l >= k.rpp2 {
                 *slot = [0.0; 2];
@@ -325,22 +322,16 @@ unsafe fn stripe_impl<const KEEP: bool, const N: usize>(
             if KEEP {
                 kept[b * N + l] = fc;
             }
-            di[0] += fd[0];
-            di[1] += fd[1];
-            ci[0] += fc[0];
-            ci[1] += fc[1];
+            let both = [fc[0], fc[1], fd[0], fd[1]];
             // SAFETY: the caller's contract.
-            unsafe {
-                let d = out.f_d.at(j);
-                d[0] -= fd[0];
-                d[1] -= fd[1];
-                let cr = out.f_cr.at(j);
-                cr[0] -= fc[0];
-                cr[1] -= fc[1];
+            let fj = unsafe { out.f.at(j) };
+            for a in 0..4 {
+                fi[a] += both[a];
+                fj[a] -= both[a];
             }
         }
     }
-    flush(cur, ci, di);
+    flush(cur, fi);
 }
 
 /// F^D of DPD-VV step 5 over one stripe, −(q·v_ij) q from the cached q of each pair,

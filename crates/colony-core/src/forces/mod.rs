@@ -105,6 +105,9 @@ pub(crate) struct ForceBuffers {
     pub cell_d: Vec<[f64; 2]>,
     /// Polarity unit vector per cell.
     pub cell_p: Vec<[f64; 2]>,
+    /// (F^C + F^R, F^D) of each particle side by side during a batched full pass: the
+    /// pair scatter then updates a particle with one 32-byte read and write.
+    pub f4: Vec<[f64; 4]>,
     pub team: TeamSlot,
     /// Whether the next full pass keeps each listed pair's F^C + F^R in `pair_cr`.
     pub keep_pair_cr: bool,

@@ -5,11 +5,11 @@
 
 use super::{ForceBuffers, Kernel, PairView, ParticleCtx, Shared, batch, growth};
 use super::{Isa, motility, substrate};
-use crate::PAR_MIN;
-use crate::neighbor::{NeighborList, for_each_group_in, for_each_stripe_in};
+use crate::neighbor::{LIGHT_BLOCK, NeighborList, for_each_group_in, for_each_stripe_in};
 use crate::rng::{self, Purpose};
 use crate::state::State;
 use crate::team::for_blocks;
+use crate::{PAR_MIN, PAR_MIN_LIGHT};
 
 /// Which parts to (re)compute: step 3 of DPD-VV computes all, step 5 only dissipative;
 /// after events, `Dirty` recomputes all forces of the particles the events touched.
@@ -166,6 +166,10 @@ pub(crate) fn compute(
     // Own terms of each particle: its cell pair, substrate friction and noise, motility.
     let (cell_cr, cell_d, cell_p) = (&buf.cell_cr, &buf.cell_d, &buf.cell_p);
     let (pcr, pd) = (Shared::new(f_cr), Shared::new(f_d));
+    if batched {
+        buf.f4.resize(n_particles, [0.0; 4]);
+    }
+    let p4 = Shared::new(&mut buf.f4);
     for_blocks(team, n_particles, batch::B, PAR_MIN, |i0, len| {
         // SAFETY: as above.
         let (cr, d) = unsafe { (pcr.slice(i0, len), pd.slice(i0, len)) };
@@ -200,9 +204,14 @@ pub(crate) fn compute(
                     step: key_step,
                 },
             );
-            d[l] = fd;
-            if all {
-                cr[l] = fcr;
+            if batched {
+                // SAFETY: as above (i is in this block).
+                unsafe { *p4.at(i) = [fcr[0], fcr[1], fd[0], fd[1]] };
+            } else {
+                d[l] = fd;
+                if all {
+                    cr[l] = fcr;
+                }
             }
         }
     });
@@ -235,12 +244,20 @@ pub(crate) fn compute(
                 // running together share no particle (for_each_stripe).
                 unsafe {
                     let out = batch::StripeOut {
-                        f_cr: pcr,
-                        f_d: pd,
+                        f: p4,
                         pair_e: pe.at(s),
                     };
                     let kept = keep.then(|| pc.at(s).as_mut_slice());
                     batch::stripe_all(k.isa, k, &view, &stripes[s], key_step, out, kept);
+                }
+            });
+            let f4 = &buf.f4;
+            for_blocks(team, n_particles, LIGHT_BLOCK, PAR_MIN_LIGHT, |i0, len| {
+                // SAFETY: blocks are disjoint and in bounds (for_blocks).
+                let (cr, d) = unsafe { (pcr.slice(i0, len), pd.slice(i0, len)) };
+                for (l, (cr, d)) in cr.iter_mut().zip(d).enumerate() {
+                    let f = f4[i0 + l];
+                    (*cr, *d) = ([f[0], f[1]], [f[2], f[3]]);
                 }
             });
             buf.pair_cr_fresh = keep;
