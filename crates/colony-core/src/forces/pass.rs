@@ -135,13 +135,12 @@ pub(crate) fn compute(
         let (cr, d, p) = unsafe { (scr.slice(c0, len), sd.slice(c0, len), sp.slice(c0, len)) };
         let ends = |c: usize| (cells.a[c] as usize, cells.b[c] as usize);
         let st = batched.then(|| {
-            let mut index = [0u64; batch::B];
+            let mut index = [0u64; super::STREAM_BLOCK];
             for (l, x) in index.iter_mut().enumerate().take(cr.len()) {
                 let (a, b) = ends(c0 + l);
                 *x = rng::pair_index(ids[a], ids[b]);
             }
-            // SAFETY: Kernel::isa is one this CPU runs.
-            unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::CellNoise, &index) }
+            super::streams(k.seed, key_step, Purpose::CellNoise, &index)
         });
         for l in 0..cr.len() {
             let c = c0 + l;
@@ -174,10 +173,9 @@ pub(crate) fn compute(
         // SAFETY: as above.
         let (cr, d) = unsafe { (pcr.slice(i0, len), pd.slice(i0, len)) };
         let st = batched.then(|| {
-            let mut index = [0u64; batch::B];
+            let mut index = [0u64; super::STREAM_BLOCK];
             index[..cr.len()].copy_from_slice(&ids[i0..i0 + cr.len()]);
-            // SAFETY: as above.
-            unsafe { batch::streams(k.isa, k.seed, key_step, Purpose::SubstrateNoise, &index) }
+            super::streams(k.seed, key_step, Purpose::SubstrateNoise, &index)
         });
         for l in 0..cr.len() {
             let i = i0 + l;
