@@ -57,6 +57,53 @@ fn state_hash(st: &State) -> u64 {
     h.0
 }
 
+/// The state as physics sees it, whatever the storage order: particles by id (with the
+/// ids of their cells), cells by id (with the ids of their particles). Storage order is
+/// the engine's business; two engines that differ only there agree on this hash.
+fn physics_hash(st: &State) -> u64 {
+    let mut h = Fnv::new();
+    h.u64(st.step);
+    for l in st.sim_box.l {
+        h.f64(l.unwrap_or(-1.0));
+    }
+    let p = &st.particles;
+    let c = &st.cells;
+    let mut by_id: Vec<usize> = (0..p.len()).collect();
+    by_id.sort_unstable_by_key(|&i| p.id[i]);
+    for i in by_id {
+        h.u64(p.id[i]);
+        h.v2(&[p.pos[i], p.vel[i]]);
+        h.u64(c.id[p.cell[i] as usize]);
+    }
+    let mut by_id: Vec<usize> = (0..c.len()).collect();
+    by_id.sort_unstable_by_key(|&k| c.id[k]);
+    for k in by_id {
+        h.u64(c.id[k]);
+        h.u64(p.id[c.a[k] as usize]);
+        h.u64(p.id[c.b[k] as usize]);
+        h.f64(c.theta[k]);
+        h.u64(c.parent[k]);
+        h.u64(c.generation[k] as u64);
+        h.u64(c.birth_step[k]);
+    }
+    h.u64(st.next_particle_id);
+    h.u64(st.next_cell_id);
+    h.u64(st.n_divisions);
+    h.u64(st.n_apoptoses);
+    h.0
+}
+
+/// A checkpoint line: step, cells, the storage hash and the physics hash.
+fn line(st: &State) -> String {
+    format!(
+        "{} {} {:016x} {:016x}",
+        st.step,
+        st.cells.len(),
+        state_hash(st),
+        physics_hash(st)
+    )
+}
+
 struct Hasher {
     every: u64,
     lines: Vec<String>,
@@ -66,12 +113,7 @@ impl Observer for Hasher {
     fn after_step(&mut self, sim: &Simulation) -> Result<()> {
         let st = sim.state();
         if st.step.is_multiple_of(self.every) {
-            self.lines.push(format!(
-                "{} {} {:016x}",
-                st.step,
-                st.cells.len(),
-                state_hash(st)
-            ));
+            self.lines.push(line(st));
         }
         Ok(())
     }
@@ -86,11 +128,7 @@ fn trace(cfg: &Config, every: u64) -> Vec<String> {
     let steps = cfg.total_steps().unwrap();
     let mut obs = Hasher {
         every,
-        lines: vec![format!(
-            "0 {} {:016x}",
-            sim.state().cells.len(),
-            state_hash(sim.state())
-        )],
+        lines: vec![line(sim.state())],
     };
     run::run(cfg, &mut sim, dir.path(), steps, false, 1, &mut obs).unwrap();
     // The time series holds k_BT and the virial pressure: the observables, too.
@@ -114,7 +152,7 @@ fn check(name: &str, cfg: &str, every: u64) {
     for (k, (g, w)) in got.lines().zip(want.lines()).enumerate() {
         assert_eq!(
             g, w,
-            "{name}: first difference at checkpoint {k} (step cells hash)"
+            "{name}: first difference at checkpoint {k} (step cells storage-hash physics-hash)"
         );
     }
     assert_eq!(
