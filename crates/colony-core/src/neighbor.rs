@@ -1,9 +1,12 @@
 //! Neighbour search: a sorted cell list (only occupied cells are stored, found by binary
 //! search, so it follows an open colony as it grows) feeding a half Verlet list with a
-//! skin. Each build also sorts the particle storage by cell, which keeps neighbours close
-//! in memory. Memory and time do not grow with the extent: along an open axis only
-//! occupied rows get a stripe (a particle far from the others costs one stripe, not one
-//! per row in between), and positions beyond [`MAX_OPEN_COORD`] are refused.
+//! skin. Each build also sorts the particle storage by grid cell, which keeps neighbours
+//! close in memory, and the cells by their particles, so that the loops over cells read
+//! the particle arrays in order too (a colony grown by division has its cells in birth
+//! order, scattered over the particle arrays). Memory and time do not grow with the
+//! extent: along an open axis only occupied rows get a stripe (a particle far from the
+//! others costs one stripe, not one per row in between), and positions beyond
+//! [`MAX_OPEN_COORD`] are refused.
 //!
 //! Pairs are grouped into stripes (rows of cells along the longer axis). A pair of
 //! stripe s only touches particles of rows s and s+1, so all even stripes can add their
@@ -404,6 +407,7 @@ impl NeighborList {
         let mut perm: Vec<u32> = (0..n as u32).collect();
         perm.par_sort_by_key(|&i| keys[i as usize]);
         state.permute_particles(&perm);
+        state.sort_cells_by_particles();
         let keys: Vec<Key> = perm.iter().map(|&i| keys[i as usize]).collect();
 
         // Occupied cells as runs of equal keys.

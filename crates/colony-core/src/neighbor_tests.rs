@@ -140,3 +140,37 @@ fn list_is_complete_strip_and_colony() {
     check_complete(SimBox::strip(15.0), [60.0, 15.0]);
     check_complete(SimBox::open(), [45.0, 38.0]);
 }
+
+/// A build leaves the cells in the order of their first particles (cells added at
+/// random places are not), each cell with the same particles and fields as before.
+#[test]
+fn a_build_puts_the_cells_in_the_order_of_their_particles() {
+    let mut st = random_state(SimBox::bulk(40.0, 25.0), 300, [40.0, 25.0], 9);
+    for (c, th) in st.cells.theta.iter_mut().enumerate() {
+        *th = c as f64 * 0.01;
+    }
+    let members = |st: &State| {
+        let mut m: Vec<(u64, u64, u64, u64)> = (0..st.cells.len())
+            .map(|c| {
+                let (a, b) = (st.cells.a[c] as usize, st.cells.b[c] as usize);
+                let p = &st.particles.id;
+                (st.cells.id[c], p[a], p[b], st.cells.theta[c].to_bits())
+            })
+            .collect();
+        m.sort_unstable();
+        m
+    };
+    let first = |st: &State| -> Vec<u32> {
+        (0..st.cells.len())
+            .map(|c| st.cells.a[c].min(st.cells.b[c]))
+            .collect()
+    };
+    let before = members(&st);
+    let order_before = st.cells.id.clone();
+    NeighborList::default().build(&mut st, 2.8, 0.3).unwrap();
+    st.check_consistency().unwrap();
+    assert_eq!(members(&st), before);
+    assert!(first(&st).is_sorted());
+    // Cells added at random places come out in another order: the test sees the sort.
+    assert_ne!(st.cells.id, order_before);
+}

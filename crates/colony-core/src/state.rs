@@ -8,6 +8,11 @@ use serde::{Deserialize, Serialize};
 /// Marks a cell without a parent.
 pub const NO_PARENT: u64 = u64::MAX;
 
+/// `v` reordered: new index k holds old index `perm[k]`.
+fn ap<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
+    *v = perm.iter().map(|&p| v[p as usize]).collect();
+}
+
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
     pub id: Vec<u64>,
@@ -47,9 +52,6 @@ impl Particles {
     }
     /// Reorders storage: new index k holds old index `perm[k]`.
     pub fn permute(&mut self, perm: &[u32]) {
-        fn ap<T: Copy>(v: &mut Vec<T>, perm: &[u32]) {
-            *v = perm.iter().map(|&p| v[p as usize]).collect();
-        }
         ap(&mut self.id, perm);
         ap(&mut self.pos, perm);
         ap(&mut self.vel, perm);
@@ -289,6 +291,37 @@ impl State {
         }
         for x in self.cells.a.iter_mut().chain(self.cells.b.iter_mut()) {
             *x = inv[*x as usize];
+        }
+    }
+
+    /// Reorders cells by the storage index of their first particle, so that loops over
+    /// cells walk the particle arrays in order, as loops over particles do. Storage order
+    /// only: no particle moves and no sum over a particle's forces changes.
+    pub fn sort_cells_by_particles(&mut self) {
+        let (cs, cell) = (&self.cells, &self.particles.cell);
+        let perm: Vec<u32> = (0..cell.len())
+            .filter(|&i| {
+                let c = cell[i] as usize;
+                i as u32 == cs.a[c].min(cs.b[c])
+            })
+            .map(|i| cell[i])
+            .collect();
+        self.permute_cells(&perm);
+    }
+
+    /// Reorders cells (new k = old `perm[k]`) and fixes the particles' references.
+    pub fn permute_cells(&mut self, perm: &[u32]) {
+        let cs = &mut self.cells;
+        ap(&mut cs.id, perm);
+        ap(&mut cs.a, perm);
+        ap(&mut cs.b, perm);
+        ap(&mut cs.theta, perm);
+        ap(&mut cs.birth_step, perm);
+        ap(&mut cs.parent, perm);
+        ap(&mut cs.generation, perm);
+        for (c, (&a, &b)) in cs.a.iter().zip(&cs.b).enumerate() {
+            self.particles.cell[a as usize] = c as u32;
+            self.particles.cell[b as usize] = c as u32;
         }
     }
 

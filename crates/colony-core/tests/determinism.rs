@@ -51,6 +51,32 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(bits(&a), bits(&b));
 }
 
+/// The storage order of the cells is not physics: a state with its cells reversed (as a
+/// file or a caller may store them) runs to the same bits. The neighbour-list tests check
+/// the sort of the cells itself; the golden trajectories' hashes by id were the same bits
+/// before and after it was added.
+#[test]
+fn the_storage_order_of_the_cells_changes_no_bit() {
+    let cfg = common::config(COLONY);
+    let start = run_steps(1, COLONY, 300);
+    let mut reversed = start.clone();
+    let n = reversed.cells.len() as u32;
+    reversed.permute_cells(&(0..n).rev().collect::<Vec<u32>>());
+    reversed.check_consistency().unwrap();
+    assert_ne!(reversed.cells.id, start.cells.id);
+    let go = |st: State| {
+        let mut s = Simulation::new(cfg.params().unwrap(), st).unwrap();
+        s.advance(300).unwrap();
+        s.into_state()
+    };
+    let (a, b) = (go(start), go(reversed));
+    assert!(
+        a.n_divisions > 0 && a.n_apoptoses > 0,
+        "the test needs events"
+    );
+    assert_eq!(bits(&a), bits(&b));
+}
+
 /// From 600 particles a step runs on the backend's force team: 1, 2 and 3 threads give
 /// the same bits, in a growing open colony with events and in periodic bulk.
 #[test]

@@ -1,8 +1,13 @@
 //! Golden trajectories: hashes of the full state (positions, velocities, ids, cell
 //! topology, polarities, box, counters) along three runs, recorded before the engine was
-//! restructured. A refactor that changes no physics keeps every bit; a change of physics
-//! must re-record them on purpose (`COLONY_GOLDEN_RECORD=1 cargo test --release -p
-//! colony-core --test golden`) and say why in its commit.
+//! restructured, and of the time series. Each checkpoint has two state hashes: one in
+//! storage order (any change of the order in which particles or cells are stored
+//! changes it) and one by id (the physics). A refactor that changes no physics keeps
+//! every bit; one that only reorders storage keeps the hashes by id and the time
+//! series, and re-records the storage hashes. A change of physics must re-record them
+//! on purpose (`COLONY_GOLDEN_RECORD=1 cargo test --release -p colony-core --test
+//! golden`) and say why in its commit. (The storage hashes were re-recorded once, when
+//! the neighbour-list build began to sort the cells: the hashes by id did not change.)
 
 use colony_core::run::{self, Observer};
 use colony_core::{Config, Result, Simulation, State, init};
