@@ -38,12 +38,17 @@ pub(crate) fn diffuse_polarity(
     }
     let seed = p.seed;
     let th = super::Shared::new(theta);
-    crate::team::for_blocks(team, ids.len(), 256, PAR_MIN, |s0, len| {
+    // The cells' streams seeded a block at a time: the generators of
+    // `rng::stream(seed, s, Polarity, id)`, for a fraction of the cost of one by one.
+    const B: usize = super::STREAM_BLOCK;
+    crate::team::for_blocks(team, ids.len(), B, PAR_MIN, |s0, len| {
         // SAFETY: blocks are disjoint and in bounds.
         let th = unsafe { th.slice(s0, len) };
-        for (t, &id) in th.iter_mut().zip(&ids[s0..s0 + len]) {
-            let mut r = rng::stream(seed, s, Purpose::Polarity, id);
-            *t += amp * rng::normal(&mut r);
+        let mut index = [0u64; B];
+        index[..len].copy_from_slice(&ids[s0..s0 + len]);
+        let st = super::streams(seed, s, Purpose::Polarity, &index);
+        for (l, t) in th.iter_mut().enumerate() {
+            *t += amp * rng::normal(&mut st.lane(l));
         }
     });
 }
