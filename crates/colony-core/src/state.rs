@@ -90,6 +90,17 @@ impl Cells {
         self.parent.swap_remove(c);
         self.generation.swap_remove(c);
     }
+    /// Reorders storage: new index k holds old index `perm[k]` (particles still name the
+    /// old indices: [`State::permute_cells`] fixes them).
+    fn permute(&mut self, perm: &[u32]) {
+        ap(&mut self.id, perm);
+        ap(&mut self.a, perm);
+        ap(&mut self.b, perm);
+        ap(&mut self.theta, perm);
+        ap(&mut self.birth_step, perm);
+        ap(&mut self.parent, perm);
+        ap(&mut self.generation, perm);
+    }
 }
 
 /// Everything that evolves; together with [`crate::config::Params`] it fully defines a run.
@@ -311,14 +322,8 @@ impl State {
 
     /// Reorders cells (new k = old `perm[k]`) and fixes the particles' references.
     pub fn permute_cells(&mut self, perm: &[u32]) {
-        let cs = &mut self.cells;
-        ap(&mut cs.id, perm);
-        ap(&mut cs.a, perm);
-        ap(&mut cs.b, perm);
-        ap(&mut cs.theta, perm);
-        ap(&mut cs.birth_step, perm);
-        ap(&mut cs.parent, perm);
-        ap(&mut cs.generation, perm);
+        self.cells.permute(perm);
+        let cs = &self.cells;
         for (c, (&a, &b)) in cs.a.iter().zip(&cs.b).enumerate() {
             self.particles.cell[a as usize] = c as u32;
             self.particles.cell[b as usize] = c as u32;

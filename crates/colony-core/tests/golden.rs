@@ -28,6 +28,23 @@ impl Fnv {
     fn f64(&mut self, x: f64) {
         self.u64(x.to_bits());
     }
+    /// The step and the box, first in both hashes.
+    fn start(st: &State) -> Self {
+        let mut h = Fnv::new();
+        h.u64(st.step);
+        for l in st.sim_box.l {
+            h.f64(l.unwrap_or(-1.0));
+        }
+        h
+    }
+    /// The id counters and event counts, last in both hashes.
+    fn finish(mut self, st: &State) -> u64 {
+        self.u64(st.next_particle_id);
+        self.u64(st.next_cell_id);
+        self.u64(st.n_divisions);
+        self.u64(st.n_apoptoses);
+        self.0
+    }
     fn v2(&mut self, v: &[[f64; 2]]) {
         for r in v {
             self.f64(r[0]);
@@ -37,11 +54,7 @@ impl Fnv {
 }
 
 fn state_hash(st: &State) -> u64 {
-    let mut h = Fnv::new();
-    h.u64(st.step);
-    for l in st.sim_box.l {
-        h.f64(l.unwrap_or(-1.0));
-    }
+    let mut h = Fnv::start(st);
     let p = &st.particles;
     p.id.iter().for_each(|&x| h.u64(x));
     h.v2(&p.pos);
@@ -55,22 +68,14 @@ fn state_hash(st: &State) -> u64 {
     c.parent.iter().for_each(|&x| h.u64(x));
     c.generation.iter().for_each(|&x| h.u64(x as u64));
     c.birth_step.iter().for_each(|&x| h.u64(x));
-    h.u64(st.next_particle_id);
-    h.u64(st.next_cell_id);
-    h.u64(st.n_divisions);
-    h.u64(st.n_apoptoses);
-    h.0
+    h.finish(st)
 }
 
 /// The state as physics sees it, whatever the storage order: particles by id (with the
 /// ids of their cells), cells by id (with the ids of their particles). Storage order is
 /// the engine's business; two engines that differ only there agree on this hash.
 fn physics_hash(st: &State) -> u64 {
-    let mut h = Fnv::new();
-    h.u64(st.step);
-    for l in st.sim_box.l {
-        h.f64(l.unwrap_or(-1.0));
-    }
+    let mut h = Fnv::start(st);
     let p = &st.particles;
     let c = &st.cells;
     let mut by_id: Vec<usize> = (0..p.len()).collect();
@@ -91,11 +96,7 @@ fn physics_hash(st: &State) -> u64 {
         h.u64(c.generation[k] as u64);
         h.u64(c.birth_step[k]);
     }
-    h.u64(st.next_particle_id);
-    h.u64(st.next_cell_id);
-    h.u64(st.n_divisions);
-    h.u64(st.n_apoptoses);
-    h.0
+    h.finish(st)
 }
 
 /// A checkpoint line: step, cells, the storage hash and the physics hash.
