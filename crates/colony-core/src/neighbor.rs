@@ -235,9 +235,10 @@ impl NeighborList {
     /// Keeps `pair_e` one entry per listed pair (new pairs get theirs in the next pass).
     fn align_pair_e(&mut self) {
         self.pair_e.resize_with(self.stripes.len(), Vec::new);
-        for (e, st) in self.pair_e.iter_mut().zip(&self.stripes) {
-            e.resize(st.len(), [0.0; 2]);
-        }
+        self.pair_e
+            .par_iter_mut()
+            .zip(&self.stripes)
+            .for_each(|(e, st)| e.resize(st.len(), [0.0; 2]));
     }
 
     /// Follows particle removal without a rebuild: `new_index[old]` is the new index of
@@ -408,7 +409,7 @@ impl NeighborList {
         perm.par_sort_by_key(|&i| keys[i as usize]);
         state.permute_particles(&perm);
         state.sort_cells_by_particles();
-        let keys: Vec<Key> = perm.iter().map(|&i| keys[i as usize]).collect();
+        let keys: Vec<Key> = perm.par_iter().map(|&i| keys[i as usize]).collect();
 
         // Occupied cells as runs of equal keys.
         let mut runs: Vec<(Key, u32, u32)> = Vec::new();
@@ -467,63 +468,82 @@ impl NeighborList {
                 None => occupied[occupied.partition_point(|r| r.0 < y)].1,
             }
         };
-        let chunks: Vec<(Vec<[u32; 2]>, Vec<u32>)> = runs
-            .par_iter()
-            .map(|&((cy, cx), s, e)| {
-                let mut cand: Vec<(u32, u32, bool)> = Vec::with_capacity(9);
-                for dy in -1..=1 {
-                    for dx in -1..=1 {
-                        let ny = wrapk(cy + dy, major);
-                        if let Some(r) = find((ny, wrapk(cx + dx, minor))) {
-                            // A periodic wrap from the first row to the last.
-                            cand.push((r.0, r.1, ny < cy - 1 || ny > cy + 1));
-                        }
-                    }
-                }
-                let mut js = Vec::new();
-                let mut stripes = Vec::new();
-                let row = row_of(cy);
-                for i in s..e {
-                    let iu = i as usize;
-                    let c = cell_of[iu] as usize;
-                    let partner = if cells.a[c] == i {
-                        cells.b[c]
-                    } else {
-                        cells.a[c]
-                    };
-                    for &(cs, ce, wrap) in &cand {
-                        let stripe = if wrap { n_rows as u32 - 1 } else { row };
-                        for j in cs.max(i + 1)..ce {
-                            if j == partner {
-                                continue;
-                            }
-                            let d = bx.min_image([
-                                pos[iu][0] - pos[j as usize][0],
-                                pos[iu][1] - pos[j as usize][1],
-                            ]);
-                            if d[0] * d[0] + d[1] * d[1] < r2 {
-                                js.push([i, j]);
-                                stripes.push(stripe);
-                            }
-                        }
-                    }
-                }
-                (js, stripes)
-            })
-            .collect();
-
-        // Bucket by stripe, keeping the build order within each stripe.
-        for st in self.stripes.iter_mut() {
-            st.clear();
-        }
+        // The runs of each stripe's row: rows grow along the run order.
+        let run_row: Vec<u32> = runs.iter().map(|r| row_of(r.0.0)).collect();
+        let row_runs = |s: usize| {
+            run_row.partition_point(|&r| (r as usize) < s)
+                ..run_row.partition_point(|&r| r as usize <= s)
+        };
+        let last = n_rows - 1;
+        // Each stripe is filled by one task, from its own row's runs, in place (its
+        // buffer is kept from build to build): pairs in run order, then partner order.
+        // A pair across the periodic wrap belongs to the last stripe; those found from
+        // other rows are put in front of that stripe's own pairs afterwards, which is
+        // the order a single pass over the runs would give.
         self.stripes.resize_with(n_rows, Vec::new);
         self.stripes.truncate(n_rows);
-        for (js, st) in &chunks {
-            for (p, &x) in js.iter().zip(st) {
-                self.stripes[x as usize].push(*p);
-            }
+        let wrapped: Vec<Vec<[u32; 2]>> = self
+            .stripes
+            .par_iter_mut()
+            .enumerate()
+            .map(|(row, st)| {
+                st.clear();
+                let mut wrapped = Vec::new();
+                for &((cy, cx), s, e) in &runs[row_runs(row)] {
+                    let mut cand = [(0u32, 0u32, false); 9];
+                    let mut nc = 0;
+                    for dy in -1..=1 {
+                        for dx in -1..=1 {
+                            let ny = wrapk(cy + dy, major);
+                            if let Some(r) = find((ny, wrapk(cx + dx, minor))) {
+                                // A periodic wrap from the first row to the last.
+                                cand[nc] = (r.0, r.1, ny < cy - 1 || ny > cy + 1);
+                                nc += 1;
+                            }
+                        }
+                    }
+                    for i in s..e {
+                        let iu = i as usize;
+                        let c = cell_of[iu] as usize;
+                        let partner = if cells.a[c] == i {
+                            cells.b[c]
+                        } else {
+                            cells.a[c]
+                        };
+                        for &(cs, ce, wrap) in &cand[..nc] {
+                            let out = if wrap && row != last {
+                                &mut wrapped
+                            } else {
+                                &mut *st
+                            };
+                            for j in cs.max(i + 1)..ce {
+                                if j == partner {
+                                    continue;
+                                }
+                                let d = bx.min_image([
+                                    pos[iu][0] - pos[j as usize][0],
+                                    pos[iu][1] - pos[j as usize][1],
+                                ]);
+                                if d[0] * d[0] + d[1] * d[1] < r2 {
+                                    out.push([i, j]);
+                                }
+                            }
+                        }
+                    }
+                }
+                wrapped
+            })
+            .collect();
+        let wrapped: Vec<[u32; 2]> = wrapped.into_iter().flatten().collect();
+        if !wrapped.is_empty() {
+            let own = std::mem::replace(&mut self.stripes[last], wrapped);
+            self.stripes[last].extend(own);
         }
-        self.row = keys.iter().map(|k| row_of(k.0)).collect();
+        self.row.clear();
+        self.row.resize(n, 0);
+        for (&(_, s, e), &r) in runs.iter().zip(&run_row) {
+            self.row[s as usize..e as usize].fill(r);
+        }
         self.pair_e.iter_mut().for_each(Vec::clear);
         self.align_pair_e();
         self.dirty.clear();
