@@ -331,7 +331,8 @@ impl NeighborList {
         )
     }
 
-    /// Wraps positions, sorts storage by cell and rebuilds the list.
+    /// Wraps positions, sorts the particles by grid cell and the cells by their first
+    /// particle, and rebuilds the list.
     pub fn build(&mut self, state: &mut State, r_cut: f64, skin: f64) -> Result<()> {
         let r_list = r_cut + skin;
         self.r_list = r_list;

@@ -51,12 +51,13 @@ fn one_and_two_threads_are_bit_identical() {
     assert_eq!(bits(&a), bits(&b));
 }
 
-/// The storage order of the cells is not physics: a state with its cells reversed (as a
-/// file or a caller may store them) runs to the same bits. The neighbour-list tests check
-/// the sort of the cells itself; the golden trajectories' hashes by id were the same bits
-/// before and after it was added.
+/// The first build makes storage canonical: a state with its cells reversed (as a file
+/// or a caller may store them) runs to the same bits, cell storage order included (which
+/// `bits` hashes, so without the build's sort of the cells this fails). That the sort
+/// changed no physics is what the golden trajectories' hashes by id showed, recorded
+/// before it existed; the neighbour-list tests check the sort itself.
 #[test]
-fn the_storage_order_of_the_cells_changes_no_bit() {
+fn a_state_with_its_cells_reordered_runs_to_the_same_bits() {
     let cfg = common::config(COLONY);
     let start = run_steps(1, COLONY, 300);
     let mut reversed = start.clone();
