@@ -77,6 +77,9 @@ pub struct RunSummary {
     pub particle_steps: f64,
     pub particle_steps_per_s: f64,
     pub neighbor_builds: u64,
+    /// Seconds of this part's steps by phase (events, neighbour list, the full and the
+    /// dissipative force pass, integration, other): where the wall time went.
+    pub phase_seconds: crate::backend::Timers,
     pub last_frame_step: Option<u64>,
     /// The adapter of a device backend (name, driver, whether it is a CPU
     /// implementation); absent for CPU runs.
@@ -330,6 +333,7 @@ pub fn run(
         particle_steps,
         particle_steps_per_s: particle_steps / wall.max(1e-9),
         neighbor_builds: sim.stats().neighbor_builds,
+        phase_seconds: sim.stats().timers,
         last_frame_step: last_frame,
         device: sim.backend_device(),
         config_changes: std::fs::read(out.join(CHANGES))

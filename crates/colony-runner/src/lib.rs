@@ -26,6 +26,9 @@
 //! let done = job.run(&mut sim, 1, false, &mut NoEvents).unwrap();
 //! assert_eq!((done.summary.status.as_str(), done.summary.final_step), ("completed", 100));
 //! assert!(done.measurements.is_empty() && done.plots.is_empty());
+//! // Where the time went: the phases of the steps account for part of the wall time.
+//! let phases = done.summary.phase_seconds.total();
+//! assert!(phases > 0.0 && phases <= done.summary.wall_time_s);
 //! ```
 
 pub mod bench;
