@@ -11,11 +11,15 @@ sizes=(400 1000 2000 5000 20000 200000)
 steps=400
 strip_steps=10000
 rounds=2
+# The strip is one run per round (no --repeat), so it gets more rounds: load on a shared
+# VM only ever slows a run, and the best of four comes nearer the undisturbed speed.
+strip_rounds=4
 if [[ ${1:-} == --quick ]]; then
     sizes=(400 2000)
     steps=100
     strip_steps=1000
     rounds=1
+    strip_rounds=1
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
@@ -51,12 +55,14 @@ density = 0.5
 trajectory_every = 0
 timeseries_every = 1000
 TOML
-for ((r = 0; r < rounds; r++)); do
+for ((r = 0; r < strip_rounds; r++)); do
     for t in 1 2; do
         rm -rf "$work/out"
         "$colony" run "$work/strip.toml" --out "$work/out" --threads "$t" --steps "$strip_steps" >/dev/null 2>&1
         read -r n v < <(python3 -c "import json; d = json.load(open('$work/out/summary.json')); print(d['particles'], f\"{d['particle_steps_per_s']:.3e}\")")
         echo "strip,$n,$t,$v"
+        # Where the strip's time went (seconds per phase, summary.json's phase_seconds).
+        python3 -c "import json; p = json.load(open('$work/out/summary.json')).get('phase_seconds', {}); print('#   phases: ' + ', '.join(f'{k} {v:.2f} s' for k, v in p.items()))"
         ps[strip-$t]="${ps[strip-$t]:-}$v"$'\n'
     done
 done
