@@ -145,6 +145,13 @@ fn next_multiple(s: u64, every: u64) -> u64 {
 /// assert_eq!((s.status.as_str(), s.final_step), ("completed", 200));
 /// let last = colony_core::gsd_io::read_state(&dir.path().join(run::TRAJECTORY), -1).unwrap();
 /// assert_eq!(last.step, 200);
+/// // Going on with the same simulation appends; each summary times its own part.
+/// let s2 = run::run(&cfg, &mut sim, dir.path(), 400, true, 1, &mut run::NoObserver).unwrap();
+/// assert_eq!((s2.start_step, s2.final_step), (200, 400));
+/// for s in [&s, &s2] {
+///     let phases = s.phase_seconds.total();
+///     assert!(phases > 0.0 && phases <= s.wall_time_s, "{phases} {}", s.wall_time_s);
+/// }
 /// ```
 pub fn run(
     cfg: &Config,
@@ -188,6 +195,8 @@ pub fn run(
     let mut last_good = if resume { Some(start_step) } else { None };
     let t_max = frame_temperature_bound(&p);
     let mut health = Health::default();
+    // The summary's phase seconds are this call's, however often the simulation ran.
+    sim.reset_timers();
     let t0 = Instant::now();
     let mut particle_steps = 0.0;
     let mut last_progress = Instant::now();
