@@ -81,8 +81,8 @@ pub(crate) const LIGHT_BLOCK: usize = 1024;
 
 /// Calls `f(stripe)` for every stripe that `mask` keeps: stripes of one parity in
 /// parallel, then the other (all in order when they are not `independent`); on the
-/// threads of `team` when there is one (each parity one phase of the team, whatever the
-/// size), else on rayon's.
+/// threads of `team` when there is one (an odd stripe as soon as its even neighbours are
+/// done, [`crate::team::Team::stripes`], whatever the size), else on rayon's.
 pub(crate) fn for_each_stripe_in<F: Fn(usize) + Sync>(
     team: Option<&crate::team::Team>,
     stripes: &[Vec<[u32; 2]>],
@@ -97,9 +97,8 @@ pub(crate) fn for_each_stripe_in<F: Fn(usize) + Sync>(
         }
     };
     if let Some(team) = team.filter(|_| independent) {
-        // One job, the odd stripes a phase after the even ones.
-        let (even, odd) = (|k| run(2 * k), |k| run(1 + 2 * k));
-        team.phases(&[(n_stripes.div_ceil(2), &even), (n_stripes / 2, &odd)]);
+        // One job: the even stripes, and each odd one once its neighbours are done.
+        team.stripes(n_stripes, &run);
         return;
     }
     if independent {

@@ -5,8 +5,9 @@
 //! stripes) each wake a sleeping worker: measured on a 2-core VM, two threads were then no
 //! faster than one. A team belongs to one backend; its helper threads spin briefly between
 //! passes (then park), take the items of a phase one at a time from an atomic counter, and
-//! meet at a spinning barrier between phases. Which thread computes an item never changes
-//! what is computed: the results are the same bits on any number of threads.
+//! meet at a spinning barrier between phases (the pair stripes' two parities wait only for
+//! their neighbours, [`Team::stripes`]). Which thread computes an item never changes what
+//! is computed: the results are the same bits on any number of threads.
 
 use std::cell::UnsafeCell;
 use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
@@ -155,6 +156,58 @@ impl Team {
                 if p + 1 < phases.len() {
                     barrier.wait();
                 }
+            }
+        });
+    }
+}
+
+impl Team {
+    /// Runs `f(s)` once for every stripe s of `0..n`: a stripe s touches the particles of
+    /// rows s and s + 1 (the last one's s + 1 may be row 0, across a periodic wrap), so
+    /// stripes of one parity share none. The even stripes are handed out first; an odd
+    /// one starts as soon as the even stripes beside it are done (the last odd one also
+    /// waits for stripe 0, its neighbour across a wrap, the first handed out), with no
+    /// barrier between the parities. A particle thus still receives its even stripe's
+    /// pairs before its odd one's, as with a barrier: the same bits, without every thread
+    /// waiting for the slowest even stripe.
+    pub fn stripes(&self, n: usize, f: &(dyn Fn(usize) + Sync)) {
+        let n_even = n.div_ceil(2);
+        let stripe = |k: usize| {
+            if k < n_even {
+                2 * k
+            } else {
+                2 * (k - n_even) + 1
+            }
+        };
+        if self.helpers.is_empty() {
+            (0..n).map(stripe).for_each(f);
+            return;
+        }
+        let done: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+        let next = AtomicUsize::new(0);
+        let panicked = &self.shared.panicked;
+        self.run(&|_| {
+            loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                if k >= n {
+                    break;
+                }
+                let s = stripe(k);
+                if s % 2 == 1 {
+                    let after = if s + 1 < n { s + 1 } else { 0 };
+                    let ready = |t: usize| done[t].load(Ordering::Acquire);
+                    wait_until(
+                        || (ready(s - 1) && ready(after)) || panicked.load(Ordering::Acquire),
+                        false,
+                    );
+                    if panicked.load(Ordering::Acquire) {
+                        // A member died in an even stripe: its pairs are missing, and
+                        // `run` raises the panic.
+                        break;
+                    }
+                }
+                f(s);
+                done[s].store(true, Ordering::Release);
             }
         });
     }
@@ -313,6 +366,37 @@ mod tests {
     }
 
     #[test]
+    fn stripes_run_once_and_odd_ones_after_their_even_neighbours() {
+        use std::sync::atomic::AtomicBool;
+        for size in 1..=3 {
+            let team = Team::new(size).unwrap();
+            for n in 0..=9 {
+                for _ in 0..20 {
+                    let finished: Vec<AtomicBool> =
+                        (0..n).map(|_| AtomicBool::new(false)).collect();
+                    let runs: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
+                    team.stripes(n, &|s| {
+                        if s % 2 == 0 {
+                            // Long enough that an odd stripe started early would see it.
+                            let t = std::time::Instant::now();
+                            while t.elapsed() < std::time::Duration::from_micros(20) {}
+                        } else {
+                            // The even stripes sharing its rows (the last's s + 1 is row
+                            // 0 across a wrap) are done, and never run meanwhile.
+                            let after = if s + 1 < n { s + 1 } else { 0 };
+                            assert!(finished[s - 1].load(Ordering::Acquire));
+                            assert!(finished[after].load(Ordering::Acquire));
+                        }
+                        runs[s].fetch_add(1, Ordering::Relaxed);
+                        finished[s].store(true, Ordering::Release);
+                    });
+                    assert!(runs.iter().all(|r| r.load(Ordering::Relaxed) == 1));
+                }
+            }
+        }
+    }
+
+    #[test]
     fn a_panic_in_a_member_reaches_the_caller() {
         let team = Team::new(2).unwrap();
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
@@ -332,6 +416,11 @@ mod tests {
         // A panic in a phase does not leave the others at the barrier.
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             team.phases(&[(4, &|i| assert_ne!(i, 2)), (4, &|_| {})]);
+        }));
+        assert!(r.is_err());
+        // Nor one in an even stripe the odd stripes beside it wait for.
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            team.stripes(8, &|s| assert_ne!(s, 2));
         }));
         assert!(r.is_err());
     }
