@@ -159,9 +159,7 @@ impl Team {
             }
         });
     }
-}
 
-impl Team {
     /// Runs `f(s)` once for every stripe s of `0..n`: a stripe s touches the particles of
     /// rows s and s + 1 (the last one's s + 1 may be row 0, across a periodic wrap), so
     /// stripes of one parity share none. The even stripes are handed out first; an odd
