@@ -59,10 +59,10 @@ for ((r = 0; r < strip_rounds; r++)); do
     for t in 1 2; do
         rm -rf "$work/out"
         "$colony" run "$work/strip.toml" --out "$work/out" --threads "$t" --steps "$strip_steps" >/dev/null 2>&1
-        read -r n v < <(python3 -c "import json; d = json.load(open('$work/out/summary.json')); print(d['particles'], f\"{d['particle_steps_per_s']:.3e}\")")
+        # The rate, and where the time went (summary.json's phase_seconds).
+        read -r n v phases < <(python3 -c "import json; d = json.load(open('$work/out/summary.json')); print(d['particles'], f\"{d['particle_steps_per_s']:.3e}\", ', '.join(f'{k} {x:.2f} s' for k, x in d.get('phase_seconds', {}).items()))")
         echo "strip,$n,$t,$v"
-        # Where the strip's time went (seconds per phase, summary.json's phase_seconds).
-        python3 -c "import json; p = json.load(open('$work/out/summary.json')).get('phase_seconds', {}); print('#   phases: ' + ', '.join(f'{k} {v:.2f} s' for k, v in p.items()))"
+        echo "#   phases: $phases"
         ps[strip-$t]="${ps[strip-$t]:-}$v"$'\n'
     done
 done
